@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(diorama VERSION 0.1.0 LANGUAGES C CXX)
+
+# Diorama: a declarative scene file compiled into a binary pack and shown by a
+# thin OpenGL player. This file wires the libraries together; each directory
+# owns its own targets.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DIORAMA_BUILD_TESTS "Build the test suite" ON)
+option(DIORAMA_BUILD_BENCH "Build the benchmarks" OFF)
+option(DIORAMA_WERROR "Treat warnings as errors" OFF)
+option(DIORAMA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings apply to our targets only, never to third-party headers.
+add_library(diorama_warnings INTERFACE)
+target_compile_options(diorama_warnings INTERFACE -Wall -Wextra -Wshadow)
+if(DIORAMA_WERROR)
+  target_compile_options(diorama_warnings INTERFACE -Werror)
+endif()
+if(DIORAMA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(glm REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(valijson REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
+
+add_subdirectory(pack)
+add_subdirectory(compiler)
+
+if(DIORAMA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DIORAMA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,41 @@
+# The compiler: stages of free functions over the plain structs of scene.h and import.h.
+
+set(schema_header ${CMAKE_CURRENT_BINARY_DIR}/generated/scene_schema_text.h)
+add_custom_command(
+  OUTPUT ${schema_header}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/schemas/scene.schema.json
+          -DOUTPUT=${schema_header} -DNAME=kSceneSchema -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/schemas/scene.schema.json ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the scene schema")
+
+# Diagnostics and file access: used by every stage.
+add_library(diorama_base STATIC diagnostics.cpp paths.cpp)
+target_include_directories(diorama_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(diorama_base PRIVATE diorama_warnings)
+
+add_library(diorama_image STATIC image.cpp)
+target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings PkgConfig::STB)
+
+add_library(diorama_import STATIC
+  import.cpp import_gltf.cpp gltf_validate.cpp import_mesh.cpp primitives.cpp mesh_util.cpp)
+target_link_libraries(diorama_import
+  PUBLIC diorama_base diorama_image glm::glm
+  PRIVATE diorama_warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OPENMESH)
+# OpenMesh's headers warn under -Wshadow; they are third-party, so mark them as system headers.
+target_include_directories(diorama_import SYSTEM PRIVATE ${OPENMESH_INCLUDE_DIRS})
+
+add_library(diorama_scene STATIC
+  scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp
+  ${schema_header})
+target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(diorama_scene
+  PUBLIC diorama_base glm::glm yaml-cpp
+  PRIVATE diorama_warnings valijson)
+
+add_library(diorama_compiler STATIC compile.cpp bake.cpp pack_info.cpp)
+target_link_libraries(diorama_compiler
+  PUBLIC diorama_scene diorama_import diorama_pack
+  PRIVATE diorama_warnings PkgConfig::XXHASH nlohmann_json::nlohmann_json)
+
+add_executable(diorama-compile main.cpp)
+target_link_libraries(diorama-compile PRIVATE diorama_compiler diorama_warnings)

@@ -1,0 +1,108 @@
+// Diagnostics are values: every stage appends them to a Diagnostics list and goes on where it
+// can, so one run reports every problem; only main() prints them or picks an exit code.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace diorama {
+
+// Why an error stops the compile, which decides the exit code (see `diorama-compile --help`).
+enum class Category : std::uint8_t { Input, Io, Internal };
+
+// The stable codes. X(identifier, "code", category, summary). Codes are never renumbered or
+// reused; docs/diagnostics.md lists them (a test checks the list is complete).
+#define DIORAMA_DIAGNOSTICS(X)                                                                   \
+  X(SceneRead, "E0100", Io, "the scene file cannot be read")                                     \
+  X(SceneSyntax, "E0101", Input, "the scene file is not valid YAML or JSON")                     \
+  X(SceneSchema, "E0102", Input, "a value does not match the scene schema")                      \
+  X(SceneLimit, "E0103", Input, "the scene file is too large or nested too deeply")              \
+  X(UnknownReference, "E0104", Input, "a name refers to nothing of that kind")                   \
+  X(DuplicateName, "E0105", Input, "two things of one kind share a name")                        \
+  X(ParentCycle, "E0106", Input, "entity parents form a cycle")                                  \
+  X(KeyframeOrder, "E0107", Input, "keyframe times do not strictly increase")                    \
+  X(NonFinite, "E0108", Input, "a number is NaN or infinite")                                    \
+  X(InvalidValue, "E0109", Input, "a value is out of its meaningful range")                      \
+  X(FileNotFound, "E0200", Input, "a referenced file does not exist")                            \
+  X(PathEscape, "E0201", Input, "a path is absolute or leaves the scene's folder")               \
+  X(UriScheme, "E0202", Input, "a URI uses a scheme other than data:")                           \
+  X(NotRegularFile, "E0203", Input, "a path names a directory, FIFO, device or socket")          \
+  X(FileTooLarge, "E0204", Input, "a file is larger than the compiler accepts")                  \
+  X(FileRead, "E0205", Io, "a file exists but cannot be read")                                   \
+  X(ModelFormat, "E0300", Input, "a model file is of a format the compiler does not import")     \
+  X(ModelMalformed, "E0301", Input, "a model file is malformed")                                 \
+  X(ModelUnsupported, "E0302", Input, "a model uses a feature the compiler does not support")    \
+  X(ModelRange, "E0303", Input, "a model's offset, count or index is out of range")              \
+  X(ModelEmpty, "E0304", Input, "a model has no triangles")                                      \
+  X(ModelDropped, "E0305", Input, "the importer dropped faces or counts disagree with the file") \
+  X(ModelIgnored, "W0306", Input, "a model feature is ignored")                                  \
+  X(ImageFormat, "E0400", Input, "an image is neither PNG nor JPEG")                             \
+  X(ImageMalformed, "E0401", Input, "an image cannot be decoded")                                \
+  X(ImageLimit, "E0402", Input, "an image has too many pixels")                                  \
+  X(CubeMapShape, "E0403", Input, "cube map faces are not square or differ in size")             \
+  X(OutputWrite, "E0500", Io, "the pack cannot be written")                                      \
+  X(Internal, "E0501", Internal, "an internal error (please report it)")                         \
+  X(PackInvalid, "E0600", Input, "a pack file fails verification")
+
+enum class Code : std::uint16_t {
+#define DIORAMA_X(id, str, cat, summary) id,
+  DIORAMA_DIAGNOSTICS(DIORAMA_X)
+#undef DIORAMA_X
+};
+
+struct CodeInfo {
+  Code code;
+  std::string_view id;       // "E0104"
+  Category category;
+  std::string_view summary;  // one line, for docs and --help
+};
+
+const CodeInfo& info(Code code);
+std::vector<CodeInfo> all_codes();
+
+enum class Severity : std::uint8_t { Error, Warning, Note };
+
+// A place in a file; line and column are 1-based, 0 when unknown (then only the path prints).
+struct SourceLoc {
+  std::string file;
+  int line = 0;
+  int column = 0;
+};
+
+struct Diagnostic {
+  Severity severity = Severity::Error;
+  Code code = Code::Internal;
+  SourceLoc loc;
+  std::string message;
+};
+
+class Diagnostics {
+ public:
+  void error(Code code, SourceLoc loc, std::string message);
+  void warning(Code code, SourceLoc loc, std::string message);
+  // A note explains the diagnostic before it (e.g. where a duplicate was first defined).
+  void note(SourceLoc loc, std::string message);
+
+  bool has_errors() const { return error_count_ > 0; }
+  std::size_t error_count() const { return error_count_; }
+  const std::vector<Diagnostic>& items() const { return items_; }
+  bool contains(Code code) const;
+  // The category of the most severe error, deciding the exit code: Internal over Io over Input.
+  Category worst_category() const;
+
+ private:
+  std::vector<Diagnostic> items_;
+  std::size_t error_count_ = 0;
+};
+
+// "path:line:col: error[E0104]: message" (line and column left out when unknown).
+std::string format(const Diagnostic& d);
+
+// Levenshtein distance, for "did you mean" suggestions.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+// The candidate closest to `name` if it is close enough to be a plausible typo, else "".
+std::string closest_match(std::string_view name, const std::vector<std::string>& candidates);
+
+}  // namespace diorama

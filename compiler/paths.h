@@ -1,0 +1,66 @@
+// Resolving the files a scene or a model refers to. Every referenced file must stay under the
+// scene's folder after decoding and after resolving symbolic links, must be a regular file
+// (checked before it is opened, so a FIFO or a device never blocks or streams forever), and
+// is read whole with a size cap.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "compiler/diagnostics.h"
+
+namespace diorama {
+
+struct PathPolicy {
+  std::filesystem::path root;  // canonical folder every reference must stay under
+  std::uint64_t max_file_bytes = 256ull << 20;
+};
+
+// Makes a policy rooted at the folder of `scene_file` (canonicalised).
+PathPolicy policy_for_scene(const std::filesystem::path& scene_file);
+
+struct ResolvedFile {
+  std::filesystem::path path;  // canonical
+  std::uint64_t size = 0;
+};
+
+// Resolves `reference` (a relative path as written in a scene or model file) against
+// `base_dir` (a folder under the policy root). Refuses absolute paths, URI schemes,
+// escapes from the root (lexically or through links), missing files and non-regular
+// files, each with its own code, reported at `at` with `what` naming the referrer
+// (e.g. "texture 'wood'").
+std::optional<ResolvedFile> resolve_file(const PathPolicy& policy,
+                                         const std::filesystem::path& base_dir,
+                                         std::string_view reference, const SourceLoc& at,
+                                         std::string_view what, Diagnostics& diags);
+
+// Reads a file the caller has already resolved, refusing it if it grew past the cap or
+// stopped being a regular file in between.
+std::optional<std::vector<std::uint8_t>> read_resolved(const PathPolicy& policy,
+                                                       const ResolvedFile& file,
+                                                       const SourceLoc& at,
+                                                       Diagnostics& diags);
+
+// Reads a file named on the command line (no root policy, but still regular files only and
+// capped in size). Errors are reported at the path itself.
+std::optional<std::vector<std::uint8_t>> read_input_file(const std::filesystem::path& path,
+                                                         std::uint64_t max_bytes, Code read_error,
+                                                         Diagnostics& diags);
+
+// Percent-decodes a URI reference (glTF URIs are URI-encoded). Returns nullopt on a
+// malformed escape or a decoded NUL.
+std::optional<std::string> percent_decode(std::string_view uri);
+
+// True when `reference` starts with a URI scheme ("http:", "file:", "data:" ...).
+bool has_uri_scheme(std::string_view reference);
+
+// Writes `bytes` to `target` atomically: a temporary file in the same folder, flushed, then
+// renamed over the target, so a failed or interrupted write leaves the old file untouched.
+bool write_file_atomically(const std::filesystem::path& target, const std::vector<std::uint8_t>& bytes,
+                           Diagnostics& diags);
+
+}  // namespace diorama

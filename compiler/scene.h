@@ -1,0 +1,180 @@
+// The scene as plain data: what the load and validate stages produce from a scene file and
+// what the import and bake stages consume. Units and conventions are those of
+// docs/scene-format.md: right-handed, y up, metres, degrees, seconds, linear RGB.
+// Every element keeps the place in the scene file it came from, for diagnostics.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "compiler/diagnostics.h"
+#include "pack/pack_format.h"
+
+namespace diorama {
+
+struct Rotation {
+  pack::RotationMode mode = pack::RotationMode::EulerXYZ;
+  glm::vec3 euler_degrees{0.0f};         // when mode == EulerXYZ
+  glm::quat quaternion{1, 0, 0, 0};      // when mode == Quaternion (glm order: w, x, y, z)
+};
+
+struct CameraDesc {
+  std::string name;
+  SourceLoc loc;
+  glm::vec3 position{0.0f, 1.0f, 5.0f};
+  std::optional<glm::vec3> look_at;  // exactly one of look_at and rotation rules
+  std::optional<Rotation> rotation;
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  float yfov_degrees = 50.0f;
+  float near_plane = 0.1f;
+  float far_plane = 1000.0f;
+  bool is_default = false;
+  // Set only by scene_for_model(): place the camera after import so it frames every entity.
+  bool frame_bounds = false;
+};
+
+struct LightDesc {
+  std::string name;
+  SourceLoc loc;
+  pack::LightKind kind = pack::LightKind::Point;
+  glm::vec3 color{1.0f};
+  float intensity = 1.0f;
+  glm::vec3 position{0.0f};
+  glm::vec3 direction{0.0f, -1.0f, 0.0f};  // the way the light travels
+  glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // constant, linear, quadratic
+};
+
+struct AmbientDesc {
+  glm::vec3 top{0.2f};
+  glm::vec3 bottom{0.05f};
+};
+
+struct SkyDesc {
+  enum class Kind { Color, Gradient, CubeFaces, Equirect };
+  Kind kind = Kind::Color;
+  SourceLoc loc;
+  glm::vec3 color{0.0f};
+  glm::vec3 top{0.0f};
+  glm::vec3 bottom{0.0f};
+  std::array<std::string, 6> faces;  // +x, -x, +y, -y, +z, -z, relative to the scene file
+  std::array<SourceLoc, 6> face_locs;
+  std::string equirect;  // relative to the scene file
+  SourceLoc equirect_loc;
+};
+
+struct PrimitiveDesc {
+  enum class Kind { Cube, Sphere, Plane, Cylinder, Torus };
+  Kind kind = Kind::Cube;
+  float size = 1.0f;          // cube edge, plane edge
+  float radius = 0.5f;        // sphere, cylinder
+  float height = 1.0f;        // cylinder
+  float major_radius = 0.5f;  // torus: centre of the tube
+  float minor_radius = 0.2f;  // torus: tube radius
+  int segments = 32;          // around the y axis (sphere, cylinder, torus ring)
+  int rings = 16;             // sphere latitude bands; torus tube segments
+};
+
+struct ImportOptions {
+  enum class UpAxis { Y, Z };
+  float scale = 1.0f;
+  UpAxis up = UpAxis::Y;  // Z: the file is z-up and is rotated to y-up
+  bool recompute_normals = false;
+};
+
+struct ModelDesc {
+  std::string name;
+  SourceLoc loc;
+  std::string file;  // relative to the scene file; empty for primitives
+  SourceLoc file_loc;
+  std::optional<PrimitiveDesc> primitive;
+  ImportOptions options;
+};
+
+struct TextureDesc {
+  std::string name;
+  SourceLoc loc;
+  std::string file;
+  SourceLoc file_loc;
+  pack::ColorSpace color_space = pack::ColorSpace::Srgb;
+  pack::Wrap wrap_s = pack::Wrap::Repeat;
+  pack::Wrap wrap_t = pack::Wrap::Repeat;
+  pack::Filter min_filter = pack::Filter::Linear;
+  pack::Filter mag_filter = pack::Filter::Linear;
+};
+
+struct MaterialDesc {
+  std::string name;
+  SourceLoc loc;
+  pack::Shading shading = pack::Shading::Lambert;
+  glm::vec3 diffuse{0.8f};
+  std::string diffuse_texture;  // a TextureDesc name, or empty
+  SourceLoc diffuse_texture_loc;
+  glm::vec3 specular{0.0f};
+  float shininess = 32.0f;
+  float reflectivity = 0.0f;
+};
+
+struct KeyframeDesc {
+  float time = 0.0f;
+  SourceLoc loc;
+  std::optional<glm::vec3> translate;
+  std::optional<Rotation> rotate;
+  std::optional<glm::vec3> scale;
+};
+
+struct AnimatorDesc {
+  pack::AnimatorKind kind = pack::AnimatorKind::Oscillate;
+  SourceLoc loc;
+  // oscillate
+  pack::Channel channel = pack::Channel::Translate;
+  int component = 0;  // 0, 1, 2 = x, y, z
+  float amplitude = 1.0f;
+  float frequency = 1.0f;   // Hz
+  float phase_degrees = 0.0f;
+  float offset = 0.0f;
+  // spin
+  glm::vec3 axis{0.0f, 1.0f, 0.0f};
+  float degrees_per_second = 90.0f;
+  // path
+  pack::PathMode mode = pack::PathMode::Loop;
+  std::vector<KeyframeDesc> keys;
+};
+
+struct EntityDesc {
+  std::string name;
+  SourceLoc loc;
+  std::string model;
+  SourceLoc model_loc;
+  std::string material;  // empty: the model's own materials
+  SourceLoc material_loc;
+  std::string parent;    // empty: a root entity
+  SourceLoc parent_loc;
+  glm::vec3 translate{0.0f};
+  Rotation rotate;
+  glm::vec3 scale{1.0f};
+  std::vector<AnimatorDesc> animators;
+};
+
+struct SceneDesc {
+  std::filesystem::path file;  // the scene file as given
+  std::filesystem::path root;  // its folder: every referenced file must stay under it
+  std::string name;
+  float duration = 10.0f;
+  float frame_rate = 30.0f;
+  std::vector<CameraDesc> cameras;
+  std::vector<LightDesc> lights;
+  AmbientDesc ambient;
+  SkyDesc sky;
+  std::vector<ModelDesc> models;
+  std::vector<TextureDesc> textures;
+  std::vector<MaterialDesc> materials;
+  std::vector<EntityDesc> entities;
+};
+
+}  // namespace diorama

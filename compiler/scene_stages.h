@@ -1,0 +1,55 @@
+// The front of the compiler: load, then validate (schema, then structure, then meaning).
+// Each stage appends diagnostics and returns nothing (nullopt / false) when it cannot
+// hand a usable result to the next.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include <yaml-cpp/yaml.h>
+
+#include "compiler/diagnostics.h"
+#include "compiler/scene.h"
+
+namespace diorama {
+
+struct SceneLimits {
+  std::uint64_t max_file_bytes = 16ull << 20;
+  std::size_t max_depth = 64;  // nesting of mappings and sequences
+};
+
+// A parsed scene file: the YAML tree (JSON files parse as YAML) with the marks of every node.
+struct SceneSource {
+  std::filesystem::path path;  // as given; diagnostics print it this way
+  YAML::Node root;
+};
+
+// compiler/scene_load.cpp: reads the file (regular file, size cap), rejects too-deep nesting
+// before parsing, parses YAML or JSON. E0100, E0101, E0103.
+std::optional<SceneSource> load_scene(const std::filesystem::path& file, const SceneLimits& limits,
+                                      Diagnostics& diags);
+
+// compiler/scene_schema.cpp: checks the tree against schemas/scene.schema.json (embedded at
+// build time); every violation is an E0102 at the offending node. Returns true when valid.
+bool check_schema(const SceneSource& source, Diagnostics& diags);
+
+// compiler/scene_parse.cpp: turns a schema-valid tree into a SceneDesc, filling defaults.
+// E0108 for non-finite numbers.
+std::optional<SceneDesc> parse_scene(const SceneSource& source, Diagnostics& diags);
+
+// compiler/scene_check.cpp: what a schema cannot say. Names resolve (E0104 with "did you
+// mean"), names are unique per kind (E0105), no parent cycles (E0106), keyframe times
+// increase (E0107), values make sense (E0109: near < far, non-zero axes, one default
+// camera, ...), and every referenced file resolves under the scene folder (E02xx).
+void check_scene(const SceneDesc& scene, Diagnostics& diags);
+
+// All of the above in order, stopping after the first stage that fails.
+std::optional<SceneDesc> load_and_validate(const std::filesystem::path& file, const SceneLimits& limits,
+                                           Diagnostics& diags);
+
+// compiler/model_scene.cpp: a scene showing one model file: one entity, a camera that frames
+// the model's bounds once they are known (CameraDesc::frame_bounds), a default light and a
+// neutral sky. For `diorama-compile duck.glb -o duck.pack`.
+SceneDesc scene_for_model(const std::filesystem::path& model_file);
+
+}  // namespace diorama

@@ -1,0 +1,69 @@
+// A pack held in memory as plain arrays of records: what the writer serialises and what the
+// reader hands back after verification.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pack/pack_format.h"
+
+namespace diorama::pack {
+
+// Owning form, built by the compiler.
+struct PackContents {
+  SceneRecord scene{};
+  std::vector<CameraRecord> cameras;
+  std::vector<LightRecord> lights;
+  std::vector<TextureRecord> textures;
+  std::vector<MaterialRecord> materials;
+  std::vector<MeshRecord> meshes;
+  std::vector<ModelRecord> models;
+  std::vector<PartRecord> parts;
+  std::vector<EntityRecord> entities;
+  std::vector<AnimatorRecord> animators;
+  std::vector<KeyframeRecord> keyframes;
+  std::string strings;                      // the Strings blob
+  std::vector<std::uint8_t> vertex_data;    // Vertex records, each mesh 16-byte aligned
+  std::vector<std::uint8_t> index_data;     // uint32 little-endian, each mesh 16-byte aligned
+  std::vector<std::uint8_t> texel_data;     // RGBA8
+};
+
+// Appends strings to a Strings blob, storing each distinct string once.
+class StringTable {
+ public:
+  explicit StringTable(std::string& blob) : blob_(blob) {}
+  StringRef add(std::string_view s);
+
+ private:
+  std::string& blob_;
+};
+
+// Non-owning form, returned by the reader: records are decoded copies (small), blobs are
+// views into the caller's buffer, which must outlive the view.
+struct PackView {
+  Header header{};
+  SceneRecord scene{};
+  std::vector<CameraRecord> cameras;
+  std::vector<LightRecord> lights;
+  std::vector<TextureRecord> textures;
+  std::vector<MaterialRecord> materials;
+  std::vector<MeshRecord> meshes;
+  std::vector<ModelRecord> models;
+  std::vector<PartRecord> parts;
+  std::vector<EntityRecord> entities;
+  std::vector<AnimatorRecord> animators;
+  std::vector<KeyframeRecord> keyframes;
+  std::vector<SectionEntry> sections;  // as found in the file, for --info
+  std::string_view strings;
+  std::span<const std::uint8_t> vertex_data;
+  std::span<const std::uint8_t> index_data;
+  std::span<const std::uint8_t> texel_data;
+
+  // A verified StringRef's text.
+  std::string_view str(StringRef r) const { return strings.substr(r.offset, r.length); }
+};
+
+}  // namespace diorama::pack
