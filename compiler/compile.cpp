@@ -1,1 +1,61 @@
-// PLACEHOLDER: to be written
+#include "compiler/compile.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "pack/pack_reader.h"
+#include "pack/pack_writer.h"
+
+namespace diorama {
+
+bool is_model_file(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* e : {".gltf", ".glb", ".obj", ".off", ".ply", ".stl"})
+    if (ext == e) return true;
+  return false;
+}
+
+std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags) {
+  // load → validate
+  std::optional<SceneDesc> scene;
+  if (is_model_file(options.input)) {
+    scene = scene_for_model(options.input);
+    check_scene(*scene, diags);  // the model file must exist and be readable like any other
+    if (diags.has_errors()) return std::nullopt;
+  } else {
+    scene = load_and_validate(options.input, options.scene_limits, diags);
+    if (!scene || diags.has_errors()) return std::nullopt;
+  }
+
+  // import: every model, reporting every failure before giving up.
+  PathPolicy policy = policy_for_scene(scene->file);
+  policy.max_file_bytes = options.max_file_bytes;
+  std::vector<ImportedModel> models;
+  models.reserve(scene->models.size());
+  for (const ModelDesc& m : scene->models) {
+    ImportContext ctx{policy, options.image_limits, options.max_json_depth, m.primitive ? m.loc : m.file_loc, diags};
+    auto imported = import_model(m, *scene, ctx);
+    models.push_back(imported ? std::move(*imported) : ImportedModel{});
+  }
+  if (diags.has_errors()) return std::nullopt;
+
+  // bake → write
+  auto contents = bake(*scene, models, policy, options.image_limits, diags);
+  if (!contents) return std::nullopt;
+  std::vector<std::uint8_t> bytes = pack::write_pack(*contents);
+
+  // The compiler's own output goes through the same verifier the player uses: a pack that
+  // would be refused at load time is a compiler bug and must not be written.
+  const pack::ReadResult check = pack::read_pack(bytes);
+  if (const auto* failure = std::get_if<pack::ReadFailure>(&check)) {
+    diags.error(Code::Internal, {options.output.string(), 0, 0},
+                "the baked pack fails verification (" + std::string(pack::read_error_name(failure->code)) + " at byte " +
+                    std::to_string(failure->offset) + ": " + failure->message + ")");
+    return std::nullopt;
+  }
+  if (!write_file_atomically(options.output, bytes, diags)) return std::nullopt;
+  return bytes;
+}
+
+}  // namespace diorama

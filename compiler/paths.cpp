@@ -1,1 +1,293 @@
-// PLACEHOLDER: to be written
+#include "compiler/paths.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <random>
+#include <system_error>
+
+namespace diorama {
+namespace fs = std::filesystem;
+namespace {
+
+bool is_under(const fs::path& path, const fs::path& root) {
+  auto p = path.begin();
+  for (auto r = root.begin(); r != root.end(); ++r, ++p) {
+    if (r->empty()) continue;  // a trailing separator on root
+    if (p == path.end() || *p != *r) return false;
+  }
+  return true;
+}
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+// Reads an already opened descriptor to the end, refusing more than `max_bytes`.
+std::optional<std::vector<std::uint8_t>> read_fd(int fd, std::uint64_t expected, std::uint64_t max_bytes,
+                                                 const std::string& name, const SourceLoc& at,
+                                                 Diagnostics& diags) {
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes.reserve(static_cast<std::size_t>(expected));
+    std::uint8_t chunk[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd, chunk, sizeof chunk);
+      if (n == 0) break;
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        diags.error(Code::FileRead, at, "cannot read '" + name + "': " + errno_text(errno));
+        return std::nullopt;
+      }
+      if (bytes.size() + static_cast<std::uint64_t>(n) > max_bytes) {
+        diags.error(Code::FileTooLarge, at,
+                    "'" + name + "' is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+        return std::nullopt;
+      }
+      bytes.insert(bytes.end(), chunk, chunk + n);
+    }
+  } catch (const std::bad_alloc&) {
+    diags.error(Code::FileTooLarge, at, "not enough memory to read '" + name + "'");
+    return std::nullopt;
+  }
+  return bytes;
+}
+
+// Opens `path` for reading without following a final symbolic link and without blocking
+// (a FIFO swapped in after the stat must not hang us), then re-checks it is a regular file.
+std::optional<std::vector<std::uint8_t>> open_and_read(const fs::path& path, std::uint64_t max_bytes,
+                                                       Code read_error, const SourceLoc& at,
+                                                       Diagnostics& diags, bool follow_links) {
+  const std::string name = path.string();
+  int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC;
+  if (!follow_links) flags |= O_NOFOLLOW;
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == ENOENT) {
+      diags.error(Code::FileNotFound, at, "'" + name + "' does not exist");
+    } else {
+      diags.error(read_error, at, "cannot open '" + name + "': " + errno_text(err));
+    }
+    return std::nullopt;
+  }
+  struct stat st {};
+  std::optional<std::vector<std::uint8_t>> result;
+  if (::fstat(fd, &st) != 0) {
+    diags.error(read_error, at, "cannot stat '" + name + "': " + errno_text(errno));
+  } else if (!S_ISREG(st.st_mode)) {
+    diags.error(Code::NotRegularFile, at, "'" + name + "' is not a regular file");
+  } else if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+    diags.error(Code::FileTooLarge, at,
+                "'" + name + "' is " + std::to_string(st.st_size) + " bytes, more than the limit of " +
+                    std::to_string(max_bytes));
+  } else {
+    // Regular files never block; clear O_NONBLOCK anyway so reads behave normally.
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    result = read_fd(fd, static_cast<std::uint64_t>(st.st_size), max_bytes, name, at, diags);
+  }
+  ::close(fd);
+  return result;
+}
+
+const char* file_kind(const fs::file_status& st) {
+  switch (st.type()) {
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::socket: return "a socket";
+    default: return "not a regular file";
+  }
+}
+
+}  // namespace
+
+PathPolicy policy_for_scene(const fs::path& scene_file) {
+  std::error_code ec;
+  fs::path dir = fs::absolute(scene_file, ec).parent_path();
+  fs::path canonical = fs::weakly_canonical(dir, ec);
+  PathPolicy policy;
+  policy.root = ec ? dir.lexically_normal() : canonical;
+  return policy;
+}
+
+bool has_uri_scheme(std::string_view ref) {
+  // RFC 3986: scheme = ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":"
+  if (ref.empty() || !std::isalpha(static_cast<unsigned char>(ref[0]))) return false;
+  for (std::size_t i = 1; i < ref.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(ref[i]);
+    if (c == ':') return true;
+    if (!std::isalnum(c) && c != '+' && c != '-' && c != '.') return false;
+  }
+  return false;
+}
+
+std::optional<std::string> percent_decode(std::string_view uri) {
+  std::string out;
+  out.reserve(uri.size());
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] != '%') {
+      if (uri[i] == '\0') return std::nullopt;
+      out += uri[i];
+      continue;
+    }
+    if (i + 2 >= uri.size()) return std::nullopt;
+    const int hi = hex(uri[i + 1]);
+    const int lo = hex(uri[i + 2]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    const char c = static_cast<char>(hi * 16 + lo);
+    if (c == '\0') return std::nullopt;
+    out += c;
+    i += 2;
+  }
+  return out;
+}
+
+std::optional<ResolvedFile> resolve_file(const PathPolicy& policy, const fs::path& base_dir,
+                                         std::string_view reference, const SourceLoc& at,
+                                         std::string_view what, Diagnostics& diags) {
+  const std::string ref(reference);
+  const std::string who(what);
+  if (ref.empty()) {
+    diags.error(Code::FileNotFound, at, who + ": the file name is empty");
+    return std::nullopt;
+  }
+  if (ref.find('\0') != std::string::npos) {
+    diags.error(Code::PathEscape, at, who + ": the path contains a NUL byte");
+    return std::nullopt;
+  }
+  if (has_uri_scheme(ref)) {
+    const std::string scheme = ref.substr(0, ref.find(':'));
+    diags.error(Code::UriScheme, at,
+                who + ": '" + ref + "' uses the URI scheme '" + scheme +
+                    ":'; only relative paths (and data: URIs inside glTF files) are allowed");
+    return std::nullopt;
+  }
+  const fs::path rel(ref);
+  if (rel.is_absolute() || ref.front() == '/' || ref.front() == '\\') {
+    diags.error(Code::PathEscape, at,
+                who + ": '" + ref + "' is an absolute path; paths are relative to the scene's folder");
+    return std::nullopt;
+  }
+
+  // The base folder is canonicalised first so that the lexical check below compares like
+  // with like when the scene's folder is itself reached through a link.
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(fs::absolute(base_dir, ec), ec);
+  const fs::path joined = (base / rel).lexically_normal();
+  if (!is_under(joined, policy.root)) {
+    diags.error(Code::PathEscape, at,
+                who + ": '" + ref + "' leaves the scene's folder " + policy.root.string());
+    return std::nullopt;
+  }
+
+  // symlink_status first: the name must exist at all (a dangling link is "not found").
+  const fs::file_status link_st = fs::symlink_status(joined, ec);
+  if (ec || !fs::exists(link_st)) {
+    diags.error(Code::FileNotFound, at, who + ": '" + ref + "' does not exist (looked for " + joined.string() + ")");
+    return std::nullopt;
+  }
+  const fs::path canonical = fs::canonical(joined, ec);
+  if (ec) {
+    diags.error(Code::FileNotFound, at, who + ": '" + ref + "' cannot be resolved: " + ec.message());
+    return std::nullopt;
+  }
+  if (!is_under(canonical, policy.root)) {
+    diags.error(Code::PathEscape, at,
+                who + ": '" + ref + "' resolves through a link to " + canonical.string() +
+                    ", outside the scene's folder " + policy.root.string());
+    return std::nullopt;
+  }
+  // stat, never open, decides: opening a FIFO would block and a device could stream forever.
+  const fs::file_status st = fs::status(canonical, ec);
+  if (ec || st.type() != fs::file_type::regular) {
+    diags.error(Code::NotRegularFile, at, who + ": '" + ref + "' is " + file_kind(st) + ", not a regular file");
+    return std::nullopt;
+  }
+  const std::uintmax_t size = fs::file_size(canonical, ec);
+  if (ec) {
+    diags.error(Code::FileRead, at, who + ": cannot read the size of '" + ref + "': " + ec.message());
+    return std::nullopt;
+  }
+  if (size > policy.max_file_bytes) {
+    diags.error(Code::FileTooLarge, at,
+                who + ": '" + ref + "' is " + std::to_string(size) + " bytes, more than the limit of " +
+                    std::to_string(policy.max_file_bytes));
+    return std::nullopt;
+  }
+  return ResolvedFile{canonical, static_cast<std::uint64_t>(size)};
+}
+
+std::optional<std::vector<std::uint8_t>> read_resolved(const PathPolicy& policy, const ResolvedFile& file,
+                                                       const SourceLoc& at, Diagnostics& diags) {
+  // The canonical path has no links left in it, so refusing to follow one catches a swap.
+  return open_and_read(file.path, policy.max_file_bytes, Code::FileRead, at, diags, false);
+}
+
+std::optional<std::vector<std::uint8_t>> read_input_file(const fs::path& path, std::uint64_t max_bytes,
+                                                         Code read_error, Diagnostics& diags) {
+  const SourceLoc at{path.string(), 0, 0};
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) {
+    diags.error(Code::FileNotFound, at, "no such file");
+    return std::nullopt;
+  }
+  if (st.type() != fs::file_type::regular) {
+    diags.error(Code::NotRegularFile, at, std::string("is ") + file_kind(st) + ", not a regular file");
+    return std::nullopt;
+  }
+  return open_and_read(path, max_bytes, read_error, at, diags, true);
+}
+
+bool write_file_atomically(const fs::path& target, const std::vector<std::uint8_t>& bytes, Diagnostics& diags) {
+  const SourceLoc at{target.string(), 0, 0};
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  // The temporary name only needs to be unlikely to collide; its randomness never reaches
+  // the output bytes, so determinism is unaffected.
+  std::random_device rd;
+  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp-" + std::to_string(rd()));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    diags.error(Code::OutputWrite, at, "cannot create a temporary file in " + dir.string() + ": " + errno_text(errno));
+    return false;
+  }
+  std::size_t done = 0;
+  bool ok = true;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      diags.error(Code::OutputWrite, at, "cannot write: " + errno_text(errno));
+      ok = false;
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (ok && ::fsync(fd) != 0) {
+    diags.error(Code::OutputWrite, at, "cannot flush to disk: " + errno_text(errno));
+    ok = false;
+  }
+  if (::close(fd) != 0 && ok) {
+    diags.error(Code::OutputWrite, at, "cannot close: " + errno_text(errno));
+    ok = false;
+  }
+  if (ok && std::rename(tmp.c_str(), target.c_str()) != 0) {
+    diags.error(Code::OutputWrite, at, "cannot rename the temporary file into place: " + errno_text(errno));
+    ok = false;
+  }
+  if (!ok) ::unlink(tmp.c_str());
+  return ok;
+}
+
+}  // namespace diorama

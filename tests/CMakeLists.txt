@@ -31,5 +31,5 @@ diorama_test(scene_test scene_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
 
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
-target_link_libraries(compile_test PRIVATE diorama_compiler)
+target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 add_dependencies(compile_test diorama-compile)

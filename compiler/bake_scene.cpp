@@ -1,0 +1,244 @@
+// The scene half of baking: cameras, lights, sky colours, entities and their animators.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "compiler/bake_internal.h"
+
+namespace diorama::bake_detail {
+namespace {
+
+std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+std::array<float, 4> arr(const glm::quat& q) { return {q.x, q.y, q.z, q.w}; }
+
+glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
+  const float len = glm::length(v);
+  return len > 1e-12f ? v / len : fallback;
+}
+
+// World-from-camera rotation for a camera at `eye` looking at `target`; the camera looks
+// down its -z axis with +y as close to `up` as the view direction allows.
+glm::quat look_rotation(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up) {
+  const glm::vec3 forward = safe_normalize(target - eye, {0, 0, -1});
+  glm::vec3 u = safe_normalize(up, {0, 1, 0});
+  // Looking straight along `up` leaves the roll undefined: pick another up (validation
+  // warns about nothing here because a top-down camera is a reasonable thing to ask for).
+  if (std::abs(glm::dot(forward, u)) > 0.9999f) u = std::abs(forward.z) < 0.9f ? glm::vec3(0, 0, -1) : glm::vec3(1, 0, 0);
+  const glm::vec3 right = glm::normalize(glm::cross(forward, u));
+  const glm::vec3 cam_up = glm::cross(right, forward);
+  const glm::mat3 basis(right, cam_up, -forward);  // columns: camera x, y, z in world space
+  return glm::normalize(glm::quat_cast(basis));
+}
+
+// Entities in an order where every parent precedes its children, otherwise keeping file
+// order (the reader requires parent < child; validation has already refused cycles).
+std::vector<std::size_t> parent_first_order(const SceneDesc& scene) {
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < scene.entities.size(); ++i) index.emplace(scene.entities[i].name, i);
+  std::vector<std::size_t> order;
+  std::vector<int> state(scene.entities.size(), 0);  // 0 new, 1 on the stack, 2 placed
+  for (std::size_t start = 0; start < scene.entities.size(); ++start) {
+    std::vector<std::size_t> chain;
+    for (std::size_t i = start; state[i] == 0;) {
+      state[i] = 1;
+      chain.push_back(i);
+      const auto p = scene.entities[i].parent.empty() ? index.end() : index.find(scene.entities[i].parent);
+      if (p == index.end()) break;
+      i = p->second;
+    }
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      state[*it] = 2;
+      order.push_back(*it);
+    }
+  }
+  return order;
+}
+
+pack::AnimatorRecord bake_animator(const AnimatorDesc& a, pack::PackContents& out) {
+  pack::AnimatorRecord r{};
+  r.kind = static_cast<std::uint32_t>(a.kind);
+  r.channel = static_cast<std::uint32_t>(a.channel);
+  r.component = static_cast<std::uint32_t>(a.component);
+  r.path_mode = static_cast<std::uint32_t>(a.mode);
+  r.amplitude = a.amplitude;
+  r.frequency = a.frequency;
+  r.phase_radians = static_cast<float>(a.phase_degrees * std::numbers::pi / 180.0);
+  r.offset = a.offset;
+  r.axis = arr(safe_normalize(a.axis, {0, 1, 0}));
+  r.degrees_per_second = a.degrees_per_second;
+  r.track_first = {pack::kNone, pack::kNone, pack::kNone};
+  r.track_count = {0, 0, 0};
+  if (a.kind != pack::AnimatorKind::Path) return r;
+
+  // One contiguous track per channel; keyframes that omit a channel simply do not add to it.
+  for (std::uint32_t channel = 0; channel < 3; ++channel) {
+    const auto first = static_cast<std::uint32_t>(out.keyframes.size());
+    glm::quat previous{1, 0, 0, 0};
+    for (const KeyframeDesc& k : a.keys) {
+      pack::KeyframeRecord key{};
+      key.time = k.time;
+      if (channel == 0 && k.translate) {
+        key.value = {k.translate->x, k.translate->y, k.translate->z, 0.0f};
+      } else if (channel == 2 && k.scale) {
+        key.value = {k.scale->x, k.scale->y, k.scale->z, 0.0f};
+      } else if (channel == 1 && k.rotate) {
+        glm::quat q = glm::normalize(to_quat(*k.rotate));
+        // q and -q are the same rotation; keep neighbours in one hemisphere so slerp takes
+        // the short way round.
+        if (out.keyframes.size() > first && glm::dot(q, previous) < 0.0f) q = -q;
+        previous = q;
+        key.value = arr(q);
+      } else {
+        continue;
+      }
+      out.keyframes.push_back(key);
+    }
+    const auto count = static_cast<std::uint32_t>(out.keyframes.size()) - first;
+    if (count > 0) {
+      r.track_first[channel] = first;
+      r.track_count[channel] = count;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+glm::quat to_quat(const Rotation& r) {
+  if (r.mode == pack::RotationMode::Quaternion) return glm::normalize(r.quaternion);
+  const glm::vec3 rad = glm::radians(r.euler_degrees);
+  // R = Rz * Ry * Rx: rotate about x first, then y, then z (all about the parent's axes).
+  return glm::angleAxis(rad.z, glm::vec3(0, 0, 1)) * glm::angleAxis(rad.y, glm::vec3(0, 1, 0)) *
+         glm::angleAxis(rad.x, glm::vec3(1, 0, 0));
+}
+
+glm::mat4 local_matrix(const EntityDesc& e) {
+  return glm::translate(glm::mat4(1.0f), e.translate) * glm::mat4_cast(to_quat(e.rotate)) *
+         glm::scale(glm::mat4(1.0f), e.scale);
+}
+
+void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std::uint32_t>& material_index,
+                        const std::vector<Bounds>& model_bounds, pack::PackContents& out,
+                        pack::StringTable& strings, Diagnostics& /*diags*/) {
+  std::map<std::string, std::size_t> model_index;
+  for (std::size_t i = 0; i < scene.models.size(); ++i) model_index.emplace(scene.models[i].name, i);
+
+  // Entities, parents first; world matrices at t = 0 give the bounds a framing camera needs.
+  const std::vector<std::size_t> order = parent_first_order(scene);
+  std::map<std::string, std::uint32_t> entity_record;
+  std::vector<glm::mat4> world(scene.entities.size(), glm::mat4(1.0f));
+  Bounds scene_bounds;
+  for (std::size_t i : order) {
+    const EntityDesc& e = scene.entities[i];
+    pack::EntityRecord r{};
+    r.name = strings.add(e.name);
+    r.parent = pack::kNone;
+    glm::mat4 parent_world(1.0f);
+    if (!e.parent.empty()) {
+      r.parent = entity_record.at(e.parent);
+      parent_world = world[r.parent];
+    }
+    const std::size_t m = model_index.at(e.model);
+    r.model = static_cast<std::uint32_t>(m);
+    r.material = e.material.empty() ? pack::kNone : material_index.at(e.material);
+    r.rotation_mode = static_cast<std::uint32_t>(e.rotate.mode);
+    r.translate = arr(e.translate);
+    r.euler_degrees = arr(e.rotate.euler_degrees);
+    r.rotation = arr(to_quat(e.rotate));
+    r.scale = arr(e.scale);
+    r.first_animator = static_cast<std::uint32_t>(out.animators.size());
+    r.animator_count = static_cast<std::uint32_t>(e.animators.size());
+    for (const AnimatorDesc& a : e.animators) out.animators.push_back(bake_animator(a, out));
+
+    const auto record = static_cast<std::uint32_t>(out.entities.size());
+    entity_record.emplace(e.name, record);
+    world[record] = parent_world * local_matrix(e);
+    out.entities.push_back(r);
+
+    const Bounds& b = model_bounds[m];
+    if (b.empty) continue;
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::vec3 p((corner & 1) ? b.max.x : b.min.x, (corner & 2) ? b.max.y : b.min.y,
+                        (corner & 4) ? b.max.z : b.min.z);
+      const glm::vec3 w = glm::vec3(world[record] * glm::vec4(p, 1.0f));
+      scene_bounds.min = scene_bounds.empty ? w : glm::min(scene_bounds.min, w);
+      scene_bounds.max = scene_bounds.empty ? w : glm::max(scene_bounds.max, w);
+      scene_bounds.empty = false;
+    }
+  }
+
+  // Cameras. A scene without one (or a model compiled on its own) gets a camera that frames
+  // everything, looking slightly down from the front, so any pack can be looked at.
+  std::vector<CameraDesc> cameras = scene.cameras;
+  if (cameras.empty()) {
+    CameraDesc c;
+    c.name = "default";
+    c.frame_bounds = true;
+    cameras.push_back(c);
+  }
+  out.scene.default_camera = 0;
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    CameraDesc c = cameras[i];
+    if (c.frame_bounds) {
+      const glm::vec3 centre = scene_bounds.empty ? glm::vec3(0) : (scene_bounds.min + scene_bounds.max) * 0.5f;
+      const float radius =
+          scene_bounds.empty ? 1.0f : std::max(0.5f * glm::length(scene_bounds.max - scene_bounds.min), 1e-3f);
+      const float half_fov = glm::radians(c.yfov_degrees) * 0.5f;
+      const float distance = radius / std::sin(half_fov) * 1.1f;
+      c.position = centre + glm::normalize(glm::vec3(0.0f, 0.35f, 1.0f)) * distance;
+      c.look_at = centre;
+      c.rotation.reset();
+      c.near_plane = std::max(distance - radius * 2.0f, distance * 0.01f);
+      c.far_plane = distance + radius * 4.0f;
+    }
+    pack::CameraRecord r{};
+    r.name = strings.add(c.name);
+    r.position = arr(c.position);
+    r.yfov_degrees = c.yfov_degrees;
+    r.rotation = arr(c.look_at ? look_rotation(c.position, *c.look_at, c.up)
+                               : (c.rotation ? to_quat(*c.rotation) : glm::quat(1, 0, 0, 0)));
+    r.near_plane = c.near_plane;
+    r.far_plane = c.far_plane;
+    if (c.is_default) out.scene.default_camera = static_cast<std::uint32_t>(i);
+    out.cameras.push_back(r);
+  }
+
+  for (const LightDesc& l : scene.lights) {
+    pack::LightRecord r{};
+    r.name = strings.add(l.name);
+    r.kind = static_cast<std::uint32_t>(l.kind);
+    r.intensity = l.intensity;
+    r.color = arr(l.color);
+    r.position = arr(l.position);
+    r.direction = arr(safe_normalize(l.direction, {0, -1, 0}));
+    r.attenuation = arr(l.attenuation);
+    out.lights.push_back(r);
+  }
+
+  pack::SceneRecord& s = out.scene;
+  s.name = strings.add(scene.name);
+  s.duration = scene.duration;
+  s.frame_rate = scene.frame_rate;
+  s.ambient_top = arr(scene.ambient.top);
+  s.ambient_bottom = arr(scene.ambient.bottom);
+  switch (scene.sky.kind) {
+    case SkyDesc::Kind::Color:
+      s.sky_kind = static_cast<std::uint32_t>(pack::SkyKind::Color);
+      s.sky_color = arr(scene.sky.color);
+      break;
+    case SkyDesc::Kind::Gradient:
+      s.sky_kind = static_cast<std::uint32_t>(pack::SkyKind::Gradient);
+      s.sky_top = arr(scene.sky.top);
+      s.sky_bottom = arr(scene.sky.bottom);
+      break;
+    case SkyDesc::Kind::CubeFaces:
+    case SkyDesc::Kind::Equirect:
+      s.sky_kind = static_cast<std::uint32_t>(pack::SkyKind::Environment);
+      break;
+  }
+}
+
+}  // namespace diorama::bake_detail

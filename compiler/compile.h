@@ -1,0 +1,44 @@
+// The compiler pipeline: load → validate → import → bake → write. Each stage is a free
+// function over plain structs; compile() runs them in order and is all main() calls.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "compiler/diagnostics.h"
+#include "compiler/image.h"
+#include "compiler/import.h"
+#include "compiler/scene.h"
+#include "compiler/scene_stages.h"
+#include "pack/pack_contents.h"
+
+namespace diorama {
+
+struct CompileOptions {
+  std::filesystem::path input;   // a scene file (.yaml, .yml, .json) or a model file
+  std::filesystem::path output;  // the pack to write
+  SceneLimits scene_limits;
+  ImageLimits image_limits;
+  std::uint64_t max_file_bytes = 256ull << 20;  // any one referenced file
+  std::size_t max_json_depth = 64;              // glTF JSON nesting
+};
+
+// True when `path` names a model file rather than a scene (by extension).
+bool is_model_file(const std::filesystem::path& path);
+
+// compiler/bake.cpp: turns the validated scene and its imported models (one per
+// scene.models entry, same order) into pack records. Stores identical meshes and identical
+// textures (same baked bytes and sampler settings) once. Reads and decodes the scene's
+// textures and sky images. Returns nullopt when an error was reported.
+std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
+                                       const PathPolicy& policy, const ImageLimits& limits,
+                                       Diagnostics& diags);
+
+// Runs the whole pipeline and writes the pack atomically. Returns the written pack's bytes
+// (for the caller's summary) or nullopt when an error was reported; the previous file at
+// options.output is untouched on failure.
+std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags);
+
+}  // namespace diorama

@@ -1,0 +1,32 @@
+// The summary `diorama-compile` prints after a compile and for `--info PACK`: sections,
+// record counts, sizes and what deduplication saved.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "pack/pack_contents.h"
+
+namespace diorama {
+
+struct PackSummary {
+  std::uint64_t bytes = 0;  // the whole file
+  std::uint64_t meshes = 0, textures = 0, materials = 0, entities = 0, models = 0, parts = 0;
+  std::uint64_t cameras = 0, lights = 0, animators = 0, keyframes = 0;
+  std::uint64_t triangles = 0, vertices = 0;
+  std::uint64_t vertex_bytes = 0, index_bytes = 0, texel_bytes = 0;
+  // Bytes that storing every reference to a mesh (by a part) or to a texture (by a material
+  // or the sky) separately would have added: what sharing saved.
+  std::uint64_t dedup_saved_bytes = 0;
+  std::uint64_t shared_meshes = 0;    // meshes referenced more than once
+  std::uint64_t shared_textures = 0;  // textures referenced more than once
+};
+
+PackSummary summarize(const pack::PackView& view);
+
+// Human-readable, several lines, ending in a newline.
+std::string summary_text(const pack::PackView& view, const PackSummary& summary);
+// One JSON object with at least the keys meshes, textures, materials, entities and bytes.
+std::string summary_json(const pack::PackView& view, const PackSummary& summary);
+
+}  // namespace diorama

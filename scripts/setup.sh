@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs what Diorama needs to build and test, from Debian's packages. Idempotent: installs
+# only what is missing, and touches nothing when everything is there. Uses sudo when not root.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config
+  libglm-dev libopenmesh-dev libtinygltf-dev nlohmann-json3-dev
+  libyaml-cpp-dev libvalijson-dev libstb-dev libxxhash-dev
+  googletest libgtest-dev libbenchmark-dev
+  gltfpack
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "setup: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+echo "setup: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
