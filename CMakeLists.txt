@@ -37,6 +37,7 @@ pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
 
 add_subdirectory(pack)
 add_subdirectory(compiler)
+add_subdirectory(tools)
 
 if(DIORAMA_BUILD_TESTS)
   enable_testing()
