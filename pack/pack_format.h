@@ -22,6 +22,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace diorama::pack {
 
@@ -252,59 +253,64 @@ struct KeyframeRecord {
 // ---------------------------------------------------------------------------------------------
 // Field lists: the one place that says in which order the bytes of a record are written.
 // visit_fields(record, f) calls f on every field in file order; the writer and the reader
-// both walk these, so a field added here is written and read alike.
+// both walk these, so a field added here is written and read alike. They are constexpr so the
+// size checks at the end of this file run at compile time.
 
-template <class F> void visit_fields(Header& r, F&& f) {
+template <class F> constexpr void visit_fields(Header& r, F&& f) {
   f(r.magic); f(r.version_major); f(r.version_minor); f(r.flags); f(r.file_size); f(r.checksum);
   f(r.section_count); f(r.section_table_offset); f(r.reserved);
 }
-template <class F> void visit_fields(SectionEntry& r, F&& f) {
+template <class F> constexpr void visit_fields(SectionEntry& r, F&& f) {
   f(r.kind); f(r.record_size); f(r.offset); f(r.size); f(r.count);
 }
-template <class F> void visit_fields(StringRef& r, F&& f) { f(r.offset); f(r.length); }
-template <class F> void visit_fields(SceneRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(StringRef& r, F&& f) { f(r.offset); f(r.length); }
+template <class F> constexpr void visit_fields(SceneRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.duration); f(r.frame_rate); f(r.default_camera); f(r.sky_kind);
   f(r.sky_color); f(r.environment); f(r.sky_top); f(r.pad0); f(r.sky_bottom); f(r.pad1);
   f(r.ambient_top); f(r.pad2); f(r.ambient_bottom); f(r.pad3);
 }
-template <class F> void visit_fields(CameraRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(CameraRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.position); f(r.yfov_degrees); f(r.rotation); f(r.near_plane);
   f(r.far_plane); f(r.pad);
 }
-template <class F> void visit_fields(LightRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(LightRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.kind); f(r.intensity); f(r.color); f(r.pad0); f(r.position);
   f(r.pad1); f(r.direction); f(r.pad2); f(r.attenuation); f(r.pad3);
 }
-template <class F> void visit_fields(TextureRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(TextureRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.kind); f(r.width); f(r.height); f(r.faces); f(r.mip_count);
   f(r.color_space); f(r.wrap_s); f(r.wrap_t); f(r.min_filter); f(r.mag_filter);
   f(r.data_offset); f(r.data_size);
 }
-template <class F> void visit_fields(MaterialRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(MaterialRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.shading); f(r.diffuse_texture); f(r.diffuse); f(r.shininess);
   f(r.specular); f(r.reflectivity);
 }
-template <class F> void visit_fields(Vertex& r, F&& f) { f(r.position); f(r.normal); f(r.uv); }
-template <class F> void visit_fields(MeshRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(Vertex& r, F&& f) {
+  f(r.position); f(r.normal); f(r.uv);
+}
+template <class F> constexpr void visit_fields(MeshRecord& r, F&& f) {
   f(r.vertex_offset); f(r.vertex_count); f(r.index_count); f(r.index_offset); f(r.bounds_min);
   f(r.pad0); f(r.bounds_max); f(r.pad1);
 }
-template <class F> void visit_fields(ModelRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(ModelRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.first_part); f(r.part_count); f(r.bounds_min); f(r.pad0);
   f(r.bounds_max); f(r.pad1);
 }
-template <class F> void visit_fields(PartRecord& r, F&& f) { f(r.mesh); f(r.material); f(r.transform); }
-template <class F> void visit_fields(EntityRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(PartRecord& r, F&& f) {
+  f(r.mesh); f(r.material); f(r.transform);
+}
+template <class F> constexpr void visit_fields(EntityRecord& r, F&& f) {
   visit_fields(r.name, f); f(r.parent); f(r.model); f(r.material); f(r.rotation_mode);
   f(r.translate); f(r.first_animator); f(r.euler_degrees); f(r.animator_count); f(r.rotation);
   f(r.scale); f(r.pad0);
 }
-template <class F> void visit_fields(AnimatorRecord& r, F&& f) {
+template <class F> constexpr void visit_fields(AnimatorRecord& r, F&& f) {
   f(r.kind); f(r.channel); f(r.component); f(r.path_mode); f(r.amplitude); f(r.frequency);
   f(r.phase_radians); f(r.offset); f(r.axis); f(r.degrees_per_second); f(r.track_first);
   f(r.track_count);
 }
-template <class F> void visit_fields(KeyframeRecord& r, F&& f) { f(r.time); f(r.value); }
+template <class F> constexpr void visit_fields(KeyframeRecord& r, F&& f) { f(r.time); f(r.value); }
 
 // Which section holds which record type.
 template <class R> struct SectionOf;
@@ -319,6 +325,24 @@ template <> struct SectionOf<PartRecord> { static constexpr SectionKind kind = S
 template <> struct SectionOf<EntityRecord> { static constexpr SectionKind kind = SectionKind::Entities; };
 template <> struct SectionOf<AnimatorRecord> { static constexpr SectionKind kind = SectionKind::Animators; };
 template <> struct SectionOf<KeyframeRecord> { static constexpr SectionKind kind = SectionKind::Keyframes; };
+
+// Bytes a field or record takes on disk, summed over its field list: what a section's
+// record_size holds. Independent of the struct layout the compiler chose.
+template <class T> struct IsStdArray : std::false_type {};
+template <class T, std::size_t N> struct IsStdArray<std::array<T, N>> : std::true_type {};
+template <class T> constexpr std::size_t field_size() {
+  if constexpr (IsStdArray<T>::value) {
+    return std::tuple_size<T>::value * field_size<typename T::value_type>();
+  } else {
+    return sizeof(T);
+  }
+}
+template <class R> constexpr std::size_t serialized_size() {
+  R r{};
+  std::size_t n = 0;
+  visit_fields(r, [&n](auto& field) { n += field_size<std::remove_cvref_t<decltype(field)>>(); });
+  return n;
+}
 
 // Largest texture edge a pack may hold; the compiler enforces it before decoding.
 inline constexpr std::uint32_t kMaxTextureSize = 16384;
@@ -365,6 +389,27 @@ DIORAMA_PACK_SIZE(EntityRecord, 88);
 DIORAMA_PACK_SIZE(AnimatorRecord, 72);
 DIORAMA_PACK_SIZE(KeyframeRecord, 20);
 #undef DIORAMA_PACK_SIZE
+
+// A field missing from a visit_fields list would silently vanish from the file; agreement with
+// the pinned struct sizes proves every byte is visited.
+#define DIORAMA_PACK_VISITS_ALL(T) \
+  static_assert(serialized_size<T>() == sizeof(T), "visit_fields(" #T ") misses a field")
+DIORAMA_PACK_VISITS_ALL(Header);
+DIORAMA_PACK_VISITS_ALL(SectionEntry);
+DIORAMA_PACK_VISITS_ALL(StringRef);
+DIORAMA_PACK_VISITS_ALL(SceneRecord);
+DIORAMA_PACK_VISITS_ALL(CameraRecord);
+DIORAMA_PACK_VISITS_ALL(LightRecord);
+DIORAMA_PACK_VISITS_ALL(TextureRecord);
+DIORAMA_PACK_VISITS_ALL(MaterialRecord);
+DIORAMA_PACK_VISITS_ALL(Vertex);
+DIORAMA_PACK_VISITS_ALL(MeshRecord);
+DIORAMA_PACK_VISITS_ALL(ModelRecord);
+DIORAMA_PACK_VISITS_ALL(PartRecord);
+DIORAMA_PACK_VISITS_ALL(EntityRecord);
+DIORAMA_PACK_VISITS_ALL(AnimatorRecord);
+DIORAMA_PACK_VISITS_ALL(KeyframeRecord);
+#undef DIORAMA_PACK_VISITS_ALL
 
 static_assert(offsetof(Header, checksum) == 24);
 static_assert(offsetof(Header, section_table_offset) == 36);
