@@ -17,7 +17,8 @@ add_library(diorama_image STATIC image.cpp)
 target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings PkgConfig::STB)
 
 add_library(diorama_import STATIC
-  import.cpp import_gltf.cpp gltf_validate.cpp import_mesh.cpp primitives.cpp mesh_util.cpp)
+  import.cpp import_gltf.cpp gltf_validate.cpp gltf_validate_mesh.cpp gltf_validate_nodes.cpp
+  gltf_resources.cpp gltf_extract.cpp import_mesh.cpp mesh_formats.cpp primitives.cpp mesh_util.cpp)
 target_link_libraries(diorama_import
   PUBLIC diorama_base diorama_image glm::glm
   PRIVATE diorama_warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OPENMESH)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -76,10 +77,14 @@ std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDes
                                           ImportContext& ctx);
 
 // Mesh helpers (compiler/mesh_util.cpp).
-// Area-weighted smooth vertex normals from the triangles; degenerate ones get (0, 1, 0).
+// Area-weighted smooth vertex normals from the triangles, shared by vertices at one position;
+// degenerate ones get (0, 1, 0).
 void compute_normals(MeshData& mesh);
 // True when every position, normal and uv is finite.
 bool all_finite(const MeshData& mesh);
 void mesh_bounds(const MeshData& mesh, glm::vec3& min, glm::vec3& max);
+// Splits one polygon, corners in order, into triangles of corner indices (appended to `out`)
+// with the polygon's winding: a fan when convex, ear clipping otherwise.
+void triangulate_polygon(std::span<const glm::vec3> corners, std::vector<std::uint32_t>& out);
 
 }  // namespace diorama
