@@ -17,6 +17,11 @@ option(DIORAMA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 # Warnings apply to our targets only, never to third-party headers.
 add_library(diorama_warnings INTERFACE)
 target_compile_options(diorama_warnings INTERFACE -Wall -Wextra -Wshadow)
+# GCC 12 at -O2 and above reports -Wrestrict inside libstdc++'s own std::string operator+
+# (GCC bug 105329, a false positive); it would make every optimised -Werror build fail.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(diorama_warnings INTERFACE -Wno-restrict)
+endif()
 if(DIORAMA_WERROR)
   target_compile_options(diorama_warnings INTERFACE -Werror)
 endif()

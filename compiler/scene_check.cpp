@@ -1,1 +1,285 @@
-// PLACEHOLDER: to be written
+// The check stage: what no single value can say. Names are unique per kind and resolve,
+// parents form a forest, keyframes are in order, values agree with each other, and every
+// referenced file is a regular file under the scene's folder. Every problem is reported; the
+// order is by kind of check, then by file order, so the output is the same run to run.
+#include <algorithm>
+#include <charconv>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "compiler/paths.h"
+#include "compiler/scene_stages.h"
+
+namespace diorama {
+namespace {
+
+// What a shading needs besides its own parameters. New shadings without needs add nothing.
+struct ShadingNeeds {
+  pack::Shading shading;
+  std::string_view name;
+  bool diffuse_texture;
+  bool environment;
+};
+constexpr ShadingNeeds kShadingNeeds[] = {
+    {pack::Shading::PhongHemisphereTexture, "phong_hemisphere_texture", true, false},
+    {pack::Shading::PhongEnvironment, "phong_environment", false, true},
+};
+
+constexpr std::size_t kListedNames = 8;  // in "the models are: ..." when nothing is close
+
+template <class Desc>
+std::vector<std::string> names_of(const std::vector<Desc>& items) {
+  std::vector<std::string> out;
+  out.reserve(items.size());
+  for (const Desc& d : items) out.push_back(d.name);
+  return out;
+}
+
+std::string format_number(float v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
+class Checker {
+ public:
+  Checker(const SceneDesc& scene, Diagnostics& diags) : scene_(scene), diags_(diags) {}
+
+  void run() {
+    duplicates("camera", scene_.cameras);
+    duplicates("light", scene_.lights);
+    duplicates("model", scene_.models);
+    duplicates("texture", scene_.textures);
+    duplicates("material", scene_.materials);
+    duplicates("entity", scene_.entities);
+    references();
+    parent_cycles();
+    keyframes();
+    cameras();
+    materials();
+    animators();
+    files();
+  }
+
+ private:
+  template <class Desc>
+  void duplicates(std::string_view kind, const std::vector<Desc>& items) {
+    std::unordered_map<std::string, const Desc*> first;
+    for (const Desc& d : items) {
+      const auto [it, inserted] = first.emplace(d.name, &d);
+      if (inserted) continue;
+      diags_.error(Code::DuplicateName, d.loc,
+                   std::string(kind) + " '" + d.name + "' is defined more than once");
+      diags_.note(it->second->loc, "'" + d.name + "' was first defined here");
+    }
+  }
+
+  struct Names {
+    std::vector<std::string> list;  // file order, for suggestions
+    std::unordered_set<std::string> set;
+  };
+
+  template <class Desc>
+  static Names names(const std::vector<Desc>& items) {
+    Names n;
+    n.list = names_of(items);
+    n.set.insert(n.list.begin(), n.list.end());
+    return n;
+  }
+
+  void reference(const std::string& name, const SourceLoc& at, const std::string& who, std::string_view kind,
+                 std::string_view plural, const Names& names) {
+    if (names.set.count(name) != 0) return;
+    const std::vector<std::string>& known = names.list;
+    std::string message = who + " uses " + std::string(kind) + " '" + name + "', which is not defined";
+    // A suggestion compares the name with every candidate; thousands of misses against
+    // thousands of names would take minutes, and the first suggestions are the useful ones.
+    const std::string guess = suggestions_left_ > 0 ? (--suggestions_left_, closest_match(name, known)) : "";
+    if (!guess.empty()) {
+      message += " (did you mean '" + guess + "'?)";
+    } else if (known.empty()) {
+      message += "; the scene defines no " + std::string(plural);
+    } else {
+      message += "; the " + std::string(plural) + " are ";
+      for (std::size_t i = 0; i < known.size() && i < kListedNames; ++i) {
+        message += (i > 0 ? ", '" : "'") + known[i] + "'";
+      }
+      if (known.size() > kListedNames) message += ", ...";
+    }
+    diags_.error(Code::UnknownReference, at, message);
+  }
+
+  void references() {
+    const Names models = names(scene_.models);
+    const Names materials = names(scene_.materials);
+    const Names textures = names(scene_.textures);
+    const Names entities = names(scene_.entities);
+    for (const MaterialDesc& m : scene_.materials) {
+      if (!m.diffuse_texture.empty()) {
+        reference(m.diffuse_texture, m.diffuse_texture_loc, "material '" + m.name + "'", "texture", "textures",
+                  textures);
+      }
+    }
+    for (const EntityDesc& e : scene_.entities) {
+      const std::string who = "entity '" + e.name + "'";
+      reference(e.model, e.model_loc, who, "model", "models", models);
+      if (!e.material.empty()) reference(e.material, e.material_loc, who, "material", "materials", materials);
+      // An entity parented to itself is a cycle, reported as one.
+      if (!e.parent.empty() && e.parent != e.name) {
+        reference(e.parent, e.parent_loc, who, "parent entity", "entities", entities);
+      }
+    }
+  }
+
+  // Each entity has at most one parent, so following parents from any entity either ends at a
+  // root or enters exactly one cycle; marking visited entities reports each cycle once.
+  void parent_cycles() {
+    const std::size_t n = scene_.entities.size();
+    std::unordered_map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < n; ++i) index.emplace(scene_.entities[i].name, i);
+    constexpr std::size_t kNoParent = static_cast<std::size_t>(-1);
+    std::vector<std::size_t> parent(n, kNoParent);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto it = index.find(scene_.entities[i].parent);
+      if (!scene_.entities[i].parent.empty() && it != index.end()) parent[i] = it->second;
+    }
+    enum : unsigned char { kUnseen, kOnPath, kDone };
+    std::vector<unsigned char> state(n, kUnseen);
+    for (std::size_t start = 0; start < n; ++start) {
+      std::vector<std::size_t> path;
+      std::size_t at = start;
+      while (at != kNoParent && state[at] == kUnseen) {
+        state[at] = kOnPath;
+        path.push_back(at);
+        at = parent[at];
+      }
+      if (at != kNoParent && state[at] == kOnPath) {
+        std::vector<std::size_t> cycle(std::find(path.begin(), path.end(), at), path.end());
+        // Name the cycle from its member that comes first in the file.
+        std::rotate(cycle.begin(), std::min_element(cycle.begin(), cycle.end()), cycle.end());
+        const EntityDesc& first = scene_.entities[cycle.front()];
+        std::string chain;
+        for (const std::size_t i : cycle) chain += "'" + scene_.entities[i].name + "' → ";
+        chain += "'" + first.name + "'";
+        diags_.error(Code::ParentCycle, first.parent_loc,
+                     cycle.size() == 1 ? "entity '" + first.name + "' is its own parent"
+                                       : "entity parents form a cycle: " + chain);
+      }
+      for (const std::size_t i : path) state[i] = kDone;
+    }
+  }
+
+  void keyframes() {
+    for (const EntityDesc& e : scene_.entities) {
+      for (std::size_t a = 0; a < e.animators.size(); ++a) {
+        const std::vector<KeyframeDesc>& keys = e.animators[a].keys;
+        if (e.animators[a].kind != pack::AnimatorKind::Path) continue;
+        for (std::size_t k = 1; k < keys.size(); ++k) {
+          if (keys[k].time > keys[k - 1].time) continue;
+          diags_.error(Code::KeyframeOrder, keys[k].loc,
+                       "entity '" + e.name + "', animator " + std::to_string(a + 1) + ": keyframe " +
+                           std::to_string(k + 1) + " is at " + format_number(keys[k].time) +
+                           " s, not after the keyframe before it at " + format_number(keys[k - 1].time) +
+                           " s; times must strictly increase");
+        }
+      }
+    }
+  }
+
+  void cameras() {
+    const CameraDesc* first_default = nullptr;
+    for (const CameraDesc& c : scene_.cameras) {
+      const std::string who = "camera '" + c.name + "'";
+      if (c.is_default) {
+        if (first_default) {
+          diags_.error(Code::InvalidValue, c.loc,
+                       who + " and camera '" + first_default->name + "' are both marked default; at most one may be");
+        } else {
+          first_default = &c;
+        }
+      }
+      if (!(c.near_plane < c.far_plane)) {
+        diags_.error(Code::InvalidValue, c.loc,
+                     who + ": near (" + format_number(c.near_plane) + ") must be less than far (" +
+                         format_number(c.far_plane) + ")");
+      }
+      if (!c.look_at) continue;
+      const glm::vec3 view = *c.look_at - c.position;
+      if (glm::dot(view, view) == 0.0f) {
+        diags_.error(Code::InvalidValue, c.loc, who + ": look_at is the camera's own position, so it gives no direction");
+      } else if (glm::dot(c.up, c.up) > 0.0f && glm::length(glm::cross(glm::normalize(view), glm::normalize(c.up))) < 1e-6f) {
+        diags_.error(Code::InvalidValue, c.loc, who + ": up is parallel to the direction from position to look_at");
+      }
+    }
+  }
+
+  void materials() {
+    const bool environment =
+        scene_.sky.kind == SkyDesc::Kind::CubeFaces || scene_.sky.kind == SkyDesc::Kind::Equirect;
+    for (const MaterialDesc& m : scene_.materials) {
+      for (const ShadingNeeds& needs : kShadingNeeds) {
+        if (needs.shading != m.shading) continue;
+        const std::string who = "material '" + m.name + "': shading " + std::string(needs.name);
+        if (needs.diffuse_texture && m.diffuse_texture.empty()) {
+          diags_.error(Code::InvalidValue, m.loc, who + " needs a diffuse_texture");
+        }
+        if (needs.environment && !environment) {
+          diags_.error(Code::InvalidValue, m.loc,
+                       who + " reflects the environment, but the sky has none (give sky: {environment: ...})");
+        }
+      }
+    }
+  }
+
+  void animators() {
+    for (const EntityDesc& e : scene_.entities) {
+      for (const AnimatorDesc& a : e.animators) {
+        if (a.kind != pack::AnimatorKind::Oscillate || a.channel != pack::Channel::Rotate) continue;
+        if (e.rotate.mode == pack::RotationMode::EulerXYZ) continue;
+        diags_.error(Code::InvalidValue, a.loc,
+                     "entity '" + e.name + "': oscillating rotate." + std::string(1, char('x' + a.component)) +
+                         " needs the entity's rotate as Euler angles [x, y, z], not a quaternion");
+      }
+    }
+  }
+
+  void files() {
+    const PathPolicy policy = policy_for_scene(scene_.file);
+    auto resolve = [&](const std::string& ref, const SourceLoc& at, const std::string& what) {
+      resolve_file(policy, scene_.root, ref, at, what, diags_);
+    };
+    for (const ModelDesc& m : scene_.models) {
+      if (!m.primitive) resolve(m.file, m.file_loc, "model '" + m.name + "'");
+    }
+    for (const TextureDesc& t : scene_.textures) resolve(t.file, t.file_loc, "texture '" + t.name + "'");
+    if (scene_.sky.kind == SkyDesc::Kind::CubeFaces) {
+      static constexpr std::string_view kFaces[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+      for (std::size_t i = 0; i < 6; ++i) {
+        resolve(scene_.sky.faces[i], scene_.sky.face_locs[i], "sky face '" + std::string(kFaces[i]) + "'");
+      }
+    } else if (scene_.sky.kind == SkyDesc::Kind::Equirect) {
+      resolve(scene_.sky.equirect, scene_.sky.equirect_loc, "sky environment");
+    }
+  }
+
+  const SceneDesc& scene_;
+  Diagnostics& diags_;
+  std::size_t suggestions_left_ = 100;
+};
+
+}  // namespace
+
+void check_scene(const SceneDesc& scene, Diagnostics& diags) {
+  try {
+    Checker(scene, diags).run();
+  } catch (const std::bad_alloc&) {
+    diags.error(Code::SceneLimit, {scene.file.string(), 0, 0}, "not enough memory to check the scene");
+  } catch (const std::exception& e) {
+    diags.error(Code::Internal, {scene.file.string(), 0, 0}, std::string("checking the scene failed: ") + e.what());
+  }
+}
+
+}  // namespace diorama

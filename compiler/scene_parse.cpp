@@ -1,1 +1,644 @@
-// PLACEHOLDER: to be written
+// The parse stage: a schema-valid tree to a SceneDesc, with the format's defaults filled in.
+// It also judges every value that can be judged on its own (a positive near plane, a
+// non-zero axis), because here the value's own line and column are still known; what needs
+// two values or two elements (near < far, references) is check_scene's.
+//
+// The walk does not trust the schema stage to have run: a value of the wrong shape is an
+// E0102 here too, never an exception.
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "compiler/scene_stages.h"
+
+namespace diorama {
+namespace {
+
+// The shading catalogue's names, in step with the schema's `shading` enum (a test checks).
+constexpr std::pair<std::string_view, pack::Shading> kShadings[] = {
+    {"lambert", pack::Shading::Lambert},
+    {"phong", pack::Shading::Phong},
+    {"phong_hemisphere_texture", pack::Shading::PhongHemisphereTexture},
+    {"phong_environment", pack::Shading::PhongEnvironment},
+};
+static_assert(std::size(kShadings) == pack::kShadingCount, "every pack::Shading needs a scene name");
+
+constexpr std::pair<std::string_view, PrimitiveDesc::Kind> kPrimitives[] = {
+    {"cube", PrimitiveDesc::Kind::Cube},         {"sphere", PrimitiveDesc::Kind::Sphere},
+    {"plane", PrimitiveDesc::Kind::Plane},       {"cylinder", PrimitiveDesc::Kind::Cylinder},
+    {"torus", PrimitiveDesc::Kind::Torus},
+};
+constexpr std::pair<std::string_view, pack::Wrap> kWraps[] = {
+    {"repeat", pack::Wrap::Repeat}, {"clamp", pack::Wrap::ClampToEdge}, {"mirror", pack::Wrap::MirroredRepeat}};
+constexpr std::pair<std::string_view, pack::Filter> kFilters[] = {
+    {"linear", pack::Filter::Linear}, {"nearest", pack::Filter::Nearest}};
+constexpr std::pair<std::string_view, pack::ColorSpace> kColorSpaces[] = {
+    {"srgb", pack::ColorSpace::Srgb}, {"linear", pack::ColorSpace::Linear}};
+constexpr std::pair<std::string_view, pack::LightKind> kLightKinds[] = {
+    {"point", pack::LightKind::Point}, {"directional", pack::LightKind::Directional}};
+constexpr std::pair<std::string_view, pack::PathMode> kPathModes[] = {
+    {"loop", pack::PathMode::Loop}, {"once", pack::PathMode::Once}, {"pingpong", pack::PathMode::PingPong}};
+constexpr std::pair<std::string_view, pack::Channel> kChannels[] = {
+    {"translate", pack::Channel::Translate}, {"rotate", pack::Channel::Rotate}, {"scale", pack::Channel::Scale}};
+
+constexpr int kMaxSegments = 1024;
+
+// JSON's decimal numbers plus YAML's .inf and .nan; scene_schema.cpp types scalars with the
+// same function, so what the schema calls a number is one here.
+std::optional<double> number_value(std::string_view s) {
+  bool negative = false;
+  if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
+    negative = s[0] == '-';
+    s.remove_prefix(1);
+  }
+  if (s == ".inf" || s == ".Inf" || s == ".INF") {
+    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  }
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+  if (s.empty() || !((s[0] >= '0' && s[0] <= '9') || s[0] == '.')) return std::nullopt;
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (ec == std::errc::result_out_of_range) value = std::numeric_limits<double>::infinity();
+  else if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return negative ? -value : value;
+}
+
+std::string format_number(float v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
+bool plain_name(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-';
+  });
+}
+
+std::string join(const std::string& prefix, const std::string& key) {
+  const std::string k = plain_name(key) ? key : "'" + key + "'";
+  return prefix.empty() ? k : prefix + "." + k;
+}
+
+std::string join(const std::string& prefix, std::size_t index) { return prefix + "[" + std::to_string(index) + "]"; }
+
+class Parser {
+ public:
+  Parser(const SceneSource& source, Diagnostics& diags) : source_(source), diags_(diags) {}
+
+  std::optional<SceneDesc> run() {
+    SceneDesc scene;
+    scene.file = source_.path;
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(source_.path, ec);
+    scene.root = (ec ? source_.path : absolute).lexically_normal().parent_path();
+    scene.name = source_.path.stem().string();
+    if (!source_.root.IsMap()) {
+      wrong_shape(source_.root, "top level", "a mapping");
+      return std::nullopt;
+    }
+    for (auto it = source_.root.begin(); it != source_.root.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      const YAML::Node v = it->second;  // a copy: `it->` yields a temporary
+      if (key == "scene") {
+        parse_settings(v, scene);
+      } else if (key == "cameras") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.cameras.push_back(parse_camera(k, n, p));
+        });
+      } else if (key == "lights") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.lights.push_back(parse_light(k, n, p));
+        });
+      } else if (key == "ambient") {
+        each_field(v, key, [&](const std::string& f, const YAML::Node& n, const std::string& p) {
+          if (f == "top") color(n, p, scene.ambient.top);
+          if (f == "bottom") color(n, p, scene.ambient.bottom);
+        });
+      } else if (key == "sky") {
+        parse_sky(v, key, scene.sky);
+      } else if (key == "models") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.models.push_back(parse_model(k, n, p));
+        });
+      } else if (key == "textures") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.textures.push_back(parse_texture(k, n, p));
+        });
+      } else if (key == "materials") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.materials.push_back(parse_material(k, n, p));
+        });
+      } else if (key == "entities") {
+        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+          scene.entities.push_back(parse_entity(k, n, p));
+        });
+      }
+    }
+    const bool any_default = std::any_of(scene.cameras.begin(), scene.cameras.end(),
+                                         [](const CameraDesc& c) { return c.is_default; });
+    if (!any_default && !scene.cameras.empty()) scene.cameras.front().is_default = true;
+    if (unusable_) return std::nullopt;
+    return scene;
+  }
+
+ private:
+  // ----- locations and reports
+
+  SourceLoc loc(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    if (m.line < 0) return {source_.path.string(), 0, 0};
+    return {source_.path.string(), m.line + 1, m.column + 1};
+  }
+
+  void wrong_shape(const YAML::Node& n, const std::string& path, std::string_view expected) {
+    diags_.error(Code::SceneSchema, loc(n), path + ": expected " + std::string(expected));
+    unusable_ = true;
+  }
+
+  void invalid(const YAML::Node& n, const std::string& message) { diags_.error(Code::InvalidValue, loc(n), message); }
+
+  // ----- walking mappings in file order
+
+  template <class F>
+  void each_field(const YAML::Node& map, const std::string& path, F&& f) {
+    if (!map.IsMap()) return wrong_shape(map, path, "a mapping");
+    for (auto it = map.begin(); it != map.end(); ++it) f(it->first.Scalar(), it->second, join(path, it->first.Scalar()));
+  }
+
+  // Named elements keep duplicates (check_scene reports them) and their key's place.
+  template <class F>
+  void each_named(const YAML::Node& map, const std::string& path, F&& f) {
+    if (!map.IsMap()) return wrong_shape(map, path, "a mapping");
+    for (auto it = map.begin(); it != map.end(); ++it) f(it->first, it->second, join(path, it->first.Scalar()));
+  }
+
+  // ----- values
+
+  bool number(const YAML::Node& n, const std::string& path, double& out) {
+    const std::optional<double> v = n.IsScalar() && n.Tag() != "!" ? number_value(n.Scalar()) : std::nullopt;
+    if (!v) {
+      wrong_shape(n, path, "a number");
+      return false;
+    }
+    // Floats are 32-bit from here on; a double too large for one is as unusable as .inf.
+    if (!std::isfinite(*v) || !std::isfinite(static_cast<float>(*v))) {
+      diags_.error(Code::NonFinite, loc(n),
+                   path + ": '" + n.Scalar() + "' is " +
+                       (std::isfinite(*v) ? "too large for a 32-bit float" : "not a finite number"));
+      unusable_ = true;
+      return false;
+    }
+    out = *v;
+    return true;
+  }
+
+  bool real(const YAML::Node& n, const std::string& path, float& out) {
+    double v = 0.0;
+    if (!number(n, path, v)) return false;
+    out = static_cast<float>(v);
+    return true;
+  }
+
+  bool integer(const YAML::Node& n, const std::string& path, int& out) {
+    double v = 0.0;
+    if (!number(n, path, v)) return false;
+    if (std::trunc(v) != v) {
+      wrong_shape(n, path, "a whole number");
+      return false;
+    }
+    // Out-of-range values keep their sign so that the range check below still reports them.
+    out = static_cast<int>(std::clamp(v, double(std::numeric_limits<int>::min()), double(std::numeric_limits<int>::max())));
+    return true;
+  }
+
+  void at_least(const YAML::Node& n, const std::string& path, float& out, float minimum, bool exclusive) {
+    if (!real(n, path, out)) return;
+    if (exclusive ? !(out > minimum) : !(out >= minimum)) {
+      invalid(n, path + ": must be " + (exclusive ? "greater than " : "at least ") + format_number(minimum) +
+                     ", found " + format_number(out));
+    }
+  }
+
+  void boolean(const YAML::Node& n, const std::string& path, bool& out) {
+    const std::string& s = n.IsScalar() && n.Tag() != "!" ? n.Scalar() : std::string();
+    if (s == "true" || s == "True" || s == "TRUE") out = true;
+    else if (s == "false" || s == "False" || s == "FALSE") out = false;
+    else wrong_shape(n, path, "true or false");
+  }
+
+  void text(const YAML::Node& n, const std::string& path, std::string& out) {
+    if (!n.IsScalar()) return wrong_shape(n, path, "a string");
+    out = n.Scalar();
+  }
+
+  template <class E, std::size_t N>
+  void choice(const YAML::Node& n, const std::string& path, const std::pair<std::string_view, E> (&table)[N], E& out) {
+    if (n.IsScalar()) {
+      for (const auto& [name, value] : table) {
+        if (n.Scalar() == name) {
+          out = value;
+          return;
+        }
+      }
+    }
+    wrong_shape(n, path, "one of the names the schema lists");
+  }
+
+  bool vec(const YAML::Node& n, const std::string& path, float* out, std::size_t count) {
+    if (!n.IsSequence() || n.size() != count) {
+      wrong_shape(n, path, "an array of " + std::to_string(count) + " numbers");
+      return false;
+    }
+    bool ok = true;
+    std::size_t i = 0;
+    for (const YAML::Node& item : n) {
+      ok = real(item, join(path, i), out[i]) && ok;
+      ++i;
+    }
+    return ok;
+  }
+
+  bool vec3(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+    glm::vec3 v(0.0f);
+    if (!vec(n, path, &v.x, 3)) return false;
+    out = v;
+    return true;
+  }
+
+  void color(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+    if (!vec3(n, path, out)) return;
+    if (out.r < 0.0f || out.g < 0.0f || out.b < 0.0f) invalid(n, path + ": colour components must be at least 0");
+  }
+
+  // A direction or axis: zero has none; the compiler normalises the rest.
+  void direction(const YAML::Node& n, const std::string& path, glm::vec3& out, bool normalise) {
+    if (!vec3(n, path, out)) return;
+    if (glm::dot(out, out) == 0.0f) return invalid(n, path + ": must not be [0, 0, 0]; it gives a direction");
+    if (normalise) out = glm::normalize(out);
+  }
+
+  void rotation(const YAML::Node& n, const std::string& path, Rotation& out) {
+    if (n.IsSequence()) {
+      out.mode = pack::RotationMode::EulerXYZ;
+      vec3(n, path, out.euler_degrees);
+      return;
+    }
+    if (!n.IsMap()) return wrong_shape(n, path, "Euler angles [x, y, z] or {quaternion: [x, y, z, w]}");
+    each_field(n, path, [&](const std::string& f, const YAML::Node& q, const std::string& p) {
+      if (f != "quaternion") return;
+      float xyzw[4] = {0, 0, 0, 1};
+      if (!vec(q, p, xyzw, 4)) return;
+      out.mode = pack::RotationMode::Quaternion;
+      out.quaternion = glm::quat(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+      if (glm::length(out.quaternion) == 0.0f) return invalid(q, p + ": a rotation quaternion must not be zero");
+      out.quaternion = glm::normalize(out.quaternion);
+    });
+  }
+
+  void scale(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+    if (n.IsSequence()) {
+      vec3(n, path, out);
+      return;
+    }
+    float s = 1.0f;
+    if (real(n, path, s)) out = glm::vec3(s);
+  }
+
+  // ----- the scene's parts
+
+  void parse_settings(const YAML::Node& n, SceneDesc& scene) {
+    each_field(n, "scene", [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "name") text(v, p, scene.name);
+      if (f == "duration") at_least(v, p, scene.duration, 0.0f, true);
+      if (f == "frame_rate") at_least(v, p, scene.frame_rate, 0.0f, true);
+    });
+  }
+
+  CameraDesc parse_camera(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    CameraDesc c;
+    c.name = key.Scalar();
+    c.loc = loc(key);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "position") vec3(v, p, c.position);
+      if (f == "look_at") vec3(v, p, c.look_at.emplace(0.0f));
+      if (f == "rotation") rotation(v, p, c.rotation.emplace());
+      if (f == "up") direction(v, p, c.up, false);
+      if (f == "fov" && real(v, p, c.yfov_degrees) && !(c.yfov_degrees > 0.0f && c.yfov_degrees < 180.0f)) {
+        invalid(v, p + ": the vertical field of view must be between 0 and 180 degrees, found " +
+                       format_number(c.yfov_degrees));
+      }
+      if (f == "near") at_least(v, p, c.near_plane, 0.0f, true);
+      if (f == "far") at_least(v, p, c.far_plane, 0.0f, true);
+      if (f == "default") boolean(v, p, c.is_default);
+    });
+    return c;
+  }
+
+  LightDesc parse_light(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    LightDesc l;
+    l.name = key.Scalar();
+    l.loc = loc(key);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "type") choice(v, p, kLightKinds, l.kind);
+      if (f == "color") color(v, p, l.color);
+      if (f == "intensity") at_least(v, p, l.intensity, 0.0f, false);
+      if (f == "position") vec3(v, p, l.position);
+      if (f == "direction") direction(v, p, l.direction, true);
+      if (f == "attenuation") parse_attenuation(v, p, l.attenuation);
+    });
+    return l;
+  }
+
+  void parse_attenuation(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "constant") at_least(v, p, out.x, 0.0f, false);
+      if (f == "linear") at_least(v, p, out.y, 0.0f, false);
+      if (f == "quadratic") at_least(v, p, out.z, 0.0f, false);
+    });
+    if (out.x == 0.0f && out.y == 0.0f && out.z == 0.0f) {
+      invalid(n, path + ": at least one term must be positive, or the light is infinitely bright at its position");
+    }
+  }
+
+  void parse_sky(const YAML::Node& n, const std::string& path, SkyDesc& sky) {
+    sky.loc = loc(n);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "color") {
+        sky.kind = SkyDesc::Kind::Color;
+        color(v, p, sky.color);
+      } else if (f == "gradient") {
+        sky.kind = SkyDesc::Kind::Gradient;
+        each_field(v, p, [&](const std::string& g, const YAML::Node& c, const std::string& q) {
+          if (g == "top") color(c, q, sky.top);
+          if (g == "bottom") color(c, q, sky.bottom);
+        });
+      } else if (f == "environment") {
+        each_field(v, p, [&](const std::string& e, const YAML::Node& c, const std::string& q) {
+          if (e == "equirect") {
+            sky.kind = SkyDesc::Kind::Equirect;
+            text(c, q, sky.equirect);
+            sky.equirect_loc = loc(c);
+          } else if (e == "faces") {
+            sky.kind = SkyDesc::Kind::CubeFaces;
+            parse_faces(c, q, sky);
+          }
+        });
+      }
+    });
+  }
+
+  void parse_faces(const YAML::Node& n, const std::string& path, SkyDesc& sky) {
+    static constexpr std::string_view kFaces[6] = {"px", "nx", "py", "ny", "pz", "nz"};  // the pack's face order
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      for (std::size_t i = 0; i < 6; ++i) {
+        if (f == kFaces[i]) {
+          text(v, p, sky.faces[i]);
+          sky.face_locs[i] = loc(v);
+        }
+      }
+    });
+  }
+
+  ModelDesc parse_model(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    ModelDesc m;
+    m.name = key.Scalar();
+    m.loc = loc(key);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "file") {
+        text(v, p, m.file);
+        m.file_loc = loc(v);
+      } else if (f == "primitive") {
+        m.primitive = parse_primitive(v, p);
+      } else if (f == "import") {
+        each_field(v, p, [&](const std::string& g, const YAML::Node& o, const std::string& q) {
+          if (g == "scale") at_least(o, q, m.options.scale, 0.0f, true);
+          if (g == "up_axis") {
+            constexpr std::pair<std::string_view, ImportOptions::UpAxis> kAxes[] = {
+                {"y", ImportOptions::UpAxis::Y}, {"z", ImportOptions::UpAxis::Z}};
+            choice(o, q, kAxes, m.options.up);
+          }
+          if (g == "recompute_normals") boolean(o, q, m.options.recompute_normals);
+        });
+      }
+    });
+    return m;
+  }
+
+  void count(const YAML::Node& n, const std::string& path, int& out, int minimum) {
+    if (integer(n, path, out) && (out < minimum || out > kMaxSegments)) {
+      invalid(n, path + ": must be between " + std::to_string(minimum) + " and " + std::to_string(kMaxSegments) +
+                     ", found " + n.Scalar());
+    }
+  }
+
+  PrimitiveDesc parse_primitive(const YAML::Node& n, const std::string& path) {
+    PrimitiveDesc d;
+    YAML::Node rings(YAML::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "type") choice(v, p, kPrimitives, d.kind);
+      if (f == "size") at_least(v, p, d.size, 0.0f, true);
+      if (f == "radius") at_least(v, p, d.radius, 0.0f, true);
+      if (f == "height") at_least(v, p, d.height, 0.0f, true);
+      if (f == "major_radius") at_least(v, p, d.major_radius, 0.0f, true);
+      if (f == "minor_radius") at_least(v, p, d.minor_radius, 0.0f, true);
+      if (f == "segments") count(v, p, d.segments, 3);
+      if (f == "rings") rings.reset(v);
+    });
+    // A sphere needs two latitude bands at least; a torus's tube needs three sides.
+    if (rings.IsDefined()) count(rings, join(path, "rings"), d.rings, d.kind == PrimitiveDesc::Kind::Sphere ? 2 : 3);
+    if (d.kind == PrimitiveDesc::Kind::Torus && !(d.major_radius > d.minor_radius)) {
+      invalid(n, path + ": a torus needs major_radius (" + format_number(d.major_radius) +
+                     ") greater than minor_radius (" + format_number(d.minor_radius) + ")");
+    }
+    return d;
+  }
+
+  TextureDesc parse_texture(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    TextureDesc t;
+    t.name = key.Scalar();
+    t.loc = loc(key);
+    // wrap and filter set both axes; the specific keys win whatever the order in the file.
+    std::optional<pack::Wrap> wrap_s, wrap_t;
+    std::optional<pack::Filter> min_filter, mag_filter;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "file") {
+        text(v, p, t.file);
+        t.file_loc = loc(v);
+      }
+      if (f == "color_space") choice(v, p, kColorSpaces, t.color_space);
+      if (f == "wrap") {
+        choice(v, p, kWraps, t.wrap_s);
+        t.wrap_t = t.wrap_s;
+      }
+      if (f == "wrap_s") choice(v, p, kWraps, wrap_s.emplace(t.wrap_s));
+      if (f == "wrap_t") choice(v, p, kWraps, wrap_t.emplace(t.wrap_t));
+      if (f == "filter") {
+        choice(v, p, kFilters, t.min_filter);
+        t.mag_filter = t.min_filter;
+      }
+      if (f == "min_filter") choice(v, p, kFilters, min_filter.emplace(t.min_filter));
+      if (f == "mag_filter") choice(v, p, kFilters, mag_filter.emplace(t.mag_filter));
+    });
+    t.wrap_s = wrap_s.value_or(t.wrap_s);
+    t.wrap_t = wrap_t.value_or(t.wrap_t);
+    t.min_filter = min_filter.value_or(t.min_filter);
+    t.mag_filter = mag_filter.value_or(t.mag_filter);
+    return t;
+  }
+
+  MaterialDesc parse_material(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    MaterialDesc m;
+    m.name = key.Scalar();
+    m.loc = loc(key);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "shading") choice(v, p, kShadings, m.shading);
+      if (f == "diffuse") color(v, p, m.diffuse);
+      if (f == "diffuse_texture") {
+        text(v, p, m.diffuse_texture);
+        m.diffuse_texture_loc = loc(v);
+      }
+      if (f == "specular") color(v, p, m.specular);
+      if (f == "shininess") at_least(v, p, m.shininess, 0.0f, false);
+      if (f == "reflectivity" && real(v, p, m.reflectivity) && !(m.reflectivity >= 0.0f && m.reflectivity <= 1.0f)) {
+        invalid(v, p + ": must be between 0 and 1, found " + format_number(m.reflectivity));
+      }
+    });
+    return m;
+  }
+
+  EntityDesc parse_entity(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    EntityDesc e;
+    e.name = key.Scalar();
+    e.loc = loc(key);
+    YAML::Node animators(YAML::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "model") {
+        text(v, p, e.model);
+        e.model_loc = loc(v);
+      }
+      if (f == "material") {
+        text(v, p, e.material);
+        e.material_loc = loc(v);
+      }
+      if (f == "parent") {
+        text(v, p, e.parent);
+        e.parent_loc = loc(v);
+      }
+      if (f == "translate") vec3(v, p, e.translate);
+      if (f == "rotate") rotation(v, p, e.rotate);
+      if (f == "scale") scale(v, p, e.scale);
+      if (f == "animators") animators.reset(v);  // never operator=: it writes through to the tree
+    });
+    // After the transform: an oscillation's offset defaults to the entity's own value.
+    if (!animators.IsDefined()) return e;
+    const std::string list = join(path, "animators");
+    if (!animators.IsSequence()) {
+      wrong_shape(animators, list, "an array");
+      return e;
+    }
+    std::size_t i = 0;
+    for (const YAML::Node& a : animators) {
+      const std::string p = join(list, i++);
+      each_field(a, p, [&](const std::string& f, const YAML::Node& v, const std::string& q) {
+        AnimatorDesc anim;
+        anim.loc = loc(a);
+        if (f == "oscillate") parse_oscillate(v, q, e, anim);
+        else if (f == "spin") parse_spin(v, q, anim);
+        else if (f == "path") parse_path(v, q, anim);
+        else return;
+        e.animators.push_back(std::move(anim));
+      });
+    }
+    return e;
+  }
+
+  void parse_oscillate(const YAML::Node& n, const std::string& path, const EntityDesc& e, AnimatorDesc& a) {
+    a.kind = pack::AnimatorKind::Oscillate;
+    std::optional<float> offset;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "target") {
+        const std::string t = v.IsScalar() ? v.Scalar() : std::string();
+        const std::size_t dot = t.find('.');
+        const std::string_view axis = dot == std::string::npos ? std::string_view() : std::string_view(t).substr(dot + 1);
+        bool known = false;
+        for (const auto& [name, channel] : kChannels) {
+          if (dot != std::string::npos && t.compare(0, dot, name) == 0 && axis.size() == 1 && axis[0] >= 'x' && axis[0] <= 'z') {
+            a.channel = channel;
+            a.component = axis[0] - 'x';
+            known = true;
+          }
+        }
+        if (!known) wrong_shape(v, p, "translate, rotate or scale followed by .x, .y or .z");
+      }
+      if (f == "amplitude") real(v, p, a.amplitude);
+      if (f == "frequency") at_least(v, p, a.frequency, 0.0f, false);
+      if (f == "phase") real(v, p, a.phase_degrees);
+      if (f == "offset") {
+        float o = 0.0f;
+        if (real(v, p, o)) offset = o;
+      }
+    });
+    const glm::vec3& base = a.channel == pack::Channel::Translate ? e.translate
+                            : a.channel == pack::Channel::Scale   ? e.scale
+                                                                  : e.rotate.euler_degrees;
+    a.offset = offset.value_or(base[a.component]);
+  }
+
+  void parse_spin(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+    a.kind = pack::AnimatorKind::Spin;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "axis") direction(v, p, a.axis, true);
+      if (f == "degrees_per_second") real(v, p, a.degrees_per_second);
+    });
+  }
+
+  void parse_path(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+    a.kind = pack::AnimatorKind::Path;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "mode") choice(v, p, kPathModes, a.mode);
+      if (f != "keys") return;
+      if (!v.IsSequence()) return wrong_shape(v, p, "an array");
+      std::size_t i = 0;
+      for (const YAML::Node& k : v) {
+        KeyframeDesc key;
+        key.loc = loc(k);
+        each_field(k, join(p, i++), [&](const std::string& g, const YAML::Node& x, const std::string& q) {
+          if (g == "time") {
+            key.loc = loc(x);  // E0107 points at the time that is out of order
+            at_least(x, q, key.time, 0.0f, false);
+          }
+          if (g == "translate") vec3(x, q, key.translate.emplace(0.0f));
+          if (g == "rotate") rotation(x, q, key.rotate.emplace());
+          if (g == "scale") scale(x, q, key.scale.emplace(1.0f));
+        });
+        a.keys.push_back(std::move(key));
+      }
+    });
+  }
+
+  const SceneSource& source_;
+  Diagnostics& diags_;
+  bool unusable_ = false;  // a value could not be read at all (E0102, E0108)
+};
+
+}  // namespace
+
+std::optional<SceneDesc> parse_scene(const SceneSource& source, Diagnostics& diags) {
+  try {
+    return Parser(source, diags).run();
+  } catch (const std::bad_alloc&) {
+    diags.error(Code::SceneLimit, {source.path.string(), 0, 0}, "not enough memory to read the scene");
+  } catch (const std::exception& e) {
+    diags.error(Code::Internal, {source.path.string(), 0, 0}, std::string("reading the scene failed: ") + e.what());
+  }
+  return std::nullopt;
+}
+
+}  // namespace diorama

@@ -34,13 +34,14 @@ std::optional<SceneSource> load_scene(const std::filesystem::path& file, const S
 bool check_schema(const SceneSource& source, Diagnostics& diags);
 
 // compiler/scene_parse.cpp: turns a schema-valid tree into a SceneDesc, filling defaults.
-// E0108 for non-finite numbers.
+// E0108 for non-finite numbers; E0109 for single values out of range (fov, near, zero-length
+// axes), reported here because only the tree still knows each value's line and column.
 std::optional<SceneDesc> parse_scene(const SceneSource& source, Diagnostics& diags);
 
 // compiler/scene_check.cpp: what a schema cannot say. Names resolve (E0104 with "did you
 // mean"), names are unique per kind (E0105), no parent cycles (E0106), keyframe times
-// increase (E0107), values make sense (E0109: near < far, non-zero axes, one default
-// camera, ...), and every referenced file resolves under the scene folder (E02xx).
+// increase (E0107), values that involve each other make sense (E0109: near < far, one
+// default camera, look_at away from position, ...), and every referenced file resolves under the scene folder (E02xx).
 void check_scene(const SceneDesc& scene, Diagnostics& diags);
 
 // All of the above in order, stopping after the first stage that fails.

@@ -16,17 +16,17 @@ namespace {
 
 using testing::TempDir;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out;
   std::string err;
 };
 
 // Runs diorama-compile with `args` (already shell-quoted), capturing both streams.
-Run run(const std::string& args, const TempDir& tmp) {
+CliRun run(const std::string& args, const TempDir& tmp) {
   const auto err_file = tmp / "stderr.txt";
   const std::string cmd = std::string("'") + DIORAMA_COMPILE_EXE + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
-  Run r;
+  CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
@@ -43,7 +43,7 @@ std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 TEST(Cli, HelpDocumentsExitCodes) {
   TempDir tmp;
-  const Run r = run("--help", tmp);
+  const CliRun r = run("--help", tmp);
   EXPECT_EQ(r.exit_code, 0);
   for (const char* s : {"0  success", "1  invalid input", "2  usage", "3  I/O or internal", "--info", "--json"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
@@ -61,7 +61,7 @@ TEST(Cli, UsageErrorsExit2) {
 TEST(Cli, CompilesAndSummarisesAsJson) {
   TempDir tmp;
   const auto pack = tmp / "orbit.pack";
-  Run r = run(q(testing::source_dir() / "scenes" / "orbit.yaml") + " -o " + q(pack), tmp);
+  CliRun r = run(q(testing::source_dir() / "scenes" / "orbit.yaml") + " -o " + q(pack), tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("entities"), std::string::npos);
   r = run("--info " + q(pack) + " --json", tmp);
@@ -75,7 +75,7 @@ TEST(Cli, CompilesAndSummarisesAsJson) {
 TEST(Cli, InvalidSceneExits1WithLocatedDiagnostics) {
   TempDir tmp;
   const auto scene = tmp.write("bad.yaml", "scene: { name: x, duration: 1, frame_rate: 30 }\nentities:\n  a: { model: nope }\n  b: { model: nope2 }\n");
-  const Run r = run(q(scene) + " -o " + q(tmp / "bad.pack"), tmp);
+  const CliRun r = run(q(scene) + " -o " + q(tmp / "bad.pack"), tmp);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(r.out.empty()) << r.out;
   const std::regex line(R"(^.*bad\.yaml:\d+:\d+: error\[E\d{4}\]: .+$)");
@@ -98,7 +98,7 @@ TEST(Cli, CorruptPackExits1) {
   auto bytes = testing::read_bytes(pack);
   bytes[bytes.size() / 2] ^= 0x40;
   tmp.write("corrupt.pack", std::string(bytes.begin(), bytes.end()));
-  const Run r = run("--info " + q(tmp / "corrupt.pack"), tmp);
+  const CliRun r = run("--info " + q(tmp / "corrupt.pack"), tmp);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("error[E0600]"), std::string::npos) << r.err;
   EXPECT_EQ(run("--info " + q(tmp / "missing.pack"), tmp).exit_code, 1);
@@ -106,7 +106,7 @@ TEST(Cli, CorruptPackExits1) {
 
 TEST(Cli, UnwritableOutputExits3) {
   TempDir tmp;
-  const Run r = run(q(testing::source_dir() / "scenes" / "orbit.yaml") + " -o " + q(tmp / "no" / "such" / "dir.pack"), tmp);
+  const CliRun r = run(q(testing::source_dir() / "scenes" / "orbit.yaml") + " -o " + q(tmp / "no" / "such" / "dir.pack"), tmp);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("error[E0500]"), std::string::npos) << r.err;
 }

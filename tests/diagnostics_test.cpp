@@ -10,7 +10,11 @@ namespace diorama {
 namespace {
 
 TEST(Diagnostics, FormatsPathLineColumnAndCode) {
-  Diagnostic d{Severity::Error, Code::UnknownReference, {"scenes/a.yaml", 12, 7}, "no model 'duk' (did you mean 'duck'?)"};
+  Diagnostic d;
+  d.severity = Severity::Error;
+  d.code = Code::UnknownReference;
+  d.loc = SourceLoc{"scenes/a.yaml", 12, 7};
+  d.message = "no model 'duk' (did you mean 'duck'?)";
   EXPECT_EQ(format(d), "scenes/a.yaml:12:7: error[E0104]: no model 'duk' (did you mean 'duck'?)");
   d.severity = Severity::Warning;
   d.code = Code::ModelIgnored;
