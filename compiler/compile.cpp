@@ -8,18 +8,16 @@
 
 namespace diorama {
 
-bool is_model_file(const std::filesystem::path& path) {
+bool is_scene_file(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  for (const char* e : {".gltf", ".glb", ".obj", ".off", ".ply", ".stl"})
-    if (ext == e) return true;
-  return false;
+  return ext == ".yaml" || ext == ".yml" || ext == ".json";
 }
 
 std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags) {
   // load → validate
   std::optional<SceneDesc> scene;
-  if (is_model_file(options.input)) {
+  if (!is_scene_file(options.input)) {
     scene = scene_for_model(options.input);
     check_scene(*scene, diags);  // the model file must exist and be readable like any other
     if (diags.has_errors()) return std::nullopt;

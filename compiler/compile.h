@@ -25,8 +25,10 @@ struct CompileOptions {
   std::size_t max_json_depth = 64;              // glTF JSON nesting
 };
 
-// True when `path` names a model file rather than a scene (by extension).
-bool is_model_file(const std::filesystem::path& path);
+// True when `path` names a scene file (.yaml, .yml, .json). Anything else is taken for a
+// model, so an unsupported model format is reported as one (E0300) rather than as a
+// scene that fails to parse.
+bool is_scene_file(const std::filesystem::path& path);
 
 // compiler/bake.cpp: turns the validated scene and its imported models (one per
 // scene.models entry, same order) into pack records. Stores identical meshes and identical

@@ -91,6 +91,14 @@ TEST(Cli, InvalidSceneExits1WithLocatedDiagnostics) {
   EXPECT_FALSE(std::filesystem::exists(tmp / "bad.pack"));
 }
 
+TEST(Cli, UnsupportedModelFormatIsNamed) {
+  TempDir tmp;
+  const CliRun r = run(q(testing::shared_assets() / "md2" / "faerie.md2") + " -o " + q(tmp / "f.pack"), tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("error[E0300]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".md2"), std::string::npos) << r.err;
+}
+
 TEST(Cli, CorruptPackExits1) {
   TempDir tmp;
   const auto pack = tmp / "orbit.pack";
