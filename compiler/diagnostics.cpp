@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 
 namespace diorama {
 namespace {
@@ -66,6 +67,12 @@ std::string format(const Diagnostic& d) {
   }
   out += d.message;
   return out;
+}
+
+std::string format_number(float v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
 }
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {

@@ -100,6 +100,10 @@ class Diagnostics {
 // "path:line:col: error[E0104]: message" (line and column left out when unknown).
 std::string format(const Diagnostic& d);
 
+// A float as messages write it: the shortest text that reads back as the same float, so a
+// value written 0.1 in a scene reads "0.1" in a message, not "0.100000001".
+std::string format_number(float v);
+
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 // The candidate closest to `name` if it is close enough to be a plausible typo, else "".

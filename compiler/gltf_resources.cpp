@@ -7,13 +7,6 @@
 namespace diorama::gltf {
 namespace {
 
-std::string in_quotes(std::string_view s) {
-  std::string out = "'";
-  out += s;
-  out += "'";
-  return out;
-}
-
 bool starts_with_nocase(std::string_view s, std::string_view prefix) {
   if (s.size() < prefix.size()) return false;
   for (std::size_t i = 0; i < prefix.size(); ++i) {
@@ -224,28 +217,9 @@ std::optional<std::vector<std::uint8_t>> decode_data_uri(std::string_view uri,
   }
   if (!base64) {
     // Percent-encoded bytes; unlike paths, these may encode NUL.
-    std::vector<std::uint8_t> out;
-    out.reserve(payload.size());
-    auto hex = [](char c) -> int {
-      if (c >= '0' && c <= '9') return c - '0';
-      if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-      if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-      return -1;
-    };
-    for (std::size_t i = 0; i < payload.size(); ++i) {
-      if (payload[i] != '%') {
-        out.push_back(static_cast<std::uint8_t>(payload[i]));
-        continue;
-      }
-      const int hi = i + 2 < payload.size() ? hex(payload[i + 1]) : -1;
-      const int lo = hi >= 0 ? hex(payload[i + 2]) : -1;
-      if (lo < 0) {
-        why = "malformed percent-escape at offset " + std::to_string(i);
-        return std::nullopt;
-      }
-      out.push_back(static_cast<std::uint8_t>(hi * 16 + lo));
-      i += 2;
-    }
+    std::size_t bad_escape = 0;
+    auto out = percent_decode_bytes(payload, &bad_escape);
+    if (!out) why = "malformed percent-escape at offset " + std::to_string(bad_escape);
     return out;
   }
   if (payload.size() % 4 != 0) {

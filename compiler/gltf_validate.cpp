@@ -21,11 +21,11 @@ std::string type_name(const Json& j) {
   return "an object";
 }
 
-std::string in_quotes(std::string_view s) {
-  std::string out = "'";
-  out += s;
-  out += "'";
-  return out;
+// Why index `n` into `count` elements named `target` is out of range.
+std::string refers_past(std::string_view target, std::uint64_t n, std::size_t count) {
+  const auto shown = std::min<std::uint64_t>(n, std::numeric_limits<std::size_t>::max());
+  return "refers to " + item(target, static_cast<std::size_t>(shown)) +
+         (count == 0 ? ", but there are none" : ", but there are only " + std::to_string(count));
 }
 
 // The top-level arrays glTF 2.0 defines.
@@ -121,6 +121,13 @@ std::string member(std::string_view place, std::string_view name) {
   return std::string(place) + "." + std::string(name);
 }
 
+std::string in_quotes(std::string_view s) {
+  std::string out = "'";
+  out += s;
+  out += "'";
+  return out;
+}
+
 std::optional<std::uint64_t> as_uint(const Json& j) {
   if (j.is_number_unsigned()) return j.get<std::uint64_t>();
   if (j.is_number_integer()) {
@@ -151,14 +158,18 @@ const Json* Object::get(std::string_view key) const {
   return it == j_->end() ? nullptr : &*it;
 }
 
+const Json* Object::present(std::string_view key, bool required) {
+  const Json* v = get(key);
+  if (!v && required && j_) {
+    r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
+  }
+  return v;
+}
+
 std::optional<std::uint64_t> Object::uint(std::string_view key, bool required, std::uint64_t min,
                                           std::uint64_t max) {
-  const Json* v = get(key);
-  if (!v) {
-    if (required && j_)
-      r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
-    return std::nullopt;
-  }
+  const Json* v = present(key, required);
+  if (!v) return std::nullopt;
   const auto n = as_uint(*v);
   if (!n) {
     r_.error(Code::ModelMalformed, at(key),
@@ -179,24 +190,15 @@ std::optional<std::size_t> Object::index(std::string_view key, std::size_t count
   const auto n = uint(key, required);
   if (!n) return std::nullopt;
   if (*n >= count) {
-    r_.error(Code::ModelRange, at(key),
-             "refers to " +
-                 item(target, static_cast<std::size_t>(std::min<std::uint64_t>(
-                                  *n, std::numeric_limits<std::size_t>::max()))) +
-                 (count == 0 ? ", but there are none"
-                             : ", but there are only " + std::to_string(count)));
+    r_.error(Code::ModelRange, at(key), refers_past(target, *n, count));
     return std::nullopt;
   }
   return static_cast<std::size_t>(*n);
 }
 
 std::optional<double> Object::number(std::string_view key, bool required) {
-  const Json* v = get(key);
-  if (!v) {
-    if (required && j_)
-      r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
-    return std::nullopt;
-  }
+  const Json* v = present(key, required);
+  if (!v) return std::nullopt;
   if (!v->is_number()) {
     r_.error(Code::ModelMalformed, at(key), "must be a number, not " + type_name(*v));
     return std::nullopt;
@@ -210,12 +212,8 @@ std::optional<double> Object::number(std::string_view key, bool required) {
 }
 
 std::optional<std::string> Object::string(std::string_view key, bool required) {
-  const Json* v = get(key);
-  if (!v) {
-    if (required && j_)
-      r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
-    return std::nullopt;
-  }
+  const Json* v = present(key, required);
+  if (!v) return std::nullopt;
   if (!v->is_string()) {
     r_.error(Code::ModelMalformed, at(key), "must be a string, not " + type_name(*v));
     return std::nullopt;
@@ -234,12 +232,8 @@ std::optional<bool> Object::boolean(std::string_view key) {
 }
 
 const Json* Object::array(std::string_view key, bool required, bool non_empty) {
-  const Json* v = get(key);
-  if (!v) {
-    if (required && j_)
-      r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
-    return nullptr;
-  }
+  const Json* v = present(key, required);
+  if (!v) return nullptr;
   if (!v->is_array()) {
     r_.error(Code::ModelMalformed, at(key), "must be an array, not " + type_name(*v));
     return nullptr;
@@ -252,12 +246,8 @@ const Json* Object::array(std::string_view key, bool required, bool non_empty) {
 }
 
 const Json* Object::object(std::string_view key, bool required) {
-  const Json* v = get(key);
-  if (!v) {
-    if (required && j_)
-      r_.error(Code::ModelMalformed, place_, "lacks the required " + in_quotes(key));
-    return nullptr;
-  }
+  const Json* v = present(key, required);
+  if (!v) return nullptr;
   if (!v->is_object()) {
     r_.error(Code::ModelMalformed, at(key), "must be an object, not " + type_name(*v));
     return nullptr;
@@ -301,12 +291,7 @@ std::optional<std::vector<std::size_t>> Object::indices(std::string_view key, st
       r_.error(Code::ModelMalformed, place, "must be an index (a non-negative integer)");
       ok = false;
     } else if (*n >= count) {
-      r_.error(Code::ModelRange, place,
-               "refers to " +
-                   item(target, static_cast<std::size_t>(std::min<std::uint64_t>(
-                                    *n, std::numeric_limits<std::size_t>::max()))) +
-                   (count == 0 ? ", but there are none"
-                               : ", but there are only " + std::to_string(count)));
+      r_.error(Code::ModelRange, place, refers_past(target, *n, count));
       ok = false;
     } else {
       out.push_back(static_cast<std::size_t>(*n));

@@ -77,6 +77,8 @@ class Reporter {
 // "accessors" + 3 -> "accessors[3]"; "meshes[0]" + "primitives" -> "meshes[0].primitives".
 std::string item(std::string_view array_place, std::size_t i);
 std::string member(std::string_view place, std::string_view name);
+// 'name': how messages quote a name or value taken from the file.
+std::string in_quotes(std::string_view s);
 
 // Reads the properties of one glTF object, reporting schema errors at its place. Integers
 // accept integral floats (5126.0), as the glTF schema does.
@@ -111,6 +113,9 @@ class Object {
   Reporter& reporter() { return r_; }
 
  private:
+  // get(key), reporting a missing member when it is `required` (and this object is valid).
+  const Json* present(std::string_view key, bool required);
+
   Reporter& r_;
   const Json* j_;
   std::string place_;
@@ -247,7 +252,7 @@ std::optional<ImportedModel> extract_model(const tinygltf::Model& model, const V
 // Pixels all images of one model may hold together, decoded and again as imported.
 inline std::uint64_t total_pixel_budget(const ImageLimits& limits) { return 4 * limits.max_pixels; }
 
-// Decodes an RFC 2397 data URI of base64 data; nullopt with `why` set when malformed.
+// Decodes an RFC 2397 data URI, base64 or percent-encoded; nullopt with `why` set when malformed.
 std::optional<std::vector<std::uint8_t>> decode_data_uri(std::string_view uri,
                                                          std::string& media_type, std::string& why);
 

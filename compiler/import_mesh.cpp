@@ -22,9 +22,9 @@
 #include <locale>
 #include <mutex>
 #include <sstream>
-#include <unordered_map>
 
 #include "compiler/import.h"
+#include "compiler/key_index.h"
 #include "compiler/mesh_formats.h"
 
 namespace diorama {
@@ -62,16 +62,22 @@ class MuteOmerr {
   bool was_;
 };
 
-bool read_with_openmesh(FileMesh& fm, const char* ext, OmMesh& mesh, const Reporter& r) {
+// `vertices`: how many vertices OpenMesh will make, as far as the pre-pass can tell.
+bool read_with_openmesh(FileMesh& fm, const char* ext, std::size_t vertices, OmMesh& mesh, const Reporter& r) {
   OpenMesh::IO::Options opt;
   if (fm.om_binary) opt += OpenMesh::IO::Options::Binary;
   std::istringstream in(std::move(fm.om_input), std::ios::in | std::ios::binary);
   in.imbue(std::locale::classic());
+  // The pre-pass knows about how much OpenMesh will build: sized up front, its element and
+  // property arrays are not regrown while it reads. Edges are a guess: a closed mesh has half
+  // as many as corners, an open one a few more.
+  mesh.reserve(vertices, fm.corners.size() / 2 + fm.corners.size() / 8, fm.face_count());
   bool ok = false;
   {
     const std::lock_guard<std::mutex> lock(openmesh_mutex());
     const MuteOmerr mute;
-    ok = OpenMesh::IO::read_mesh(mesh, in, ext, opt);
+    // Not cleared first: the mesh is new, and clearing would give up the reservation.
+    ok = OpenMesh::IO::read_mesh(mesh, in, ext, opt, false);
   }
   fm.om_input = std::string();
   if (!ok) return r.fail(Code::ModelMalformed, "OpenMesh could not read the file");
@@ -98,17 +104,16 @@ struct Corner {
   glm::vec2 uv;
 };
 
-struct CornerKey {
-  std::uint32_t v[6];
-  bool operator==(const CornerKey&) const = default;
-};
-struct CornerHash {
-  std::size_t operator()(const CornerKey& k) const {
-    std::uint64_t h = 1469598103934665603ull;
-    for (std::uint32_t x : k.v) h = (h ^ x) * 1099511628211ull;
-    return static_cast<std::size_t>(h);
-  }
-};
+// What makes two corners one output vertex: the same OpenMesh vertex with the same normal
+// (or both without one) and uv, bit for bit.
+KeyIndex<6>::Key corner_key(const Corner& c) {
+  return {c.vertex,
+          std::bit_cast<std::uint32_t>(c.normal.x),
+          std::bit_cast<std::uint32_t>(c.normal.y),
+          std::bit_cast<std::uint32_t>(c.normal.z) ^ (c.has_normal ? 0u : 0x7FC00001u),
+          std::bit_cast<std::uint32_t>(c.uv.x),
+          std::bit_cast<std::uint32_t>(c.uv.y)};
+}
 
 // The file's normal for a corner, or nothing when there is none or it is unusable.
 bool file_normal(const FileMesh& fm, std::size_t face, std::size_t corner, glm::vec3& out) {
@@ -135,7 +140,8 @@ glm::vec2 file_uv(const FileMesh& fm, std::size_t corner) {
 }
 
 // Matches OpenMesh's faces to the file's, corner by corner, then triangulates and shares
-// vertices whose position, normal and uv all agree.
+// vertices whose position, normal and uv all agree. One face at a time: the output is the
+// same as triangulating every face first and sharing afterwards, without holding every corner.
 bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, const Reporter& r) {
   const std::size_t file_vertices = fm.positions.size();
   auto point = [&](OpenMesh::VertexHandle v) {
@@ -153,45 +159,55 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, co
                                               ", the file says " + text(fm.positions[i]));
     }
   }
-  std::vector<Corner> corners;
-  std::vector<std::uint32_t> triangles;  // into `corners`
+  std::vector<Corner> corners;  // of one face
   std::vector<OpenMesh::VertexHandle> ring;
   std::vector<glm::vec3> polygon;
   std::vector<std::uint32_t> local;
   std::size_t flipped = 0;
-  corners.reserve(fm.corners.size());
+  // Output vertices by key: most OpenMesh vertices make exactly one, found through `first`
+  // without hashing; only the keys of further ones (a uv seam, a hard edge) go into `others`.
+  std::vector<std::uint32_t> first(mesh.n_vertices(), kNone);  // output vertex, by OpenMesh vertex
+  KeyIndex<6> others;
+  std::vector<std::uint32_t> other_output;  // by number in `others`
+  std::vector<bool> computed;               // output vertices whose normal is computed below
+  auto output_key = [&](std::uint32_t vertex, std::uint32_t o) {
+    const pack::Vertex& v = out.vertices[o];
+    return corner_key(Corner{vertex, glm::vec3(v.normal[0], v.normal[1], v.normal[2]), !computed[o],
+                             glm::vec2(v.uv[0], v.uv[1])});
+  };
+  out.indices.reserve(3 * (fm.corners.size() - 2 * fm.face_count()));  // n - 2 triangles per face of n >= 3
   for (std::size_t f = 0; f < fm.face_count(); ++f) {
     const std::size_t begin = fm.face_start[f], n = fm.face_start[f + 1] - begin;
     ring.clear();
     for (const auto v : mesh.fv_range(OpenMesh::FaceHandle(static_cast<int>(f)))) ring.push_back(v);
-    const std::string where = "face " + std::to_string(f) + ": ";
+    auto where = [f] { return "face " + std::to_string(f) + ": "; };
     if (ring.size() != n)
       return r.fail(Code::ModelDropped,
-                    where + "OpenMesh has " + std::to_string(ring.size()) + " corners, the file " + std::to_string(n));
+                    where() + "OpenMesh has " + std::to_string(ring.size()) + " corners, the file " + std::to_string(n));
     // OpenMesh keeps the corner order but may start the loop elsewhere. A vertex it split off
     // a non-manifold face was appended in corner order, so the smallest one is corner 0.
-    std::size_t first = n;
+    std::size_t start = n;
     const auto v0 = static_cast<std::uint32_t>(ring[0].idx());
-    for (std::size_t j = 0; j < n && first == n; ++j) {
+    for (std::size_t j = 0; j < n && start == n; ++j) {
       const glm::vec3 p = fm.positions[fm.corners[begin + j]];
-      if (stl ? same_corner(p, point(ring[0])) : (v0 < file_vertices && fm.corners[begin + j] == v0)) first = j;
+      if (stl ? same_corner(p, point(ring[0])) : (v0 < file_vertices && fm.corners[begin + j] == v0)) start = j;
     }
     if (!stl && v0 >= file_vertices) {
       std::uint32_t lowest = v0;
       for (const auto v : ring) lowest = std::min(lowest, static_cast<std::uint32_t>(v.idx()));
-      first = v0 - lowest;
+      start = v0 - lowest;
     }
     polygon.clear();
-    const auto base = static_cast<std::uint32_t>(corners.size());
-    if (first >= n) return r.fail(Code::ModelDropped, where + "OpenMesh's corners are not the file's");
+    corners.clear();
+    if (start >= n) return r.fail(Code::ModelDropped, where() + "OpenMesh's corners are not the file's");
     // In the file's corner order, so a fan starts where the file's face does.
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t c = begin + j;
-      const OpenMesh::VertexHandle vh = ring[(j + n - first) % n];
+      const OpenMesh::VertexHandle vh = ring[(j + n - start) % n];
       const glm::vec3 p = point(vh), expected = fm.positions[fm.corners[c]];
       if (stl ? !same_corner(p, expected) : p != expected)
         return r.fail(Code::ModelDropped,
-                      where + "OpenMesh's corner " + text(p) + " is not the file's " + text(expected));
+                      where() + "OpenMesh's corner " + text(p) + " is not the file's " + text(expected));
       Corner out_corner{static_cast<std::uint32_t>(vh.idx()), glm::vec3(0.0f), false, file_uv(fm, c)};
       out_corner.has_normal = file_normal(fm, f, c, out_corner.normal);
       corners.push_back(out_corner);
@@ -199,38 +215,44 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, co
     }
     // STL facet normals only restate the winding, and are often wrong (flipped, or left
     // zero); the winding rules, so a disagreeing normal is recomputed instead of used.
-    if (fm.normal_binding == Binding::PerFace && corners[base].has_normal &&
-        glm::dot(glm::cross(polygon[1] - polygon[0], polygon[2] - polygon[0]), corners[base].normal) <= 0.0f) {
+    if (fm.normal_binding == Binding::PerFace && corners[0].has_normal &&
+        glm::dot(glm::cross(polygon[1] - polygon[0], polygon[2] - polygon[0]), corners[0].normal) <= 0.0f) {
       ++flipped;
-      for (std::size_t k = base; k < corners.size(); ++k) corners[k].has_normal = false;
+      for (Corner& c : corners) c.has_normal = false;
     }
     // Concave polygons need ear clipping, not a fan; triangulate_polygon picks.
     local.clear();
     triangulate_polygon(polygon, local);
-    for (std::uint32_t i : local) triangles.push_back(base + i);
+    for (const std::uint32_t i : local) {
+      const Corner& c = corners[i];
+      const KeyIndex<6>::Key key = corner_key(c);
+      const auto made = static_cast<std::uint32_t>(out.vertices.size());  // if it is new
+      std::uint32_t index = first[c.vertex];
+      if (index == kNone) {
+        index = first[c.vertex] = made;
+      } else if (!KeyIndex<6>::equal(output_key(c.vertex, index), key)) {
+        const auto [number, added] = others.insert(key);
+        if (added) other_output.push_back(made);
+        index = other_output[number];
+      }
+      if (index == made) {
+        const glm::vec3 p = point(OpenMesh::VertexHandle(static_cast<int>(c.vertex)));
+        out.vertices.push_back(pack::Vertex{{p.x, p.y, p.z}, {c.normal.x, c.normal.y, c.normal.z}, {c.uv.x, c.uv.y}});
+        computed.push_back(!c.has_normal);
+      }
+      out.indices.push_back(index);
+    }
   }
 
   if (flipped)
     r.warn(std::to_string(flipped) +
            " facet normals disagree with their triangle's winding; normals are computed instead");
-  std::unordered_map<CornerKey, std::uint32_t, CornerHash> shared;
-  std::vector<bool> computed;  // vertices whose normal is computed below
-  out.indices.reserve(triangles.size());
-  for (std::uint32_t ci : triangles) {
-    const Corner& c = corners[ci];
-    CornerKey key{{c.vertex, std::bit_cast<std::uint32_t>(c.normal.x), std::bit_cast<std::uint32_t>(c.normal.y),
-                   std::bit_cast<std::uint32_t>(c.normal.z) ^ (c.has_normal ? 0u : 0x7FC00001u),
-                   std::bit_cast<std::uint32_t>(c.uv.x), std::bit_cast<std::uint32_t>(c.uv.y)}};
-    auto [it, added] = shared.try_emplace(key, static_cast<std::uint32_t>(out.vertices.size()));
-    if (added) {
-      const glm::vec3 p = point(OpenMesh::VertexHandle(static_cast<int>(c.vertex)));
-      out.vertices.push_back(pack::Vertex{{p.x, p.y, p.z}, {c.normal.x, c.normal.y, c.normal.z}, {c.uv.x, c.uv.y}});
-      computed.push_back(!c.has_normal);
-    }
-    out.indices.push_back(it->second);
-  }
   // Corners without a usable file normal get smooth ones, from every triangle around them.
-  if (std::find(computed.begin(), computed.end(), true) != computed.end()) {
+  // When that is every vertex (a file without normals), they are computed in place rather
+  // than on a copy of the whole mesh.
+  if (std::find(computed.begin(), computed.end(), false) == computed.end()) {
+    compute_normals(out);
+  } else if (std::find(computed.begin(), computed.end(), true) != computed.end()) {
     MeshData smooth = out;
     compute_normals(smooth);
     for (std::size_t i = 0; i < out.vertices.size(); ++i)
@@ -299,7 +321,9 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes
   if (fm.degenerate)
     r.warn(std::to_string(fm.degenerate) + " degenerate faces (fewer than three distinct corners) are skipped");
   OmMesh mesh;
-  if (!read_with_openmesh(fm, kExt[static_cast<int>(format)], mesh, r)) return std::nullopt;
+  // STL corners are each a vertex of the pre-pass; OpenMesh merges them into far fewer.
+  const std::size_t vertices = format == Format::Stl ? 0 : fm.positions.size();
+  if (!read_with_openmesh(fm, kExt[static_cast<int>(format)], vertices, mesh, r)) return std::nullopt;
   ImportedModel model;
   model.meshes.emplace_back();
   if (!convert(mesh, fm, format == Format::Stl, model.meshes.back(), r)) return std::nullopt;

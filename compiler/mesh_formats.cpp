@@ -1,6 +1,6 @@
 // The pre-pass of the OpenMesh importer: see compiler/mesh_formats.h and compiler/import_mesh.cpp.
 // Each reader mirrors how OpenMesh's reader will see the same bytes, so that what we accept
-// is exactly what it reads correctly.
+// is exactly what it reads correctly. OBJ, OFF and STL are here; PLY is in mesh_format_ply.cpp.
 #include "compiler/mesh_formats.h"
 
 #include <algorithm>
@@ -11,18 +11,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <locale>
 #include <set>
-#include <sstream>
 
 namespace diorama::mesh_io {
-namespace {
 
 glm::vec2 flip_v(float u, float v) { return {u, 1.0f - v}; }
 
-bool is_space(char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; }
-
-}  // namespace
+std::string quote(std::string_view s) { return "'" + std::string(s.substr(0, 40)) + (s.size() > 40 ? "...'" : "'"); }
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
@@ -43,77 +38,88 @@ void split(std::string_view s, std::vector<std::string_view>& out) {
 
 namespace {
 
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
          });
 }
 
-std::string quote(std::string_view s) { return "'" + std::string(s.substr(0, 40)) + (s.size() > 40 ? "...'" : "'"); }
+}  // namespace
 
-struct LineReader {
-  std::string_view text;
-  std::size_t pos = 0;
-  int number = 0;
-  bool next(std::string_view& line) {
-    if (pos >= text.size()) return false;
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++number;
-    return true;
+bool Numbers::real(std::string_view token, float& out) {
+  // An istream costs a string copy, a sentry and strtof per number: most of the pre-pass.
+  // The common token, a plain decimal ([+-] digits [. digits] [e|E [+-] digits], with a digit
+  // before the exponent), goes to std::from_chars instead, which rounds correctly exactly as
+  // the istream's strtof does. Anything else, and anything from_chars calls out of range
+  // (which the istream still accepts as a subnormal or zero), is left to the istream itself,
+  // so which tokens are accepted, and their values, do not change.
+  const std::size_t n = token.size();
+  std::size_t i = 0, digits = 0;
+  if (i < n && (token[i] == '+' || token[i] == '-')) ++i;
+  for (; i < n && is_digit(token[i]); ++i) ++digits;
+  if (i < n && token[i] == '.')
+    for (++i; i < n && is_digit(token[i]); ++i) ++digits;
+  bool plain = digits > 0;
+  if (plain && i < n && (token[i] == 'e' || token[i] == 'E')) {
+    ++i;
+    if (i < n && (token[i] == '+' || token[i] == '-')) ++i;
+    std::size_t exponent = 0;
+    for (; i < n && is_digit(token[i]); ++i) ++exponent;
+    plain = exponent > 0;
   }
-};
-
-// Numbers are parsed the way OpenMesh parses them (a classic-locale istream), but only whole
-// tokens are accepted: "3.1+e2" is refused here where OpenMesh would read 3.1 and go on.
-// The istream also refuses NaN, infinities and overflow.
-class Numbers {
- public:
-  Numbers() { s_.imbue(std::locale::classic()); }
-  bool real(std::string_view token, float& out) {
-    s_.clear();
-    s_.str(std::string(token));
-    s_ >> out;
-    return !s_.fail() && s_.eof();
+  if (plain && i == n) {
+    // from_chars takes no '+'; the grammar above leaves a digit or '.' after one.
+    const char* begin = token.data() + (token.front() == '+' ? 1 : 0);
+    const auto r = std::from_chars(begin, token.data() + n, out);
+    if (r.ec == std::errc() && r.ptr == token.data() + n) return true;
   }
-  static bool integer(std::string_view token, long long& out) {
-    if (token.size() > 1 && token.front() == '+' && token[1] != '-') token.remove_prefix(1);
-    const auto r = std::from_chars(token.data(), token.data() + token.size(), out);
-    return r.ec == std::errc() && r.ptr == token.data() + token.size();
-  }
-
- private:
-  std::istringstream s_;
-};
-
-// Whether corners [begin, end) of `corners` name fewer than three distinct vertices, and
-// whether any vertex repeats.
-void distinct_corners(const std::uint32_t* begin, const std::uint32_t* end, bool& degenerate, bool& repeats) {
-  std::vector<std::uint32_t> v(begin, end);
-  std::sort(v.begin(), v.end());
-  const auto distinct = static_cast<std::size_t>(std::unique(v.begin(), v.end()) - v.begin());
-  degenerate = distinct < 3;
-  repeats = distinct != v.size();
+  return istream_real(token, out);
 }
 
-}  // namespace
+bool Numbers::istream_real(std::string_view token, float& out) {
+  slow_.clear();
+  slow_.str(std::string(token));
+  slow_ >> out;
+  return !slow_.fail() && slow_.eof();
+}
+
+bool Numbers::integer(std::string_view token, long long& out) {
+  if (token.size() > 1 && token.front() == '+' && token[1] != '-') token.remove_prefix(1);
+  const auto r = std::from_chars(token.data(), token.data() + token.size(), out);
+  return r.ec == std::errc() && r.ptr == token.data() + token.size();
+}
+
+void distinct_corners(const std::uint32_t* begin, const std::uint32_t* end, std::vector<std::uint32_t>& scratch,
+                      bool& degenerate, bool& repeats) {
+  scratch.assign(begin, end);
+  std::sort(scratch.begin(), scratch.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(scratch.begin(), scratch.end()) - scratch.begin());
+  degenerate = distinct < 3;
+  repeats = distinct != scratch.size();
+}
 
 // ---------------------------------------------------------------------------------------------
 // OBJ
 
 namespace {
 
-// A line's tokens as OpenMesh sees them: it trims only " \t\r\n" and skips a line that then
-// starts with '#' or any other whitespace (a vertical tab, say).
-void obj_tokens(std::string_view line, std::vector<std::string_view>& tok) {
+// A line as OpenMesh sees it: it trims only " \t\r\n" and skips a line that then starts with
+// '#' or any other whitespace (a vertical tab, say, by its own isspace call, mirrored here).
+// Returns the line from its keyword on, or nothing for a line it skips.
+std::string_view obj_content(std::string_view line) {
   const std::size_t b = line.find_first_not_of(" \t\r\n");
-  if (b == std::string_view::npos || line[b] == '#' || is_space(line[b])) {
-    tok.clear();
-    return;
-  }
-  split(line.substr(b), tok);
+  if (b == std::string_view::npos || line[b] == '#' || std::isspace(static_cast<unsigned char>(line[b])) != 0)
+    return {};
+  return line.substr(b);
+}
+
+// The first token of obj_content's result: the line's keyword.
+std::string_view obj_keyword(std::string_view content) {
+  std::size_t e = 0;
+  while (e < content.size() && !is_space(content[e])) ++e;
+  return content.substr(0, e);
 }
 
 }  // namespace
@@ -121,70 +127,87 @@ void obj_tokens(std::string_view line, std::vector<std::string_view>& tok) {
 bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
   Numbers nums;
   std::vector<std::string_view> tok;
-  std::size_t points_lines = 0, colours = 0;
+  std::size_t points_lines = 0, colours = 0, face_lines = 0, face_bytes = 0;
   bool materials = false;
   std::set<std::string> unknown;
 
   // Pass 1, as in OpenMesh: vertex data anywhere in the file may be referenced by any face.
+  // Only vertex lines are split into tokens here; of the rest only the keyword is needed.
   LineReader lines{text};
   std::string_view line;
   while (lines.next(line)) {
-    obj_tokens(line, tok);
-    if (tok.empty()) continue;
+    const std::string_view content = obj_content(line);
+    if (content.empty()) continue;
+    const std::string_view kw = obj_keyword(content);
     auto where = [&] { return "line " + std::to_string(lines.number) + ": "; };
-    if (tok[0] == "v" || tok[0] == "vn") {
+    if (kw == "v" || kw == "vn") {
+      split(content, tok);
       glm::vec3 p;
       if (tok.size() < 4)
         return r.fail(Code::ModelMalformed, where() + "'" + std::string(tok[0]) + "' needs three numbers");
       for (int i = 0; i < 3; ++i)
         if (!nums.real(tok[1 + i], p[i]))
           return r.fail(Code::ModelMalformed, where() + quote(tok[1 + i]) + " is not a finite number");
-      if (tok[0] == "v") {
+      if (kw == "v") {
         fm.positions.push_back(p);
         if (tok.size() >= 7) ++colours;
       } else {
         fm.normals.push_back(p);
       }
-    } else if (tok[0] == "vt") {
+    } else if (kw == "vt") {
+      split(content, tok);
       float u = 0, v = 0;
       if (tok.size() < 2 || !nums.real(tok[1], u) || (tok.size() > 2 && !nums.real(tok[2], v)))
         return r.fail(Code::ModelMalformed, where() + "a texture coordinate needs one or two finite numbers");
       fm.uvs.push_back(flip_v(u, v));
+    } else if (kw == "f") {
+      ++face_lines;
+      face_bytes += content.size();
+    } else if (kw == "mtllib" || kw == "usemtl") {
+      materials = true;
+    } else if (kw == "l" || kw == "p") {
+      ++points_lines;
+    } else if (kw != "o" && kw != "g" && kw != "s") {
+      unknown.insert(std::string(kw.substr(0, 16)));
     }
   }
 
-  // Pass 2: faces, and the stream for OpenMesh. It needs only positions and faces; vt and vn
-  // lines are commented out for it (its reader fails on a one-number vt), and so are mtllib
-  // and usemtl, which would make it open files by itself, outside the scene's folder.
+  // Pass 2: faces, and the stream for OpenMesh. It needs only positions and faces, so it gets
+  // the v lines as they are and, for each f line, "f" and each corner's vertex index as
+  // written (it resolves negative ones itself): everything else it would skip or misuse. Its
+  // reader fails on a one-number vt, mtllib and usemtl would make it open files by itself,
+  // outside the scene's folder, and each line it merely skips still costs it two reads and
+  // string streams; a corner's vt and vn it would parse and drop.
+  // Every corner takes at least two bytes (" 1"), which bounds what is reserved for them.
+  const std::size_t corner_guess = std::min(3 * face_lines, face_bytes / 2);
+  fm.corners.reserve(corner_guess);
+  fm.face_start.reserve(face_lines + 1);
+  const bool keep_uv = !fm.uvs.empty(), keep_normal = !fm.normals.empty();
+  if (keep_uv) fm.corner_uv.reserve(corner_guess);
+  if (keep_normal) fm.corner_normal.reserve(corner_guess);
+  // The face each vertex was last a corner of, for faces too large to search for repeats.
+  std::vector<std::uint64_t> in_face;
   std::size_t v_so_far = 0, vt_so_far = 0, vn_so_far = 0;
-  fm.om_input.reserve(text.size() + 1024);
+  fm.om_input.reserve(text.size() + 1);  // never longer than the file: lines only shrink or go
   lines = LineReader{text};
   while (lines.next(line)) {
-    obj_tokens(line, tok);
-    const std::string_view kw = tok.empty() ? std::string_view() : tok[0];
-    const bool neutral = kw == "vt" || kw == "vn" || kw == "mtllib" || kw == "usemtl";
-    if (neutral) fm.om_input += '#';
-    fm.om_input.append(line.data(), line.size());
-    fm.om_input += '\n';
-    if (kw.empty()) continue;
-    auto where = [&] { return "line " + std::to_string(lines.number) + ": "; };
-    if (kw == "v")
+    const std::string_view content = obj_content(line);
+    if (content.empty()) continue;
+    const std::string_view kw = obj_keyword(content);
+    if (kw == "v") {
       ++v_so_far;
-    else if (kw == "vt")
-      ++vt_so_far;
-    else if (kw == "vn")
-      ++vn_so_far;
-    else if (kw == "mtllib" || kw == "usemtl")
-      materials = true;
-    else if (kw == "l" || kw == "p")
-      ++points_lines;
-    else if (kw == "o" || kw == "g" || kw == "s")
+      fm.om_input.append(line.data(), line.size());
+      fm.om_input += '\n';
       continue;
-    else if (kw != "f")
-      unknown.insert(std::string(kw.substr(0, 16)));
+    }
+    if (kw == "vt") ++vt_so_far;
+    if (kw == "vn") ++vn_so_far;
     if (kw != "f") continue;
 
+    split(content, tok);
+    auto where = [&] { return "line " + std::to_string(lines.number) + ": "; };
     ++fm.declared_faces;
+    fm.om_input += 'f';
     const std::size_t first = fm.corners.size();
     int with_uv = 0, with_normal = 0, count = 0;
     // OpenMesh knows no comments inside a face: it skips words that are not numbers but reads
@@ -194,7 +217,12 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
           return t.find('/') != std::string_view::npos || t.find_first_of("0123456789") != std::string_view::npos;
         }))
       return r.fail(Code::ModelMalformed, where() + "a comment inside a face holds numbers");
-    for (std::size_t t = 1; t < tok.size() && tok[t].front() != '#'; ++t) {
+    const auto corner_tokens = static_cast<std::size_t>(hash - tok.begin()) - 1;
+    // Searching the face's earlier corners for a repeat is quadratic in its size; a large face
+    // marks its vertices instead.
+    const bool large = corner_tokens > 16;
+    if (large && in_face.empty()) in_face.assign(fm.positions.size(), 0);
+    for (std::size_t t = 1; t <= corner_tokens; ++t) {
       // v, v/vt, v//vn or v/vt/vn; negative indices count back from the latest element.
       std::string_view part[3];
       std::string_view rest = tok[t];
@@ -222,25 +250,34 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
                                               " is out of range (the file has " + std::to_string(total[k]) + ")");
         idx[k] = static_cast<std::uint32_t>(resolved - 1);
       }
+      fm.om_input += ' ';
+      fm.om_input.append(part[0].data(), part[0].size());
       ++count;
       with_uv += idx[1] != kNone;
       with_normal += idx[2] != kNone;
       // OpenMesh keeps the first of repeated corners and drops the rest: mirror it so our
       // corners line up with its face.
       bool seen = false;
-      for (std::size_t c = first; c < fm.corners.size() && !seen; ++c) seen = fm.corners[c] == idx[0];
+      if (large) {
+        seen = in_face[idx[0]] == fm.declared_faces;
+        in_face[idx[0]] = fm.declared_faces;
+      } else {
+        for (std::size_t c = first; c < fm.corners.size() && !seen; ++c) seen = fm.corners[c] == idx[0];
+      }
       if (seen) continue;
       fm.corners.push_back(idx[0]);
-      fm.corner_uv.push_back(idx[1]);
-      fm.corner_normal.push_back(idx[2]);
+      // Without vt (vn) lines every corner's index is kNone, which is what no list means.
+      if (keep_uv) fm.corner_uv.push_back(idx[1]);
+      if (keep_normal) fm.corner_normal.push_back(idx[2]);
     }
+    fm.om_input += '\n';
     if ((with_uv != 0 && with_uv != count) || (with_normal != 0 && with_normal != count))
       return r.fail(Code::ModelMalformed,
                     where() + "some corners of the face have texture coordinates or normals and some do not");
     if (fm.corners.size() - first < 3) {
       fm.corners.resize(first);
-      fm.corner_uv.resize(first);
-      fm.corner_normal.resize(first);
+      if (keep_uv) fm.corner_uv.resize(first);
+      if (keep_normal) fm.corner_normal.resize(first);
       ++fm.degenerate;
       continue;
     }
@@ -268,9 +305,21 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
 // token, so face colours shift every later face. It gets a canonical plain OFF of positions
 // and faces instead.
 
+namespace {
+
+// Into the OFF rewrite without a temporary std::string per corner, as std::to_string makes.
+void append_number(std::string& out, std::uint64_t value) {
+  char buf[24];
+  const auto end = std::to_chars(buf, buf + sizeof buf, value).ptr;
+  out.append(buf, static_cast<std::size_t>(end - buf));
+}
+
+}  // namespace
+
 bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r) {
   Numbers nums;
   std::vector<std::string_view> tok;
+  std::vector<std::uint32_t> scratch;
   LineReader lines{text};
   std::string_view line;
   // The next line with content, comments removed.
@@ -358,15 +407,18 @@ bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r) {
       fm.corners.push_back(static_cast<std::uint32_t>(idx));
     }
     bool degenerate = false, repeats = false;
-    distinct_corners(fm.corners.data() + first, fm.corners.data() + fm.corners.size(), degenerate, repeats);
+    distinct_corners(fm.corners.data() + first, fm.corners.data() + fm.corners.size(), scratch, degenerate, repeats);
     if (degenerate) {
       fm.corners.resize(first);
       ++fm.degenerate;
       continue;
     }
     if (repeats) return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face, which OpenMesh drops");
-    fm.om_input += std::to_string(n);
-    for (std::size_t c = first; c < fm.corners.size(); ++c) fm.om_input += " " + std::to_string(fm.corners[c]);
+    append_number(fm.om_input, static_cast<std::uint64_t>(n));
+    for (std::size_t c = first; c < fm.corners.size(); ++c) {
+      fm.om_input += ' ';
+      append_number(fm.om_input, fm.corners[c]);
+    }
     fm.om_input += '\n';
     fm.end_face();
   }
@@ -524,330 +576,6 @@ bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, Fi
     return r.fail(Code::ModelMalformed, "the file ends inside a facet");
   fm.om_input += "endsolid\n";
   if (fm.declared_faces == 0) return r.fail(Code::ModelEmpty, "the STL holds no facets");
-  return true;
-}
-
-// ---------------------------------------------------------------------------------------------
-// PLY (ASCII and binary, either byte order). OpenMesh gets a canonical header (its header
-// parser loops forever without end_header, reads past a property declared before any element,
-// and seeks to the binary data by assuming exact whitespace) and the file's own data. Every
-// property it does not need is renamed so it skips it by size instead of decoding it (its
-// decoders misread double colours, for one).
-
-namespace {
-
-enum class PlyType : std::uint8_t { I8, U8, I16, U16, I32, U32, F32, F64, Bad };
-
-PlyType ply_type(std::string_view s) {
-  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::I8},   {"int8", PlyType::I8},     {"uchar", PlyType::U8},   {"uint8", PlyType::U8},
-      {"short", PlyType::I16}, {"int16", PlyType::I16},   {"ushort", PlyType::U16}, {"uint16", PlyType::U16},
-      {"int", PlyType::I32},   {"int32", PlyType::I32},   {"uint", PlyType::U32},   {"uint32", PlyType::U32},
-      {"float", PlyType::F32}, {"float32", PlyType::F32}, {"double", PlyType::F64}, {"float64", PlyType::F64}};
-  for (const auto& [name, type] : kNames)
-    if (s == name) return type;
-  return PlyType::Bad;
-}
-constexpr std::size_t kPlySize[] = {1, 1, 2, 2, 4, 4, 4, 8};
-constexpr const char* kPlyName[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double"};
-bool is_float(PlyType t) { return t == PlyType::F32 || t == PlyType::F64; }
-
-struct PlyProp {
-  std::string name;
-  PlyType type = PlyType::Bad;
-  bool list = false;
-  PlyType count_type = PlyType::Bad;
-};
-struct PlyElement {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<PlyProp> props;
-};
-
-// One value after another from the data, in the file's encoding.
-class PlyData {
- public:
-  PlyData(std::string_view data, bool ascii, bool big) : data_(data), ascii_(ascii), big_(big) {}
-  // false at the end of the data or for text that is not a number of its kind.
-  bool real(PlyType t, double& out) {
-    if (ascii_) {
-      float f;
-      if (!token() || !nums_.real(tok_, f)) return false;
-      out = f;  // OpenMesh reads ASCII coordinates as float whatever their declared type
-      return true;
-    }
-    if (!is_float(t)) {
-      long long i;
-      if (!integer(t, i)) return false;
-      out = static_cast<double>(i);
-      return true;
-    }
-    std::uint64_t bits;
-    if (!raw(kPlySize[static_cast<int>(t)], bits)) return false;
-    out = t == PlyType::F32 ? double(std::bit_cast<float>(static_cast<std::uint32_t>(bits)))
-                            : std::bit_cast<double>(bits);
-    return true;
-  }
-  bool integer(PlyType t, long long& out) {
-    if (ascii_) return token() && Numbers::integer(tok_, out);
-    std::uint64_t bits;
-    const std::size_t n = kPlySize[static_cast<int>(t)];
-    if (is_float(t) || !raw(n, bits)) return false;
-    const bool is_signed = t == PlyType::I8 || t == PlyType::I16 || t == PlyType::I32;
-    const std::uint64_t sign = 1ull << (8 * n - 1);
-    out = is_signed && (bits & sign) ? static_cast<long long>(bits) - static_cast<long long>(sign << 1)
-                                     : static_cast<long long>(bits);
-    return true;
-  }
-  bool skip(PlyType t) {
-    std::uint64_t bits;
-    return ascii_ ? token() : raw(kPlySize[static_cast<int>(t)], bits);
-  }
-
- private:
-  bool token() {
-    while (pos_ < data_.size() && is_space(data_[pos_])) ++pos_;
-    const std::size_t b = pos_;
-    while (pos_ < data_.size() && !is_space(data_[pos_])) ++pos_;
-    tok_ = data_.substr(b, pos_ - b);
-    return !tok_.empty();
-  }
-  bool raw(std::size_t n, std::uint64_t& out) {
-    if (data_.size() - pos_ < n) return false;
-    out = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto byte = static_cast<std::uint64_t>(static_cast<unsigned char>(data_[pos_ + (big_ ? i : n - 1 - i)]));
-      out = (out << 8) | byte;
-    }
-    pos_ += n;
-    return true;
-  }
-  std::string_view data_;
-  std::string_view tok_;
-  std::size_t pos_ = 0;
-  bool ascii_, big_;
-  Numbers nums_;
-};
-
-}  // namespace
-
-bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r) {
-  LineReader lines{text};
-  std::string_view line;
-  std::vector<std::string_view> tok;
-  std::vector<PlyElement> elements;
-  std::string format;
-  bool ended = false;
-  while (!ended && lines.next(line)) {
-    split(line, tok);
-    const std::string where = "header line " + std::to_string(lines.number) + ": ";
-    if (lines.number == 1) {
-      if (tok.size() != 1 || tok[0] != "ply") return r.fail(Code::ModelMalformed, "the file does not start with 'ply'");
-      continue;
-    }
-    if (tok.empty() || tok[0] == "comment" || tok[0] == "obj_info") continue;
-    if (tok[0] == "end_header") {
-      ended = true;
-    } else if (tok[0] == "format") {
-      float version = 0;
-      if (tok.size() != 3 || !Numbers().real(tok[2], version) ||
-          (tok[1] != "ascii" && tok[1] != "binary_little_endian" && tok[1] != "binary_big_endian"))
-        return r.fail(Code::ModelMalformed,
-                      where + "expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
-      format = std::string(tok[1]);
-    } else if (tok[0] == "element") {
-      long long count = 0;
-      if (tok.size() != 3 || !Numbers::integer(tok[2], count) || count < 0 || count > 0xFFFFFFFFll)
-        return r.fail(Code::ModelMalformed, where + "expected 'element NAME COUNT'");
-      elements.push_back({std::string(tok[1]), static_cast<std::uint64_t>(count), {}});
-    } else if (tok[0] == "property") {
-      if (elements.empty()) return r.fail(Code::ModelMalformed, where + "a property before any element");
-      PlyProp p;
-      if (tok.size() == 5 && tok[1] == "list") {
-        p = {std::string(tok[4]), ply_type(tok[3]), true, ply_type(tok[2])};
-        if (p.count_type == PlyType::Bad || is_float(p.count_type))
-          return r.fail(Code::ModelMalformed, where + "list count type " + quote(tok[2]) + " is not an integer type");
-      } else if (tok.size() == 3) {
-        p = {std::string(tok[2]), ply_type(tok[1]), false, PlyType::Bad};
-      } else {
-        return r.fail(Code::ModelMalformed, where + "expected 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
-      }
-      if (p.type == PlyType::Bad)
-        return r.fail(Code::ModelMalformed, where + "unknown property type in " + quote(line));
-      elements.back().props.push_back(p);
-    } else {
-      return r.fail(Code::ModelMalformed, where + "unknown header keyword " + quote(tok[0]));
-    }
-  }
-  if (!ended) return r.fail(Code::ModelMalformed, "the header has no end_header line");
-  if (format.empty()) return r.fail(Code::ModelMalformed, "the header has no format line");
-  const bool ascii = format == "ascii";
-  const std::string_view body = text.substr(lines.pos > text.size() ? text.size() : lines.pos);
-
-  // Which elements OpenMesh reads: everything up to the face element (it stops there).
-  const PlyElement* vertex = nullptr;
-  const PlyElement* face = nullptr;
-  std::size_t used = 0;
-  for (const PlyElement& e : elements) {
-    if (e.name == "vertex" || e.name == "face") {
-      const PlyElement*& slot = e.name == "vertex" ? vertex : face;
-      if (slot) return r.fail(Code::ModelUnsupported, "more than one '" + e.name + "' element");
-      slot = &e;
-    }
-    if (face) break;
-    ++used;
-  }
-  if (face) ++used;
-  if (!vertex) return r.fail(Code::ModelMalformed, "no 'vertex' element");
-  if (face && face < vertex)
-    return r.fail(Code::ModelUnsupported, "the 'face' element comes before the 'vertex' element");
-  for (std::size_t i = used; i < elements.size(); ++i) r.warn("element '" + elements[i].name + "' is ignored");
-
-  int xyz[3] = {-1, -1, -1}, nrm[3] = {-1, -1, -1}, tex[2] = {-1, -1}, indices = -1;
-  bool colours = false;
-  std::uint64_t min_bytes = 0;
-  for (std::size_t ei = 0; ei < used; ++ei) {
-    const PlyElement& e = elements[ei];
-    std::uint64_t record = 0;
-    for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
-      const PlyProp& p = e.props[pi];
-      const int idx = static_cast<int>(pi);
-      record += ascii ? 2 : kPlySize[static_cast<int>(p.list ? p.count_type : p.type)];
-      if (&e == face && p.list && (p.name == "vertex_indices" || p.name == "vertex_index") && indices < 0) {
-        // OpenMesh forgets face properties declared before the indices and then misreads them.
-        if (idx != 0)
-          return r.fail(Code::ModelUnsupported,
-                        "face property '" + e.props[0].name + "' before vertex_indices is not supported");
-        indices = idx;
-        if (is_float(p.type)) return r.fail(Code::ModelMalformed, "face vertex indices have a floating-point type");
-        // OpenMesh reads list counts of these types only; ASCII data does not depend on them.
-        if (!ascii && p.count_type != PlyType::U8 && p.count_type != PlyType::U16 && p.count_type != PlyType::I32)
-          return r.fail(Code::ModelUnsupported, "binary list count type '" + std::string(kPlyName[int(p.count_type)]) +
-                                                    "' is not supported (use uchar, ushort or int)");
-        continue;
-      }
-      if (p.list)
-        return r.fail(Code::ModelUnsupported,
-                      "list property '" + p.name + "' on element '" + e.name + "' is not supported");
-      if (p.name.starts_with("red") || p.name.starts_with("green") || p.name.starts_with("blue") ||
-          p.name.starts_with("diffuse_") || p.name == "alpha")
-        colours = true;
-      if (&e != vertex) continue;
-      static constexpr std::string_view kXyz[3] = {"x", "y", "z"}, kN[3] = {"nx", "ny", "nz"};
-      for (int k = 0; k < 3; ++k) {
-        if (p.name == kXyz[k]) xyz[k] = idx;
-        if (p.name == kN[k]) nrm[k] = idx;
-      }
-      if (p.name == "u" || p.name == "s" || p.name == "texture_u") tex[0] = idx;
-      if (p.name == "v" || p.name == "t" || p.name == "texture_v") tex[1] = idx;
-    }
-    // Refuse counts the data cannot hold before anything is sized by them.
-    if (record != 0 && e.count > (body.size() + record) / record)
-      return r.fail(Code::ModelMalformed, "the header declares " + std::to_string(e.count) + " '" + e.name +
-                                              "' elements, more than the file's " + std::to_string(body.size()) +
-                                              " bytes of data can hold");
-    min_bytes += e.count * record;
-  }
-  if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) return r.fail(Code::ModelMalformed, "the vertex element lacks x, y or z");
-  if (face && indices < 0) return r.fail(Code::ModelUnsupported, "the face element has no vertex_indices list");
-  if (!ascii) {
-    for (int k : xyz)
-      if (!is_float(vertex->props[static_cast<std::size_t>(k)].type))
-        return r.fail(Code::ModelUnsupported, "binary integer vertex coordinates are not supported");
-  }
-  if (min_bytes > body.size() + 2)
-    return r.fail(Code::ModelMalformed,
-                  "the header declares more data than the file's " + std::to_string(body.size()) + " bytes hold");
-
-  const bool with_normals = nrm[0] >= 0 && nrm[1] >= 0 && nrm[2] >= 0;
-  const bool with_uvs = tex[0] >= 0 && tex[1] >= 0;
-  std::string header = "ply\nformat " + format + " 1.0\n";
-  PlyData data(body, ascii, format == "binary_big_endian");
-  const std::uint64_t nv = vertex->count;
-  // What each vertex property is to us: 0-2 position, 3-5 normal, 6-7 uv, -1 nothing.
-  std::vector<int> role(vertex->props.size(), -1);
-  for (int k = 0; k < 3; ++k) {
-    role[static_cast<std::size_t>(xyz[k])] = k;
-    if (with_normals) role[static_cast<std::size_t>(nrm[k])] = 3 + k;
-    if (k < 2 && with_uvs) role[static_cast<std::size_t>(tex[k])] = 6 + k;
-  }
-  for (std::size_t ei = 0; ei < used; ++ei) {
-    const PlyElement& e = elements[ei];
-    header += "element " + (&e == vertex || &e == face ? e.name : "skip" + std::to_string(ei)) + " " +
-              std::to_string(e.count) + "\n";
-    for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
-      const PlyProp& p = e.props[pi];
-      const int idx = static_cast<int>(pi);
-      if (&e == face && idx == indices) {
-        header += ascii ? std::string("property list int int vertex_indices\n")
-                        : "property list " + std::string(kPlyName[int(p.count_type)]) + " " + kPlyName[int(p.type)] +
-                              " vertex_indices\n";
-      } else {
-        const bool coordinate = &e == vertex && (idx == xyz[0] || idx == xyz[1] || idx == xyz[2]);
-        header += "property " + std::string(kPlyName[int(p.type)]) + " " +
-                  (coordinate ? p.name : "p" + std::to_string(pi)) + "\n";
-      }
-    }
-    for (std::uint64_t i = 0; i < e.count; ++i) {
-      auto where = [&] { return "'" + e.name + "' " + std::to_string(i) + ": "; };
-      float value[8] = {};
-      for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
-        const PlyProp& p = e.props[pi];
-        const int idx = static_cast<int>(pi);
-        if (&e == face && idx == indices) {
-          long long n = 0;
-          if (!data.integer(p.count_type, n) || n < 0)
-            return r.fail(Code::ModelMalformed, where() + "the corner count is missing or not a count");
-          ++fm.declared_faces;
-          const std::size_t first = fm.corners.size();
-          for (long long c = 0; c < n; ++c) {
-            long long vi = 0;
-            if (!data.integer(p.type, vi))
-              return r.fail(Code::ModelMalformed, where() + "the file ends inside the face");
-            if (vi < 0 || static_cast<std::uint64_t>(vi) >= nv)
-              return r.fail(Code::ModelRange, where() + "vertex index " + std::to_string(vi) + " is out of range (" +
-                                                  std::to_string(nv) + " vertices)");
-            fm.corners.push_back(static_cast<std::uint32_t>(vi));
-          }
-          bool degenerate = false, repeats = false;
-          distinct_corners(fm.corners.data() + first, fm.corners.data() + fm.corners.size(), degenerate, repeats);
-          if (degenerate) {
-            fm.corners.resize(first);
-            ++fm.degenerate;
-          } else if (repeats) {
-            return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face, which OpenMesh drops");
-          } else {
-            fm.end_face();
-          }
-          continue;
-        }
-        const int what = &e == vertex ? role[pi] : -1;
-        if (what < 0) {
-          if (!data.skip(p.type))
-            return r.fail(Code::ModelMalformed, where() + "the data ends early or is not a number");
-          continue;
-        }
-        double v = 0;
-        // Checked as a double: converting one outside float's range would be undefined.
-        if (!data.real(p.type, v) || !std::isfinite(v) || std::fabs(v) > double(FLT_MAX))
-          return r.fail(Code::ModelMalformed, where() + "property '" + p.name + "' is missing or not a finite number");
-        value[what] = static_cast<float>(v);
-      }
-      if (&e != vertex) continue;
-      fm.positions.push_back({value[0], value[1], value[2]});
-      if (with_normals) fm.normals.push_back({value[3], value[4], value[5]});
-      if (with_uvs) fm.uvs.push_back(flip_v(value[6], value[7]));
-    }
-  }
-  header += "end_header\n";
-  fm.om_input = header;
-  fm.om_input.append(body.data(), body.size());
-  fm.normal_binding = with_normals ? Binding::PerVertex : Binding::None;
-  fm.uv_binding = with_uvs ? Binding::PerVertex : Binding::None;
-  if (colours) r.warn("colours are ignored");
-  if (fm.face_count() == 0 && nv > 0)
-    return r.fail(Code::ModelEmpty,
-                  "no faces, only " + std::to_string(nv) + " vertices: points/lines are not supported");
   return true;
 }
 

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <locale>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -62,5 +64,51 @@ bool finite3(const glm::vec3& v);
 std::string_view trim(std::string_view s);
 void split(std::string_view s, std::vector<std::string_view>& out);  // on whitespace
 std::uint32_t le32(const std::uint8_t* p);
+
+// ---------------------------------------------------------------------------------------------
+// Shared by the format readers (mesh_formats.cpp, mesh_format_ply.cpp).
+
+// Whitespace as a classic-locale istream (OpenMesh's tokenizer) sees it, which is also
+// std::isspace in the "C" locale: a fixed test, because calling isspace for every byte of a
+// large file was a tenth of the import.
+constexpr bool is_space(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
+glm::vec2 flip_v(float u, float v);     // to the pack's top-left uv origin
+std::string quote(std::string_view s);  // for messages: quoted, cut at 40 characters
+
+struct LineReader {
+  std::string_view text;
+  std::size_t pos = 0;
+  int number = 0;
+  bool next(std::string_view& line) {
+    if (pos >= text.size()) return false;
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++number;
+    return true;
+  }
+};
+
+// Numbers are parsed the way OpenMesh parses them (a classic-locale istream), but only whole
+// tokens are accepted: "3.1+e2" is refused here where OpenMesh would read 3.1 and go on.
+// The istream also refuses NaN, infinities and overflow. real() reaches the same results by a
+// faster route for plain decimals (see mesh_formats.cpp).
+class Numbers {
+ public:
+  Numbers() { slow_.imbue(std::locale::classic()); }
+  bool real(std::string_view token, float& out);
+  static bool integer(std::string_view token, long long& out);
+
+ private:
+  bool istream_real(std::string_view token, float& out);
+  std::istringstream slow_;
+};
+
+// Whether corners [begin, end) name fewer than three distinct vertices, and whether any
+// vertex repeats. `scratch` is the caller's, so that a face costs no allocation.
+void distinct_corners(const std::uint32_t* begin, const std::uint32_t* end, std::vector<std::uint32_t>& scratch,
+                      bool& degenerate, bool& repeats);
 
 }  // namespace diorama::mesh_io

@@ -4,23 +4,14 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 
 #include "compiler/import.h"
+#include "compiler/key_index.h"
 
 namespace diorama {
 namespace {
 
 glm::vec3 vec(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
-
-using PositionKey = std::array<std::uint32_t, 3>;
-struct PositionHash {
-  std::size_t operator()(const PositionKey& k) const {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a
-    for (std::uint32_t x : k) h = (h ^ x) * 1099511628211ull;
-    return static_cast<std::size_t>(h);
-  }
-};
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -42,14 +33,15 @@ void compute_normals(MeshData& mesh) {
   const std::size_t n = mesh.vertices.size();
   // Vertices at one position share one normal: importers split vertices for their uvs (and
   // for non-manifold faces), and a smooth normal must not crease along those splits.
-  std::unordered_map<PositionKey, std::uint32_t, PositionHash> groups;
+  KeyIndex<3> groups;
   std::vector<std::uint32_t> group(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = mesh.vertices[i].position;
     // +0.0f turns -0 into +0, so the two zeros are one position.
-    const PositionKey key{std::bit_cast<std::uint32_t>(p[0] + 0.0f), std::bit_cast<std::uint32_t>(p[1] + 0.0f),
-                          std::bit_cast<std::uint32_t>(p[2] + 0.0f)};
-    group[i] = groups.try_emplace(key, static_cast<std::uint32_t>(groups.size())).first->second;
+    group[i] = groups
+                   .insert({std::bit_cast<std::uint32_t>(p[0] + 0.0f), std::bit_cast<std::uint32_t>(p[1] + 0.0f),
+                            std::bit_cast<std::uint32_t>(p[2] + 0.0f)})
+                   .first;
   }
   std::vector<glm::vec3> sum(groups.size(), glm::vec3(0.0f));
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {

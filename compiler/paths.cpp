@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -125,31 +126,36 @@ bool has_uri_scheme(std::string_view ref) {
   return false;
 }
 
-std::optional<std::string> percent_decode(std::string_view uri) {
-  std::string out;
-  out.reserve(uri.size());
-  auto hex = [](char c) -> int {
+std::optional<std::vector<std::uint8_t>> percent_decode_bytes(std::string_view text, std::size_t* bad_escape) {
+  const auto hex = [](char c) -> int {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
     if (c >= 'A' && c <= 'F') return c - 'A' + 10;
     return -1;
   };
-  for (std::size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] != '%') {
-      if (uri[i] == '\0') return std::nullopt;
-      out += uri[i];
+  std::vector<std::uint8_t> out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '%') {
+      out.push_back(static_cast<std::uint8_t>(text[i]));
       continue;
     }
-    if (i + 2 >= uri.size()) return std::nullopt;
-    const int hi = hex(uri[i + 1]);
-    const int lo = hex(uri[i + 2]);
-    if (hi < 0 || lo < 0) return std::nullopt;
-    const char c = static_cast<char>(hi * 16 + lo);
-    if (c == '\0') return std::nullopt;
-    out += c;
+    const int hi = i + 2 < text.size() ? hex(text[i + 1]) : -1;
+    const int lo = hi >= 0 ? hex(text[i + 2]) : -1;
+    if (lo < 0) {
+      if (bad_escape) *bad_escape = i;
+      return std::nullopt;
+    }
+    out.push_back(static_cast<std::uint8_t>(hi * 16 + lo));
     i += 2;
   }
   return out;
+}
+
+std::optional<std::string> percent_decode(std::string_view uri) {
+  const std::optional<std::vector<std::uint8_t>> bytes = percent_decode_bytes(uri);
+  if (!bytes || std::find(bytes->begin(), bytes->end(), std::uint8_t{0}) != bytes->end()) return std::nullopt;
+  return std::string(bytes->begin(), bytes->end());
 }
 
 std::optional<ResolvedFile> resolve_file(const PathPolicy& policy, const fs::path& base_dir,

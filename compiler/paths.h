@@ -4,6 +4,7 @@
 // is read whole with a size cap.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -51,8 +52,15 @@ std::optional<std::vector<std::uint8_t>> read_input_file(const std::filesystem::
                                                          std::uint64_t max_bytes, Code read_error,
                                                          Diagnostics& diags);
 
-// Percent-decodes a URI reference (glTF URIs are URI-encoded). Returns nullopt on a
-// malformed escape or a decoded NUL.
+// Percent-decodes `text` into bytes, any byte value allowed, NUL included (a data: URI's
+// payload is binary). Returns nullopt on a malformed escape (a '%' not followed by two hex
+// digits), and then sets `*bad_escape`, when given, to that '%''s offset in `text`.
+std::optional<std::vector<std::uint8_t>> percent_decode_bytes(std::string_view text,
+                                                              std::size_t* bad_escape = nullptr);
+
+// Percent-decodes a URI reference that names a file (glTF URIs are URI-encoded), as
+// percent_decode_bytes does, but also returns nullopt when the result holds a NUL, raw or
+// decoded: no file name can, and a NUL would cut the path short at the system call.
 std::optional<std::string> percent_decode(std::string_view uri);
 
 // True when `reference` starts with a URI scheme ("http:", "file:", "data:" ...).

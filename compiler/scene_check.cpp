@@ -3,7 +3,6 @@
 // referenced file is a regular file under the scene's folder. Every problem is reported; the
 // order is by kind of check, then by file order, so the output is the same run to run.
 #include <algorithm>
-#include <charconv>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -36,12 +35,6 @@ std::vector<std::string> names_of(const std::vector<Desc>& items) {
   out.reserve(items.size());
   for (const Desc& d : items) out.push_back(d.name);
   return out;
-}
-
-std::string format_number(float v) {
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return ec == std::errc() ? std::string(buf, end) : std::string("?");
 }
 
 class Checker {

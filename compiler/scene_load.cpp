@@ -21,11 +21,6 @@ namespace {
 // laughs"); every later stage walks the expanded tree. A real scene has a few thousand values.
 constexpr std::size_t kMaxExpandedValues = std::size_t{1} << 20;
 
-SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark) {
-  if (mark.line < 0) return {file.string(), 0, 0};
-  return {file.string(), mark.line + 1, mark.column + 1};
-}
-
 struct DeepSpot {
   int line = 0;  // 1-based
   int column = 0;
@@ -226,6 +221,11 @@ class GraphCheck {
 };
 
 }  // namespace
+
+SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark) {
+  if (mark.line < 0) return {file.string(), 0, 0};
+  return {file.string(), mark.line + 1, mark.column + 1};
+}
 
 std::optional<SceneSource> load_scene(const std::filesystem::path& file, const SceneLimits& limits,
                                       Diagnostics& diags) {

@@ -6,8 +6,6 @@
 // The walk does not trust the schema stage to have run: a value of the wrong shape is an
 // E0102 here too, never an exception.
 #include <algorithm>
-#include <cctype>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -16,6 +14,7 @@
 #include <utility>
 
 #include "compiler/scene_stages.h"
+#include "compiler/yaml_scalar.h"
 
 namespace diorama {
 namespace {
@@ -49,40 +48,8 @@ constexpr std::pair<std::string_view, pack::Channel> kChannels[] = {
 
 constexpr int kMaxSegments = 1024;
 
-// JSON's decimal numbers plus YAML's .inf and .nan; scene_schema.cpp types scalars with the
-// same function, so what the schema calls a number is one here.
-std::optional<double> number_value(std::string_view s) {
-  bool negative = false;
-  if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
-    negative = s[0] == '-';
-    s.remove_prefix(1);
-  }
-  if (s == ".inf" || s == ".Inf" || s == ".INF") {
-    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-  }
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
-  if (s.empty() || !((s[0] >= '0' && s[0] <= '9') || s[0] == '.')) return std::nullopt;
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (ec == std::errc::result_out_of_range) value = std::numeric_limits<double>::infinity();
-  else if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return negative ? -value : value;
-}
-
-std::string format_number(float v) {
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return ec == std::errc() ? std::string(buf, end) : std::string("?");
-}
-
-bool plain_name(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '-';
-  });
-}
-
 std::string join(const std::string& prefix, const std::string& key) {
-  const std::string k = plain_name(key) ? key : "'" + key + "'";
+  const std::string k = key_in_path(key);
   return prefix.empty() ? k : prefix + "." + k;
 }
 
@@ -151,11 +118,7 @@ class Parser {
  private:
   // ----- locations and reports
 
-  SourceLoc loc(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
-    if (m.line < 0) return {source_.path.string(), 0, 0};
-    return {source_.path.string(), m.line + 1, m.column + 1};
-  }
+  SourceLoc loc(const YAML::Node& n) const { return mark_loc(source_.path, n.Mark()); }
 
   void wrong_shape(const YAML::Node& n, const std::string& path, std::string_view expected) {
     diags_.error(Code::SceneSchema, loc(n), path + ": expected " + std::string(expected));
@@ -227,9 +190,8 @@ class Parser {
   }
 
   void boolean(const YAML::Node& n, const std::string& path, bool& out) {
-    const std::string& s = n.IsScalar() && n.Tag() != "!" ? n.Scalar() : std::string();
-    if (s == "true" || s == "True" || s == "TRUE") out = true;
-    else if (s == "false" || s == "False" || s == "FALSE") out = false;
+    const std::optional<bool> v = n.IsScalar() && n.Tag() != "!" ? bool_value(n.Scalar()) : std::nullopt;
+    if (v) out = *v;
     else wrong_shape(n, path, "true or false");
   }
 

@@ -1,18 +1,12 @@
 // The schema stage: the scene tree against schemas/scene.schema.json, with every violation
 // explained in the author's terms at the offending node.
 //
-// valijson does the validating. Its own yaml-cpp adapter types every scalar as a string (so
-// `type: string` accepts a mapping, and an enum compared with a mapping aborts), so this file
-// carries an adapter that types plain scalars the way YAML 1.2's core schema does. valijson's
+// valijson does the validating, reading the tree through the adapter of
+// yaml_valijson_adapter.h, which types plain scalars the way parse_scene reads them. valijson's
 // messages are generic ("Value type not permitted by 'type' constraint."), so each error is
 // re-explained from the schema itself, found by walking it along the error's path.
 #include <algorithm>
-#include <cctype>
 #include <charconv>
-#include <cstdint>
-#include <iterator>
-#include <limits>
-#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -22,15 +16,14 @@
 #include <utility>
 #include <vector>
 
-#include <valijson/internal/adapter.hpp>
-#include <valijson/internal/basic_adapter.hpp>
-#include <valijson/internal/frozen_value.hpp>
 #include <valijson/schema.hpp>
 #include <valijson/schema_parser.hpp>
 #include <valijson/validation_results.hpp>
 #include <valijson/validator.hpp>
 
 #include "compiler/scene_stages.h"
+#include "compiler/yaml_scalar.h"
+#include "compiler/yaml_valijson_adapter.h"
 #include "scene_schema_text.h"
 
 #if !VALIJSON_USE_EXCEPTIONS
@@ -40,237 +33,9 @@
 namespace diorama {
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Scalar typing. Quoted scalars are strings; plain ones are null, a boolean (true/false only,
-// not YAML 1.1's yes/no/on/off, so `up_axis: y` stays a string), a decimal number (JSON's
-// syntax plus YAML's .inf and .nan, which parse_scene turns into E0108) or else a string.
-
-enum class Kind { Null, Bool, Integer, Float, String, Map, Sequence };
-
-bool is_bool_text(std::string_view s) {
-  return s == "true" || s == "True" || s == "TRUE" || s == "false" || s == "False" || s == "FALSE";
-}
-
-bool is_integer_text(std::string_view s) {
-  if (!s.empty() && (s[0] == '-' || s[0] == '+')) s.remove_prefix(1);
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-// JSON's decimal numbers plus YAML's .inf and .nan; scene_parse.cpp reads numbers with the
-// same function. from_chars alone would also take "inf", "nan" and "1e" prefixes of garbage,
-// hence the checks around it.
-std::optional<double> number_value(std::string_view s) {
-  bool negative = false;
-  if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
-    negative = s[0] == '-';
-    s.remove_prefix(1);
-  }
-  if (s == ".inf" || s == ".Inf" || s == ".INF") {
-    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-  }
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
-  if (s.empty() || !((s[0] >= '0' && s[0] <= '9') || s[0] == '.')) return std::nullopt;
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (ec == std::errc::result_out_of_range) value = std::numeric_limits<double>::infinity();
-  else if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return negative ? -value : value;
-}
-
-Kind kind_of(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return Kind::Null;
-  if (n.IsMap()) return Kind::Map;
-  if (n.IsSequence()) return Kind::Sequence;
-  const std::string& tag = n.Tag();
-  if (tag == "!" || tag == "tag:yaml.org,2002:str") return Kind::String;
-  const std::string& s = n.Scalar();
-  if (is_bool_text(s)) return Kind::Bool;
-  if (is_integer_text(s)) return Kind::Integer;
-  if (number_value(s)) return Kind::Float;
-  return Kind::String;
-}
-
-// ---------------------------------------------------------------------------------------------
-// The adapter valijson reads the tree through.
-
-class SceneAdapter;
-class SceneArrayIterator;
-class SceneObjectIterator;
-using SceneObjectMember = std::pair<std::string, SceneAdapter>;
-
-// valijson steps array iterators backwards (uniqueItems), which yaml-cpp's cannot do, so an
-// array is iterated through a vector of its items.
-using Items = std::shared_ptr<const std::vector<YAML::Node>>;
-
-class SceneArray {
- public:
-  using const_iterator = SceneArrayIterator;
-  using iterator = SceneArrayIterator;
-  SceneArray() : items_(std::make_shared<std::vector<YAML::Node>>()) {}
-  explicit SceneArray(const YAML::Node& node) {
-    auto items = std::make_shared<std::vector<YAML::Node>>();
-    for (auto it = node.begin(); it != node.end(); ++it) items->push_back(static_cast<const YAML::Node&>(*it));
-    items_ = std::move(items);
-  }
-  SceneArrayIterator begin() const;
-  SceneArrayIterator end() const;
-  std::size_t size() const { return items_->size(); }
-
- private:
-  Items items_;
-};
-
-class SceneObject {
- public:
-  using const_iterator = SceneObjectIterator;
-  using iterator = SceneObjectIterator;
-  SceneObject() : node_(YAML::NodeType::Map) {}
-  explicit SceneObject(const YAML::Node& node) : node_(node) {}
-  SceneObjectIterator begin() const;
-  SceneObjectIterator end() const;
-  SceneObjectIterator find(const std::string& name) const;
-  std::size_t size() const { return node_.size(); }
-
- private:
-  YAML::Node node_;
-};
-
-class SceneFrozenValue : public valijson::adapters::FrozenValue {
- public:
-  explicit SceneFrozenValue(const YAML::Node& node) : node_(YAML::Clone(node)) {}
-  FrozenValue* clone() const override { return new SceneFrozenValue(node_); }
-  bool equalTo(const valijson::adapters::Adapter& other, bool strict) const override;
-
- private:
-  YAML::Node node_;
-};
-
-class SceneValue {
- public:
-  SceneValue() : node_(YAML::NodeType::Map) {}
-  explicit SceneValue(const YAML::Node& node) : node_(node), kind_(kind_of(node)) {}
-
-  valijson::adapters::FrozenValue* freeze() const { return new SceneFrozenValue(node_); }
-  // The getters report, by their result, whether the value is of the kind asked for.
-  std::optional<SceneArray> getArrayOptional() const {
-    return kind_ == Kind::Sequence ? std::make_optional(SceneArray(node_)) : std::nullopt;
-  }
-  bool getArraySize(std::size_t& out) const { return kind_ == Kind::Sequence && (out = node_.size(), true); }
-  bool getBool(bool& out) const {
-    return kind_ == Kind::Bool && (out = node_.Scalar()[0] == 't' || node_.Scalar()[0] == 'T', true);
-  }
-  bool getDouble(double& out) const {
-    const std::optional<double> v = isNumber() ? number_value(node_.Scalar()) : std::nullopt;
-    return v && (out = *v, true);
-  }
-  bool getInteger(int64_t& out) const {
-    if (kind_ != Kind::Integer) return false;
-    std::string_view s = node_.Scalar();
-    if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-    return ec == std::errc() && end == s.data() + s.size();
-  }
-  std::optional<SceneObject> getObjectOptional() const {
-    return kind_ == Kind::Map ? std::make_optional(SceneObject(node_)) : std::nullopt;
-  }
-  bool getObjectSize(std::size_t& out) const { return kind_ == Kind::Map && (out = node_.size(), true); }
-  bool getString(std::string& out) const { return kind_ == Kind::String && (out = node_.Scalar(), true); }
-  static bool hasStrictTypes() { return true; }
-  bool isArray() const { return kind_ == Kind::Sequence; }
-  bool isBool() const { return kind_ == Kind::Bool; }
-  bool isDouble() const { return kind_ == Kind::Float; }
-  bool isInteger() const { return kind_ == Kind::Integer; }
-  bool isNull() const { return kind_ == Kind::Null; }
-  bool isNumber() const { return kind_ == Kind::Integer || kind_ == Kind::Float; }
-  bool isObject() const { return kind_ == Kind::Map; }
-  bool isString() const { return kind_ == Kind::String; }
-
- private:
-  YAML::Node node_;
-  Kind kind_ = Kind::Map;
-};
-
-class SceneAdapter : public valijson::adapters::BasicAdapter<SceneAdapter, SceneArray, SceneObjectMember,
-                                                                SceneObject, SceneValue> {
- public:
-  SceneAdapter() = default;
-  explicit SceneAdapter(const YAML::Node& node) : BasicAdapter(SceneValue(node)) {}
-};
-
-bool SceneFrozenValue::equalTo(const valijson::adapters::Adapter& other, bool strict) const {
-  return SceneAdapter(node_).equalTo(other, strict);
-}
-
-class SceneArrayIterator {
- public:
-  using iterator_category = std::forward_iterator_tag;
-  using value_type = SceneAdapter;
-  using difference_type = std::ptrdiff_t;
-  using pointer = SceneAdapter*;
-  using reference = SceneAdapter&;
-  SceneArrayIterator(Items items, std::size_t index) : items_(std::move(items)), index_(index) {}
-  SceneAdapter operator*() const { return SceneAdapter((*items_)[index_]); }
-  valijson::adapters::DerefProxy<SceneAdapter> operator->() const {
-    return valijson::adapters::DerefProxy<SceneAdapter>(**this);
-  }
-  bool operator==(const SceneArrayIterator& o) const { return index_ == o.index_; }
-  bool operator!=(const SceneArrayIterator& o) const { return index_ != o.index_; }
-  SceneArrayIterator& operator++() { return ++index_, *this; }
-  SceneArrayIterator operator++(int) { return {items_, index_++}; }
-  SceneArrayIterator& operator--() { return --index_, *this; }
-  void advance(std::ptrdiff_t n) { index_ = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(index_) + n); }
-
- private:
-  Items items_;
-  std::size_t index_;
-};
-
-class SceneObjectIterator {
- public:
-  using iterator_category = std::forward_iterator_tag;
-  using value_type = SceneObjectMember;
-  using difference_type = std::ptrdiff_t;
-  using pointer = SceneObjectMember*;
-  using reference = SceneObjectMember&;
-  explicit SceneObjectIterator(YAML::const_iterator it) : it_(it) {}
-  // Keys are checked to be scalars before validation, so Scalar() is the whole key.
-  SceneObjectMember operator*() const {
-    return {it_->first.Scalar(), SceneAdapter(static_cast<const YAML::Node&>(it_->second))};
-  }
-  valijson::adapters::DerefProxy<SceneObjectMember> operator->() const {
-    return valijson::adapters::DerefProxy<SceneObjectMember>(**this);
-  }
-  bool operator==(const SceneObjectIterator& o) const { return it_ == o.it_; }
-  bool operator!=(const SceneObjectIterator& o) const { return !(it_ == o.it_); }
-  SceneObjectIterator& operator++() { return ++it_, *this; }
-  SceneObjectIterator operator++(int) { return SceneObjectIterator(it_++); }
-
- private:
-  YAML::const_iterator it_;
-};
-
-SceneArrayIterator SceneArray::begin() const { return SceneArrayIterator(items_, 0); }
-SceneArrayIterator SceneArray::end() const { return SceneArrayIterator(items_, items_->size()); }
-SceneObjectIterator SceneObject::begin() const { return SceneObjectIterator(node_.begin()); }
-SceneObjectIterator SceneObject::end() const { return SceneObjectIterator(node_.end()); }
-SceneObjectIterator SceneObject::find(const std::string& name) const {
-  for (auto it = node_.begin(); it != node_.end(); ++it) {
-    if (it->first.Scalar() == name) return SceneObjectIterator(it);
-  }
-  return end();
-}
-
-}  // namespace
-}  // namespace diorama
-
-template <>
-struct valijson::adapters::AdapterTraits<diorama::SceneAdapter> {
-  using DocumentType = YAML::Node;
-  static std::string adapterName() { return "DioramaSceneAdapter"; }
-};
-
-namespace diorama {
-namespace {
+using yaml_valijson::Kind;
+using yaml_valijson::kind_of;
+using yaml_valijson::SceneAdapter;
 
 // ---------------------------------------------------------------------------------------------
 // Walking the schema alongside the document.
@@ -305,12 +70,6 @@ struct Step {
   long index = -1;
 };
 
-bool plain_name(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '-';
-  });
-}
-
 std::string label(const std::vector<Step>& path) {
   if (path.empty()) return "top level";
   std::string out;
@@ -319,7 +78,7 @@ std::string label(const std::vector<Step>& path) {
       out += '[' + std::to_string(s.index) + ']';
     } else {
       if (!out.empty()) out += '.';
-      out += plain_name(s.key) ? s.key : "'" + s.key + "'";
+      out += key_in_path(s.key);
     }
   }
   return out;
@@ -487,11 +246,7 @@ class Explainer {
   std::vector<Pending>& pending() { return pending_; }
   bool full() const { return pending_.size() >= kMaxPending; }
 
-  SourceLoc loc_of(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
-    if (m.line < 0) return {source_.path.string(), 0, 0};
-    return {source_.path.string(), m.line + 1, m.column + 1};
-  }
+  SourceLoc loc_of(const YAML::Node& n) const { return mark_loc(source_.path, n.Mark()); }
   // An empty value's mark is wherever the parser found out it was empty, often the next line.
   SourceLoc value_loc(const Located& at) const {
     if (kind_of(at.node) == Kind::Null && at.key.IsDefined()) return loc_of(at.key);

@@ -24,6 +24,11 @@ struct SceneSource {
   YAML::Node root;
 };
 
+// compiler/scene_load.cpp: where a node of `file` is, for diagnostics: yaml-cpp's 0-based
+// mark made 1-based, or line 0 (the whole file) for a node yaml-cpp has no mark for. Every
+// stage that reports at a node uses this, so one node is always reported at one place.
+SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark);
+
 // compiler/scene_load.cpp: reads the file (regular file, size cap), rejects too-deep nesting
 // before parsing, parses YAML or JSON. E0100, E0101, E0103.
 std::optional<SceneSource> load_scene(const std::filesystem::path& file, const SceneLimits& limits,

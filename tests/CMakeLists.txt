@@ -15,7 +15,7 @@ function(diorama_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endfunction()
 
-diorama_test(pack_test pack_test.cpp)
+diorama_test(pack_test pack_roundtrip_test.cpp pack_reader_test.cpp)
 target_link_libraries(pack_test PRIVATE diorama_pack PkgConfig::XXHASH)
 
 diorama_test(base_test diagnostics_test.cpp paths_test.cpp)
@@ -24,10 +24,10 @@ target_link_libraries(base_test PRIVATE diorama_base)
 diorama_test(image_test image_test.cpp)
 target_link_libraries(image_test PRIVATE diorama_image PkgConfig::STB)
 
-diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp primitives_test.cpp)
+diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp primitives_test.cpp)
 target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 
-diorama_test(scene_test scene_test.cpp)
+diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
 
 diorama_test(compile_test compile_test.cpp cli_test.cpp)

@@ -1,5 +1,5 @@
-// The glTF importer against the glTF-Validator corpus (its reports are the oracle), the
-// sample models, hand-built documents for each feature, hostile URIs and damaged GLB files.
+// The glTF importer against the sample models, hand-built documents for each feature, hostile
+// URIs and damaged GLB files. The glTF-Validator corpus is gltf_corpus_test.cpp's.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -8,51 +8,16 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "compiler/import.h"
+#include "tests/gltf_test_util.h"
 
 namespace diorama {
 namespace {
 
-namespace fs = std::filesystem;
+using namespace gltf_test_util;
 using Json = nlohmann::json;
-
-const fs::path kAssets = DIORAMA_SHARED_ASSETS;
-
-struct Result {
-  std::optional<ImportedModel> model;
-  Diagnostics diags;
-
-  std::string text() const {
-    std::string out;
-    for (const Diagnostic& d : diags.items()) out += "  " + format(d) + "\n";
-    return out.empty() ? "  (no diagnostics)\n" : out;
-  }
-  bool only_errors_in(std::initializer_list<Code> codes) const {
-    for (const Diagnostic& d : diags.items()) {
-      if (d.severity != Severity::Error) continue;
-      if (std::find(codes.begin(), codes.end(), d.code) == codes.end()) return false;
-    }
-    return true;
-  }
-  bool message_contains(std::string_view s) const {
-    return std::any_of(diags.items().begin(), diags.items().end(),
-                       [&](const Diagnostic& d) { return d.message.find(s) != std::string::npos; });
-  }
-};
-
-Result import_at(const fs::path& file, const fs::path& root, std::size_t depth = 64) {
-  Result r;
-  const PathPolicy policy{fs::canonical(root)};
-  const ResolvedFile resolved{fs::canonical(file), fs::file_size(file)};
-  ImportContext ctx{policy, ImageLimits{}, depth, SourceLoc{"scene.yaml", 3, 5}, r.diags};
-  r.model = import_gltf(resolved, ctx);
-  return r;
-}
-
-Result import_file(const fs::path& file) { return import_at(file, file.parent_path()); }
 
 std::vector<std::uint8_t> read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -186,77 +151,6 @@ Result import_text(const std::string& text, std::size_t depth = 64) {
   write_text(dir.scene() / "model.gltf", text);
   return import_at(dir.scene() / "model.gltf", dir.scene(), depth);
 }
-
-// ---------------------------------------------------------------------------------------------
-// The glTF-Validator corpus
-
-std::vector<std::string> validator_files() {
-  std::vector<std::string> out;
-  const fs::path dir = kAssets / "gltf-validator";
-  if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const auto ext = e.path().extension();
-    if (e.is_regular_file() && (ext == ".gltf" || ext == ".glb")) {
-      out.push_back(fs::relative(e.path(), dir).generic_string());
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// Files the validator accepts that we refuse on purpose, with the codes we refuse them with.
-const std::map<std::string, std::pair<std::vector<Code>, std::string>, std::less<>> kDeliberate = {
-    {"buffer/non_relative_uri.gltf",
-     {{Code::UriScheme}, "an http: buffer: the compiler never reaches the network"}},
-};
-
-TEST(GltfValidatorCorpus, IsPresent) { EXPECT_GE(validator_files().size(), 150u) << kAssets; }
-
-class ValidatorFile : public testing::TestWithParam<std::string> {};
-
-TEST_P(ValidatorFile, AgreesWithTheValidatorReport) {
-  const fs::path file = kAssets / "gltf-validator" / GetParam();
-  std::ifstream report_in(file.string() + ".report.json");
-  ASSERT_TRUE(report_in) << "no report for " << GetParam();
-  const Json report = Json::parse(report_in);
-  const int errors = report.at("issues").at("numErrors").get<int>();
-  std::string expected;
-  for (const Json& m : report["issues"]["messages"]) {
-    if (m.value("severity", 9) == 0)
-      expected += "  " + m.value("code", "") + " " + m.value("pointer", "") + "\n";
-  }
-  const Result r = import_file(file);
-  EXPECT_FALSE(r.diags.contains(Code::Internal)) << GetParam() << "\n" << r.text();
-  if (errors > 0) {
-    EXPECT_FALSE(r.model.has_value())
-        << GetParam() << " has " << errors << " validator errors but imported:\n"
-        << expected << r.text();
-    EXPECT_TRUE(r.diags.has_errors()) << GetParam() << "\n" << r.text();
-    return;
-  }
-  if (r.model) return;
-  const auto deliberate = kDeliberate.find(GetParam());
-  bool allowed = true;
-  for (const Diagnostic& d : r.diags.items()) {
-    if (d.severity != Severity::Error) continue;
-    const bool named =
-        d.code == Code::ModelUnsupported || d.code == Code::ModelEmpty ||
-        (deliberate != kDeliberate.end() &&
-         std::count(deliberate->second.first.begin(), deliberate->second.first.end(), d.code));
-    allowed = allowed && named;
-  }
-  EXPECT_TRUE(allowed) << GetParam() << " is valid but was refused:\n" << r.text();
-}
-
-std::string test_name(const testing::TestParamInfo<std::string>& info) {
-  std::string s = info.param;
-  for (char& c : s) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return s;
-}
-
-INSTANTIATE_TEST_SUITE_P(Corpus, ValidatorFile, testing::ValuesIn(validator_files()), test_name);
 
 // ---------------------------------------------------------------------------------------------
 // Sample models

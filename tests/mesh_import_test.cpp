@@ -4,12 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <locale>
 #include <map>
 #include <optional>
+#include <random>
+#include <sstream>
 
 #include "compiler/import.h"
+#include "compiler/key_index.h"
+#include "compiler/mesh_formats.h"
 #include "tests/test_util.h"
 
 namespace diorama {
@@ -526,6 +533,112 @@ TEST_F(MeshFiles, UpAxisAndScaleTransformTheParts) {
   // The vertices themselves are untouched; the default options leave the identity.
   EXPECT_EQ(v3(r.mesh().vertices[2].position), glm::vec3(0, 0, 1));
   EXPECT_EQ(run("yup.obj", tri).model->parts.at(0).transform, glm::mat4(1.0f));
+}
+
+TEST_F(MeshFiles, LargeObjFacesDropRepeatedCornersAsOpenMeshDoes) {
+  // A convex 40-gon, once plain and once with corners repeated: OpenMesh keeps the first of
+  // each, and so must the pre-pass, which marks vertices instead of searching large faces.
+  std::string verts, plain = "f", repeated = "f";
+  for (int i = 0; i < 40; ++i) {
+    const double a = 6.283185307179586 * i / 40;
+    char line[64];
+    std::snprintf(line, sizeof line, "v %.6f %.6f 0\n", std::cos(a), std::sin(a));
+    verts += line;
+    plain += " " + std::to_string(i + 1);
+    repeated += " " + std::to_string(i + 1) + (i % 7 == 3 ? " " + std::to_string(i / 2 + 1) : "");
+  }
+  const Imported a = run("plain.obj", verts + plain + "\n"), b = run("repeated.obj", verts + repeated + " 1\n");
+  ASSERT_TRUE(a.model) << a.messages();
+  ASSERT_TRUE(b.model) << b.messages();
+  EXPECT_EQ(triangles(b.mesh()), 38u);
+  ASSERT_EQ(a.mesh().vertices.size(), b.mesh().vertices.size());
+  EXPECT_EQ(0, std::memcmp(a.mesh().vertices.data(), b.mesh().vertices.data(),
+                           a.mesh().vertices.size() * sizeof(pack::Vertex)));
+  EXPECT_EQ(a.mesh().indices, b.mesh().indices);
+}
+
+TEST_F(MeshFiles, ObjFacesMayComeBeforeAndBetweenTheirVertices) {
+  // OpenMesh reads the faces from a stream of only the v and f lines; relative indices,
+  // vt and vn parts, comments and other statements around them must not shift a corner.
+  const Imported r = run("mix.obj",
+                         "# a comment\no thing\nf 1/1 2/1 3/1\nv 0 0 0\nv 1 0 0\nvt 0 0\nusemtl m\nv 0 1 0\r\n"
+                         "g part\nvn 0 0 1\nv 1 1 0\nf -3/-1/-1 -1/1/1 -2/-1/1 # a note\n");
+  ASSERT_TRUE(r.model) << r.messages();
+  const MeshData& m = r.mesh();
+  ASSERT_EQ(triangles(m), 2u);
+  const glm::vec3 expected[6] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(v3(m.vertices[m.indices[i]].position), expected[i]) << i;
+}
+
+TEST_F(MeshFiles, CornersShareAVertexOnlyWhenTheirAttributesAgree) {
+  // A fan around vertex 1, whose uv alternates: two output vertices for it, each reused.
+  const Imported r = run("fan.obj",
+                         "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 1 0\nv -1 0 0\n"
+                         "vt 0 0\nvt 1 1\nvt 0.5 0.5\n"
+                         "f 1/1 2/3 3/3\nf 1/2 3/3 4/3\nf 1/1 4/3 5/3\nf 1/2 5/3 6/3\n");
+  ASSERT_TRUE(r.model) << r.messages();
+  const MeshData& m = r.mesh();
+  EXPECT_EQ(m.vertices.size(), 7u);
+  EXPECT_EQ(m.indices, (std::vector<std::uint32_t>{0, 1, 2, 3, 2, 4, 0, 4, 5, 3, 5, 6}));
+  EXPECT_EQ(v3(m.vertices[0].position), v3(m.vertices[3].position));
+  EXPECT_NE(m.vertices[0].uv, m.vertices[3].uv);
+}
+
+TEST(KeyIndex, NumbersKeysInTheOrderTheyFirstAppear) {
+  KeyIndex<2> index;
+  for (std::uint32_t i = 0; i < 5000; ++i) {  // past several regrowths of the table
+    const auto [number, added] = index.insert({i * 7919u, ~i});
+    ASSERT_TRUE(added);
+    ASSERT_EQ(number, i);
+  }
+  for (std::uint32_t i = 5000; i-- > 0;) {
+    const auto [number, added] = index.insert({i * 7919u, ~i});
+    ASSERT_FALSE(added);
+    ASSERT_EQ(number, i);
+  }
+  EXPECT_EQ(index.size(), 5000u);
+  EXPECT_TRUE(index.insert({0u, 0u}).second) << "a key is all of its words, not the first";
+}
+
+// The pre-pass's numbers must be exactly what the classic-locale istream they replace gives
+// (OpenMesh reads the same text with one): which tokens are accepted, and each value's bits.
+TEST(MeshNumbers, RealsAreAcceptedAndRoundedAsByAnIstream) {
+  std::istringstream reference;
+  reference.imbue(std::locale::classic());
+  mesh_io::Numbers nums;
+  std::size_t accepted = 0, differ = 0;
+  auto check = [&](const std::string& token) {
+    reference.clear();
+    reference.str(token);
+    float want = 0, got = 0;
+    reference >> want;
+    const bool ok = !reference.fail() && reference.eof();
+    const bool same = nums.real(token, got) == ok &&
+                      (!ok || std::bit_cast<std::uint32_t>(got) == std::bit_cast<std::uint32_t>(want));
+    if (!same && ++differ <= 10) ADD_FAILURE() << "'" << token << "': the istream says " << ok << " " << want;
+    accepted += ok;
+  };
+  for (const char* t : {"1", "-1", "+1", "1.", "-.5", ".5", "+.5", "1e3", "1E+3", "1e-3", "1.e5", "-0", "00012",
+                        "1e-40", "1e-45", "1e-46", "1e-400", "0e999999", "1e0000000000000000000001",
+                        "3.4028235e38", "3.40282357e38", "3.4028236e38", "1e39", "-1e39", "1.17549435e-38",
+                        "0.1000000000000000055511151231257827", "16777217", "1.000000059604644775390625", "inf",
+                        "-inf", "nan", "infinity", "0x1p3", "1e", "1e+", ".", "-", "+", "+-1", "-+1", "1.2.3",
+                        "e5", ".e5", "1e5e", "1,5", "0.1f", "1d3", "3.1+e2", "", " 1", "1 "})
+    check(t);
+  std::mt19937 rng(1234);
+  const char alphabet[] = "0123456789+-.eE";
+  for (int i = 0; i < 20000; ++i) {
+    std::string t(1 + rng() % 9, ' ');
+    for (char& c : t) c = alphabet[rng() % 15];
+    check(t);
+    // Random floats printed with 1 to 12 significant digits: most of them need rounding.
+    char buf[48];
+    const auto bits = static_cast<std::uint32_t>(rng());
+    std::snprintf(buf, sizeof buf, "%.*g", 1 + static_cast<int>(rng() % 12), double(std::bit_cast<float>(bits)));
+    check(buf);
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(accepted, 20000u);
 }
 
 TEST_F(MeshFiles, OutputIsDeterministic) {

@@ -1,0 +1,504 @@
+// Record verification: everything read_pack() promises about a pack's records once its
+// framing is known to be sound (see pack_reader.h for the promise).
+#include "pack/pack_verify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <queue>
+#include <string_view>
+#include <tuple>
+#include <type_traits>
+#include <vector>
+
+namespace diorama::pack::detail {
+namespace {
+
+template <class R> constexpr std::size_t field_count() {
+  R r{};
+  std::size_t n = 0;
+  visit_fields(r, [&n](auto&) { ++n; });
+  return n;
+}
+
+// Per record type: its section, a word for messages, and its field names in visit order.
+struct RecordInfo {
+  Slot slot;
+  const char* label;
+  std::string_view fields;  // separated by single spaces
+};
+template <class R> constexpr RecordInfo kInfo{};
+template <> constexpr RecordInfo kInfo<SceneRecord> = {kScene, "scene",
+    "name.offset name.length duration frame_rate default_camera sky_kind sky_color environment "
+    "sky_top pad0 sky_bottom pad1 ambient_top pad2 ambient_bottom pad3"};
+template <> constexpr RecordInfo kInfo<CameraRecord> = {kCameras, "camera",
+    "name.offset name.length position yfov_degrees rotation near_plane far_plane pad"};
+template <> constexpr RecordInfo kInfo<LightRecord> = {kLights, "light",
+    "name.offset name.length kind intensity color pad0 position pad1 direction pad2 attenuation "
+    "pad3"};
+template <> constexpr RecordInfo kInfo<TextureRecord> = {kTextures, "texture",
+    "name.offset name.length kind width height faces mip_count color_space wrap_s wrap_t "
+    "min_filter mag_filter data_offset data_size"};
+template <> constexpr RecordInfo kInfo<MaterialRecord> = {kMaterials, "material",
+    "name.offset name.length shading diffuse_texture diffuse shininess specular reflectivity"};
+template <> constexpr RecordInfo kInfo<MeshRecord> = {kMeshes, "mesh",
+    "vertex_offset vertex_count index_count index_offset bounds_min pad0 bounds_max pad1"};
+template <> constexpr RecordInfo kInfo<ModelRecord> = {kModels, "model",
+    "name.offset name.length first_part part_count bounds_min pad0 bounds_max pad1"};
+template <> constexpr RecordInfo kInfo<PartRecord> = {kParts, "part", "mesh material transform"};
+template <> constexpr RecordInfo kInfo<EntityRecord> = {kEntities, "entity",
+    "name.offset name.length parent model material rotation_mode translate first_animator "
+    "euler_degrees animator_count rotation scale pad0"};
+template <> constexpr RecordInfo kInfo<AnimatorRecord> = {kAnimators, "animator",
+    "kind channel component path_mode amplitude frequency phase_radians offset axis "
+    "degrees_per_second track_first track_count"};
+template <> constexpr RecordInfo kInfo<KeyframeRecord> = {kKeyframes, "keyframe", "time value"};
+
+// The k-th name of a space-separated list.
+constexpr std::string_view nth_name(std::string_view list, std::size_t k) {
+  for (; k > 0; --k) list.remove_prefix(std::min(list.size(), list.find(' ') + 1));
+  return list.substr(0, list.find(' '));
+}
+template <class R> constexpr bool names_match() {
+  const std::string_view f = kInfo<R>.fields;
+  return std::size_t(std::count(f.begin(), f.end(), ' ')) + 1 == field_count<R>() &&
+         kKinds[kInfo<R>.slot].kind == SectionOf<R>::kind;
+}
+static_assert(names_match<SceneRecord>() && names_match<CameraRecord>() &&
+              names_match<LightRecord>() && names_match<TextureRecord>() &&
+              names_match<MaterialRecord>() && names_match<MeshRecord>() &&
+              names_match<ModelRecord>() && names_match<PartRecord>() &&
+              names_match<EntityRecord>() && names_match<AnimatorRecord>() &&
+              names_match<KeyframeRecord>(),
+              "kInfo disagrees with a field list or with kKinds");
+
+// ---------------------------------------------------------------------------------------------
+// Record verification, after the section table has been accepted and every record decoded.
+// Each check returns true to go on, or records the first failure and returns false, so checks
+// chain with &&. Messages are built only on failure: a large valid pack costs no string work.
+
+class Verifier {
+ public:
+  Verifier(const PackView& v, const std::array<std::uint64_t, kSlotCount>& offsets)
+      : v_(v), offsets_(offsets) {}
+
+  Failure run() {
+    increasing_from_ = increasing_runs();
+    const bool ok =
+        common<SceneRecord>(1) && common<CameraRecord>(v_.cameras.size()) &&
+        common<LightRecord>(v_.lights.size()) && common<TextureRecord>(v_.textures.size()) &&
+        common<MaterialRecord>(v_.materials.size()) && common<MeshRecord>(v_.meshes.size()) &&
+        common<ModelRecord>(v_.models.size()) && common<PartRecord>(v_.parts.size()) &&
+        common<EntityRecord>(v_.entities.size()) && common<AnimatorRecord>(v_.animators.size()) &&
+        common<KeyframeRecord>(v_.keyframes.size()) && scene() &&
+        each(v_.cameras.size(), &Verifier::camera) && each(v_.lights.size(), &Verifier::light) &&
+        each(v_.textures.size(), &Verifier::texture) &&
+        each(v_.materials.size(), &Verifier::material) && each(v_.meshes.size(), &Verifier::mesh) &&
+        mesh_vertices() && mesh_indices() && each(v_.models.size(), &Verifier::model) &&
+        each(v_.parts.size(), &Verifier::part) && each(v_.entities.size(), &Verifier::entity) &&
+        each(v_.animators.size(), &Verifier::animator);
+    return ok ? Failure() : Failure(failure_);
+  }
+
+ private:
+  bool each(std::size_t count, bool (Verifier::*check)(std::size_t)) {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!(this->*check)(i)) return false;
+    }
+    return true;
+  }
+
+  template <class R> const R& rec(std::size_t i) const {
+    if constexpr (std::is_same_v<R, SceneRecord>) {
+      return v_.scene;
+    } else {
+      return std::get<const std::vector<R>&>(
+          std::tie(v_.cameras, v_.lights, v_.textures, v_.materials, v_.meshes, v_.models,
+                   v_.parts, v_.entities, v_.animators, v_.keyframes))[i];
+    }
+  }
+
+  template <class R> std::uint64_t at(std::size_t i, std::size_t field_offset) const {
+    return offsets_[kInfo<R>.slot] + i * serialized_size<R>() + field_offset;
+  }
+
+  // "camera 1 \"main\"": which record, with its name once names are known to be valid.
+  template <class R> std::string who(std::size_t i, bool with_name = true) const {
+    std::string s = std::is_same_v<R, SceneRecord> ? "scene" : cat(kInfo<R>.label, " ", i);
+    if constexpr (requires { rec<R>(i).name; }) {
+      if (with_name && rec<R>(i).name.length > 0) s += " " + quoted(v_.str(rec<R>(i).name));
+    }
+    return s;
+  }
+
+  bool fail_at(std::uint64_t at, std::string message) {
+    failure_ = failure(ReadError::BadRecord, at, std::move(message));
+    return false;
+  }
+
+  // A failure in the field at `field_offset` of record `i` of type R.
+  template <class R, class... A> bool fail(std::size_t i, std::size_t field_offset, const A&... what) {
+    return fail_at(at<R>(i, field_offset), cat(who<R>(i), ": ", what...));
+  }
+
+  // An index field: below `count`, or kNone where `none_ok`.
+  template <class R> bool index(std::size_t i, std::size_t field_offset, const char* field,
+                                std::uint32_t value, std::size_t count, const char* plural,
+                                bool none_ok = false) {
+    if (value < count || (none_ok && value == kNone)) return true;
+    return fail<R>(i, field_offset, field, " is ", value == kNone ? "none" : cat(value),
+                   "; expected an index below ", count,
+                   none_ok ? cat(" or none (", hex(kNone), ")") : "", " (the pack has ", count,
+                   " ", plural, ")");
+  }
+
+  // An enumeration field: one of the `count` values this version defines.
+  template <class R> bool known(std::size_t i, std::size_t field_offset, const char* field,
+                                std::uint32_t value, std::uint32_t count, const char* type) {
+    if (value < count) return true;
+    return fail<R>(i, field_offset, field, " is ", value, ", not a known ", type, " (expected 0 to ",
+                   count - 1, ")");
+  }
+
+  // A range [first, first + count) of records: empty, or inside `size`.
+  template <class R> bool range(std::size_t i, std::size_t field_offset, const char* what,
+                                std::uint32_t first, std::uint32_t count, std::size_t size,
+                                const char* plural) {
+    if (count == 0 || range_inside(first, count, size)) return true;
+    return fail<R>(i, field_offset, what, " [", first, ", ", std::uint64_t(first) + count,
+                   ") must lie inside the ", size, " ", plural, " of the pack");
+  }
+
+  // Names inside Strings and only finite floats, for every record, before anything compares
+  // values (a NaN would make later range checks pass or fail misleadingly).
+  template <class R> bool common(std::size_t count) {
+    for (std::size_t i = 0; i < count; ++i) {
+      R r = rec<R>(i);
+      if constexpr (requires { r.name; }) {
+        if (!range_inside(r.name.offset, r.name.length, v_.strings.size())) {
+          return fail_at(at<R>(i, offsetof(R, name)),
+                         cat(who<R>(i, false), ": name (offset ", r.name.offset, ", length ",
+                             r.name.length, ") must lie inside the ", v_.strings.size(),
+                             "-byte Strings section"));
+        }
+      }
+      bool ok = true;
+      std::size_t field = 0;
+      std::size_t offset = 0;
+      const auto check = [&](float value, std::size_t element, const std::string& suffix) {
+        if (!ok || std::isfinite(value)) return;
+        ok = fail<R>(i, offset + element, nth_name(kInfo<R>.fields, field), suffix, " is ", value,
+                     "; expected a finite number");
+      };
+      visit_fields(r, [&](auto& value) {
+        using T = std::remove_cvref_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, float>) {
+          check(value, 0, "");
+        } else if constexpr (IsStdArray<T>::value) {
+          if constexpr (std::is_same_v<typename T::value_type, float>) {
+            for (std::size_t k = 0; k < value.size(); ++k) {
+              if (!std::isfinite(value[k])) check(value[k], 4 * k, cat("[", k, "]"));
+            }
+          }
+        }
+        ++field;
+        offset += field_size<T>();
+      });
+      if (!ok) return false;
+    }
+    return true;
+  }
+
+  bool scene() {
+    using R = SceneRecord;
+    const R& s = v_.scene;
+    if (!(s.duration > 0)) {
+      return fail<R>(0, offsetof(R, duration), "duration is ", s.duration, "; expected more than 0 seconds");
+    }
+    if (!(s.frame_rate > 0)) {
+      return fail<R>(0, offsetof(R, frame_rate), "frame_rate is ", s.frame_rate, "; expected more than 0");
+    }
+    if (!index<R>(0, offsetof(R, default_camera), "default_camera", s.default_camera,
+                  v_.cameras.size(), "cameras") ||
+        !known<R>(0, offsetof(R, sky_kind), "sky_kind", s.sky_kind, 3, "SkyKind")) {
+      return false;
+    }
+    constexpr std::size_t env = offsetof(R, environment);
+    if (s.sky_kind != static_cast<std::uint32_t>(SkyKind::Environment)) {
+      if (s.environment == kNone) return true;
+      return fail<R>(0, env, "environment is ", s.environment, "; expected none (", hex(kNone),
+                     ") for a sky that is not an environment");
+    }
+    if (!index<R>(0, env, "environment", s.environment, v_.textures.size(), "textures")) return false;
+    if (v_.textures[s.environment].kind == static_cast<std::uint32_t>(TextureKind::Cube)) return true;
+    return fail<R>(0, env, "environment is texture ", s.environment,
+                   ", which is not a cube texture; expected a cube texture");
+  }
+
+  bool camera(std::size_t i) {
+    using R = CameraRecord;
+    const R& c = v_.cameras[i];
+    if (!(c.yfov_degrees > 0 && c.yfov_degrees < 180)) {
+      return fail<R>(i, offsetof(R, yfov_degrees), "yfov_degrees is ", c.yfov_degrees,
+                     "; expected between 0 and 180, exclusive");
+    }
+    if (!(c.near_plane > 0)) {
+      return fail<R>(i, offsetof(R, near_plane), "near_plane is ", c.near_plane, "; expected more than 0");
+    }
+    if (!(c.far_plane > c.near_plane)) {
+      return fail<R>(i, offsetof(R, far_plane), "far_plane is ", c.far_plane,
+                     "; expected more than near_plane (", c.near_plane, ")");
+    }
+    return true;
+  }
+
+  bool light(std::size_t i) {
+    return known<LightRecord>(i, offsetof(LightRecord, kind), "kind", v_.lights[i].kind, 2, "LightKind");
+  }
+
+  bool texture(std::size_t i) {
+    using R = TextureRecord;
+    const R& t = v_.textures[i];
+    if (!known<R>(i, offsetof(R, kind), "kind", t.kind, 2, "TextureKind")) return false;
+    const bool cube = t.kind == static_cast<std::uint32_t>(TextureKind::Cube);
+    const std::uint32_t faces = cube ? 6 : 1;
+    if (t.faces != faces) {
+      return fail<R>(i, offsetof(R, faces), "faces is ", t.faces, "; expected ", faces, " for a ",
+                     cube ? "cube" : "2D", " texture");
+    }
+    if (t.width == 0 || t.height == 0 || t.width > kMaxTextureSize || t.height > kMaxTextureSize) {
+      return fail<R>(i, offsetof(R, width), "size is ", t.width, "x", t.height,
+                     "; expected each edge from 1 to ", kMaxTextureSize);
+    }
+    if (cube && t.width != t.height) {  // GL cube maps need square faces
+      return fail<R>(i, offsetof(R, width), "cube faces are ", t.width, "x", t.height,
+                     "; expected square faces");
+    }
+    const std::uint32_t full = full_mip_count(t.width, t.height);
+    if (t.mip_count == 0 || t.mip_count > full) {
+      return fail<R>(i, offsetof(R, mip_count), "mip_count is ", t.mip_count, "; expected 1 to ",
+                     full, " for ", t.width, "x", t.height);
+    }
+    if (!known<R>(i, offsetof(R, color_space), "color_space", t.color_space, 2, "ColorSpace") ||
+        !known<R>(i, offsetof(R, wrap_s), "wrap_s", t.wrap_s, 3, "Wrap") ||
+        !known<R>(i, offsetof(R, wrap_t), "wrap_t", t.wrap_t, 3, "Wrap") ||
+        !known<R>(i, offsetof(R, min_filter), "min_filter", t.min_filter, 2, "Filter") ||
+        !known<R>(i, offsetof(R, mag_filter), "mag_filter", t.mag_filter, 2, "Filter")) {
+      return false;
+    }
+    const std::uint64_t expected = texel_data_size(t.width, t.height, t.faces, t.mip_count);
+    if (t.data_size != expected) {
+      return fail<R>(i, offsetof(R, data_size), "data_size is ", t.data_size, "; expected ", expected,
+                     " bytes for ", t.faces, " face(s) of ", t.width, "x", t.height, " with ",
+                     t.mip_count, " level(s)");
+    }
+    if (range_inside(t.data_offset, t.data_size, v_.texel_data.size())) return true;
+    return fail<R>(i, offsetof(R, data_offset), "texel data (offset ", t.data_offset, ", ",
+                   t.data_size, " bytes) must lie inside the ", v_.texel_data.size(),
+                   "-byte TexelData section");
+  }
+
+  bool material(std::size_t i) {
+    using R = MaterialRecord;
+    const R& m = v_.materials[i];
+    constexpr std::size_t tex = offsetof(R, diffuse_texture);
+    if (!known<R>(i, offsetof(R, shading), "shading", m.shading, kShadingCount, "Shading") ||
+        !index<R>(i, tex, "diffuse_texture", m.diffuse_texture, v_.textures.size(), "textures", true)) {
+      return false;
+    }
+    if (m.diffuse_texture == kNone ||
+        v_.textures[m.diffuse_texture].kind == static_cast<std::uint32_t>(TextureKind::Texture2D)) {
+      return true;
+    }
+    return fail<R>(i, tex, "diffuse_texture is texture ", m.diffuse_texture,
+                   ", which is not a 2D texture; expected a 2D texture");
+  }
+
+  // Framing of one mesh; the vertex floats and index values, which meshes may share, are
+  // checked once for all meshes afterwards.
+  bool mesh(std::size_t i) {
+    using R = MeshRecord;
+    const R& m = v_.meshes[i];
+    if (m.vertex_offset % kSectionAlignment != 0) {
+      return fail<R>(i, offsetof(R, vertex_offset), "vertex_offset ", m.vertex_offset,
+                     " is not a multiple of ", kSectionAlignment);
+    }
+    if (m.index_offset % kSectionAlignment != 0) {
+      return fail<R>(i, offsetof(R, index_offset), "index_offset ", m.index_offset,
+                     " is not a multiple of ", kSectionAlignment);
+    }
+    if (m.index_count % 3 != 0) {
+      return fail<R>(i, offsetof(R, index_count), "index_count is ", m.index_count,
+                     "; expected a multiple of 3 (a triangle list)");
+    }
+    const std::uint64_t vertex_bytes = std::uint64_t(m.vertex_count) * sizeof(Vertex);
+    if (!range_inside(m.vertex_offset, vertex_bytes, v_.vertex_data.size())) {
+      return fail<R>(i, offsetof(R, vertex_offset), m.vertex_count, " vertices at offset ",
+                     m.vertex_offset, " must lie inside the ", v_.vertex_data.size(),
+                     "-byte Vertices section");
+    }
+    if (range_inside(m.index_offset, std::uint64_t(m.index_count) * 4, v_.index_data.size())) return true;
+    return fail<R>(i, offsetof(R, index_offset), m.index_count, " indices at offset ", m.index_offset,
+                   " must lie inside the ", v_.index_data.size(), "-byte Indices section");
+  }
+
+  // Every float of every referenced vertex is finite. Ranges are visited in offset order and
+  // bytes already covered are skipped, so overlapping meshes cost nothing extra.
+  bool mesh_vertices() {
+    struct Range { std::uint64_t begin, end; std::size_t mesh; };
+    std::vector<Range> ranges;
+    for (std::size_t i = 0; i < v_.meshes.size(); ++i) {
+      const MeshRecord& m = v_.meshes[i];
+      const std::uint64_t bytes = std::uint64_t(m.vertex_count) * sizeof(Vertex);
+      if (bytes > 0) ranges.push_back({m.vertex_offset, m.vertex_offset + bytes, i});
+    }
+    std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) {
+      return a.begin != b.begin ? a.begin < b.begin : a.mesh < b.mesh;
+    });
+    std::uint64_t done = 0;
+    for (const Range& r : ranges) {
+      // Both ends are multiples of 16 and a float is 4 bytes, so `done` stays on a float.
+      for (std::uint64_t p = std::max(r.begin, done); p < r.end; p += sizeof(float)) {
+        const float value = load<float>(v_.vertex_data.data() + p);
+        if (std::isfinite(value)) continue;
+        const std::uint64_t in_vertex = (p - r.begin) % sizeof(Vertex);
+        const char* field = in_vertex < 12 ? "position" : in_vertex < 24 ? "normal" : "uv";
+        return fail_at(offsets_[kVertices] + p,
+                       cat("mesh ", r.mesh, ": vertex ", (p - r.begin) / sizeof(Vertex), " ", field,
+                           " holds ", value, "; expected finite numbers"));
+      }
+      done = std::max(done, r.end);
+    }
+    return true;
+  }
+
+  // Every index is below its mesh's vertex count. Where index ranges overlap, an index must
+  // satisfy the smallest vertex count among the meshes using it; a sweep over the blob with
+  // the active meshes in a min-heap checks each index once, so the cost stays linear in the
+  // blob however the ranges overlap.
+  bool mesh_indices() {
+    struct Range { std::uint64_t begin, end; std::uint32_t vertex_count; std::size_t mesh; };
+    std::vector<Range> ranges;  // in index units
+    for (std::size_t i = 0; i < v_.meshes.size(); ++i) {
+      const MeshRecord& m = v_.meshes[i];
+      const std::uint64_t first = m.index_offset / sizeof(std::uint32_t);
+      if (m.index_count > 0) ranges.push_back({first, first + m.index_count, m.vertex_count, i});
+    }
+    std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) {
+      return a.begin != b.begin ? a.begin < b.begin : a.mesh < b.mesh;
+    });
+    const auto looser = [](const Range& a, const Range& b) {
+      return a.vertex_count != b.vertex_count ? a.vertex_count > b.vertex_count : a.mesh > b.mesh;
+    };
+    std::priority_queue<Range, std::vector<Range>, decltype(looser)> active(looser);
+    std::size_t next = 0;
+    std::uint64_t p = 0;
+    while (next < ranges.size() || !active.empty()) {
+      if (active.empty()) p = std::max(p, ranges[next].begin);
+      while (next < ranges.size() && ranges[next].begin <= p) active.push(ranges[next++]);
+      while (!active.empty() && active.top().end <= p) active.pop();
+      if (active.empty()) continue;
+      const Range& r = active.top();
+      const auto value = load<std::uint32_t>(v_.index_data.data() + p * sizeof(std::uint32_t));
+      if (value >= r.vertex_count) {
+        return fail_at(offsets_[kIndices] + p * sizeof(std::uint32_t),
+                       cat("mesh ", r.mesh, ": index ", p - r.begin, " is ", value,
+                           "; expected below the mesh's vertex_count (", r.vertex_count, ")"));
+      }
+      ++p;
+    }
+    return true;
+  }
+
+  bool model(std::size_t i) {
+    const ModelRecord& m = v_.models[i];
+    return range<ModelRecord>(i, offsetof(ModelRecord, first_part), "parts", m.first_part,
+                              m.part_count, v_.parts.size(), "parts");
+  }
+
+  bool part(std::size_t i) {
+    using R = PartRecord;
+    const R& p = v_.parts[i];
+    return index<R>(i, offsetof(R, mesh), "mesh", p.mesh, v_.meshes.size(), "meshes") &&
+           index<R>(i, offsetof(R, material), "material", p.material, v_.materials.size(),
+                    "materials", true);
+  }
+
+  bool entity(std::size_t i) {
+    using R = EntityRecord;
+    const R& e = v_.entities[i];
+    // Parents come first, which rules out cycles and lets a player resolve transforms in order.
+    if (e.parent != kNone && e.parent >= i) {
+      return fail<R>(i, offsetof(R, parent), "parent is ", e.parent,
+                     "; expected an entity before this one (below ", i, ") or none (", hex(kNone), ")");
+    }
+    return index<R>(i, offsetof(R, model), "model", e.model, v_.models.size(), "models") &&
+           index<R>(i, offsetof(R, material), "material", e.material, v_.materials.size(),
+                    "materials", true) &&
+           known<R>(i, offsetof(R, rotation_mode), "rotation_mode", e.rotation_mode, 2, "RotationMode") &&
+           range<R>(i, offsetof(R, first_animator), "animators", e.first_animator, e.animator_count,
+                    v_.animators.size(), "animators");
+  }
+
+  // For each keyframe j, the first keyframe of the longest strictly increasing run ending at
+  // j: a track [f, f + n) is increasing exactly when the run ending at f + n - 1 starts at or
+  // before f. One pass, then O(1) per track, however tracks overlap.
+  std::vector<std::size_t> increasing_runs() const {
+    std::vector<std::size_t> from(v_.keyframes.size());
+    for (std::size_t j = 0; j < from.size(); ++j) {
+      from[j] = (j > 0 && v_.keyframes[j - 1].time < v_.keyframes[j].time) ? from[j - 1] : j;
+    }
+    return from;
+  }
+
+  bool animator(std::size_t i) {
+    using R = AnimatorRecord;
+    const R& a = v_.animators[i];
+    if (!known<R>(i, offsetof(R, kind), "kind", a.kind, 3, "AnimatorKind")) return false;
+    // Fields a kind does not use are not checked: the player never reads them.
+    if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Oscillate)) {
+      if (!known<R>(i, offsetof(R, channel), "channel", a.channel, 3, "Channel")) return false;
+      if (a.component > 2) {
+        return fail<R>(i, offsetof(R, component), "component is ", a.component,
+                       "; expected 0, 1 or 2 (x, y, z)");
+      }
+    }
+    if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Path) &&
+        !known<R>(i, offsetof(R, path_mode), "path_mode", a.path_mode, 3, "PathMode")) {
+      return false;
+    }
+    // Track ranges are checked for every kind, so no record ever points outside Keyframes.
+    static constexpr std::array<const char*, 3> kTracks = {"translate track", "rotate track",
+                                                          "scale track"};
+    for (std::size_t c = 0; c < 3; ++c) {
+      const std::uint32_t first = a.track_first[c];
+      const std::uint32_t count = a.track_count[c];
+      if (!range<R>(i, offsetof(R, track_first) + 4 * c, kTracks[c], first, count,
+                    v_.keyframes.size(), "keyframes")) {
+        return false;
+      }
+      if (count == 0) continue;
+      const std::size_t j = increasing_from_[std::size_t(first) + count - 1];
+      if (j > first) {  // keyframe j is the first one not after its predecessor
+        return fail_at(at<KeyframeRecord>(j, offsetof(KeyframeRecord, time)),
+                       cat(who<R>(i), ": ", kTracks[c], " keyframe ", j, " has time ",
+                           v_.keyframes[j].time, ", not after the previous key's ",
+                           v_.keyframes[j - 1].time, "; expected strictly increasing times"));
+      }
+    }
+    return true;
+  }
+
+  const PackView& v_;
+  const std::array<std::uint64_t, kSlotCount>& offsets_;
+  std::vector<std::size_t> increasing_from_;
+  ReadFailure failure_{};
+};
+
+}  // namespace
+
+Failure verify_records(const PackView& view, const std::array<std::uint64_t, kSlotCount>& offsets) {
+  return Verifier(view, offsets).run();
+}
+
+}  // namespace diorama::pack::detail

@@ -1,0 +1,384 @@
+// The checked reader's refusal of damaged or hostile files: framing, section table and
+// records. Every tampering test re-fixes the checksum so the check under test, not the
+// checksum, is what refuses the file.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "pack/pack_reader.h"
+#include "pack/pack_writer.h"
+#include "tests/pack_test_util.h"
+
+namespace diorama::pack {
+namespace {
+
+using namespace test_util;
+
+// Reads `bytes` and expects refusal with `code`; returns the failure (or a blank one).
+ReadFailure expect_refused(const Bytes& bytes, ReadError code) {
+  const ReadResult r = read_pack(bytes);
+  const ReadFailure* f = failure_of(r);
+  if (f == nullptr) {
+    ADD_FAILURE() << "pack was accepted; expected " << read_error_name(code);
+    return ReadFailure{code, 0, ""};
+  }
+  EXPECT_EQ(f->code, code) << describe(r);
+  EXPECT_FALSE(f->message.empty());
+  return *f;
+}
+
+TEST(PackReader, ErrorNamesAreStable) {
+  EXPECT_STREQ(read_error_name(ReadError::Truncated), "truncated");
+  EXPECT_STREQ(read_error_name(ReadError::BadMagic), "bad-magic");
+  EXPECT_STREQ(read_error_name(ReadError::UnsupportedVersion), "unsupported-version");
+  EXPECT_STREQ(read_error_name(ReadError::BadChecksum), "bad-checksum");
+  EXPECT_STREQ(read_error_name(ReadError::BadSectionTable), "bad-section-table");
+  EXPECT_STREQ(read_error_name(ReadError::BadRecord), "bad-record");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader: framing
+
+TEST(PackReader, RejectsTruncatedAtEveryByteOfTheHeader) {
+  const Bytes b = write_pack(make_contents());
+  for (std::size_t n = 0; n < kHeaderSize; ++n) {
+    const Bytes cut(b.begin(), b.begin() + n);
+    const ReadFailure f = expect_refused(cut, ReadError::Truncated);
+    EXPECT_EQ(f.offset, n);
+  }
+}
+
+TEST(PackReader, RejectsTruncatedAtEverySectionBoundary) {
+  const Bytes b = write_pack(make_contents());
+  std::vector<std::size_t> cuts = {kHeaderSize, kHeaderSize + 15 * kEntrySize - 1};
+  for (std::size_t i = 0; i < 15; ++i) {
+    const std::size_t e = kHeaderSize + i * kEntrySize;
+    cuts.push_back(get64(b, e + 8));
+    cuts.push_back(get64(b, e + 8) + get64(b, e + 16));
+  }
+  for (std::size_t n : cuts) {
+    if (n >= b.size()) continue;
+    SCOPED_TRACE("cut at " + std::to_string(n));
+    const Bytes cut(b.begin(), b.begin() + n);
+    EXPECT_EQ(expect_refused(cut, ReadError::Truncated).offset, n);
+    // A consistent truncation (file_size and checksum fixed) must still be refused by the
+    // structure it cuts: the table, or a section running past the end.
+    Bytes consistent = cut;
+    put64(consistent, 16, n);
+    refix_checksum(consistent);
+    const ReadResult r = read_pack(consistent);
+    const ReadFailure* f = failure_of(r);
+    ASSERT_NE(f, nullptr);
+    if (n < kHeaderSize + 15 * kEntrySize) {
+      EXPECT_EQ(f->code, ReadError::Truncated) << describe(r);
+    } else {
+      EXPECT_EQ(f->code, ReadError::BadSectionTable) << describe(r);
+      EXPECT_NE(f->message.find("past the end"), std::string::npos) << f->message;
+    }
+  }
+}
+
+TEST(PackReader, RejectsTrailingBytes) {
+  Bytes b = write_pack(make_contents());
+  b.push_back(0);
+  EXPECT_EQ(expect_refused(b, ReadError::BadSectionTable).offset, 16u);
+}
+
+TEST(PackReader, RejectsWrongMagic) {
+  Bytes b = write_pack(make_contents());
+  b[3] = 'X';
+  refix_checksum(b);
+  const ReadFailure f = expect_refused(b, ReadError::BadMagic);
+  EXPECT_EQ(f.offset, 0u);
+  EXPECT_NE(f.message.find("DIOXPACK"), std::string::npos) << f.message;
+}
+
+TEST(PackReader, RejectsUnknownMajorVersion) {
+  Bytes b = write_pack(make_contents());
+  put_le(b, 8, 2, 2);
+  refix_checksum(b);
+  const ReadFailure f = expect_refused(b, ReadError::UnsupportedVersion);
+  EXPECT_EQ(f.message, "pack version 2.0 is not supported by this reader (reads version 1.x)");
+  EXPECT_EQ(f.offset, 8u);
+  put_le(b, 8, 0, 2);
+  put_le(b, 10, 7, 2);
+  refix_checksum(b);
+  EXPECT_NE(expect_refused(b, ReadError::UnsupportedVersion).message.find("0.7"), std::string::npos);
+}
+
+TEST(PackReader, ChecksumCatchesEveryFlippedByte) {
+  const Bytes b = write_pack(make_contents());
+  for (std::size_t p = 0; p < b.size(); ++p) {
+    Bytes bad = b;
+    bad[p] ^= 0x10;
+    SCOPED_TRACE("byte " + std::to_string(p));
+    if (p < 8) {
+      expect_refused(bad, ReadError::BadMagic);
+    } else if (p < 10) {
+      expect_refused(bad, ReadError::UnsupportedVersion);
+    } else if (p >= 16 && p < 24) {
+      const ReadResult r = read_pack(bad);
+      const ReadFailure* f = failure_of(r);
+      ASSERT_NE(f, nullptr);
+      EXPECT_TRUE(f->code == ReadError::Truncated || f->code == ReadError::BadSectionTable);
+    } else {
+      expect_refused(bad, ReadError::BadChecksum);
+    }
+  }
+}
+
+// With the checksum re-fixed after each change, every deeper check faces hostile bytes. The
+// test passes if nothing crashes (run it under ASan) and whatever is accepted is drawable.
+TEST(PackReader, MemorySafeOnFlippedBytes) {
+  const Bytes b = write_pack(make_contents());
+  std::size_t accepted = 0;
+  for (std::size_t p = 0; p < b.size(); ++p) {
+    for (std::uint8_t mask : {std::uint8_t(0x01), std::uint8_t(0x80), std::uint8_t(0xFF)}) {
+      Bytes bad = b;
+      bad[p] ^= mask;
+      if (p < kChecksumAt || p >= kChecksumAt + 8) refix_checksum(bad);
+      const ReadResult r = read_pack(bad);
+      if (const PackView* v = std::get_if<PackView>(&r)) {
+        ++accepted;
+        SCOPED_TRACE("byte " + std::to_string(p));
+        expect_drawable(*v);
+      }
+    }
+  }
+  EXPECT_LT(accepted, 3 * b.size());  // most single-byte changes break something checked
+  // Random multi-byte damage, deterministic: also large values in offsets and counts.
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  const auto next = [&state] {  // xorshift64
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return state;
+  };
+  for (int round = 0; round < 3000; ++round) {
+    Bytes bad = b;
+    const int edits = 1 + int(next() % 4);
+    for (int k = 0; k < edits; ++k) {
+      const std::size_t p = kHeaderSize + next() % (b.size() - kHeaderSize - 4);
+      if (next() % 2 == 0) {
+        put32(bad, p, std::uint32_t(next()));
+      } else {
+        bad[p] = std::uint8_t(next());
+      }
+    }
+    refix_checksum(bad);
+    const ReadResult r = read_pack(bad);
+    if (const PackView* v = std::get_if<PackView>(&r)) expect_drawable(*v);
+  }
+}
+
+TEST(PackReader, RejectsMisalignedSection) {
+  Bytes b = write_pack(make_contents());
+  const std::size_t e = entry_at(b, SectionKind::Cameras);
+  put64(b, e + 8, get64(b, e + 8) + 4);
+  refix_checksum(b);
+  const ReadFailure f = expect_refused(b, ReadError::BadSectionTable);
+  EXPECT_EQ(f.offset, e + 8);
+  EXPECT_NE(f.message.find("multiple of 16"), std::string::npos) << f.message;
+}
+
+TEST(PackReader, RejectsOverlappingSections) {
+  Bytes b = write_pack(make_contents());
+  const std::size_t lights = entry_at(b, SectionKind::Lights);
+  put64(b, lights + 8, section_offset(b, SectionKind::Cameras));
+  refix_checksum(b);
+  EXPECT_NE(expect_refused(b, ReadError::BadSectionTable).message.find("overlaps"), std::string::npos);
+
+  Bytes into_table = write_pack(make_contents());
+  put64(into_table, entry_at(into_table, SectionKind::Lights) + 8, kHeaderSize + kEntrySize);
+  refix_checksum(into_table);
+  EXPECT_NE(expect_refused(into_table, ReadError::BadSectionTable).message.find("section table"),
+            std::string::npos);
+}
+
+TEST(PackReader, RejectsBadSectionEntries) {
+  const Bytes good = write_pack(make_contents());
+  // `edit` gets the file offset of `kind`'s entry: kind +0, record_size +4, offset +8,
+  // size +16, count +24.
+  struct Case {
+    const char* message;  // a part of the expected message
+    SectionKind kind;
+    void (*edit)(Bytes&, std::size_t);
+  };
+  const Case cases[] = {
+      {"duplicate", SectionKind::Lights, [](auto& b, auto e) { put32(b, e, u(SectionKind::Cameras)); }},
+      {"unknown section kind", SectionKind::Lights,
+       [](auto& b, auto e) { put32(b, e, fourcc('Z', 'Z', 'Z', 'Z')); }},
+      {"expected 56", SectionKind::Cameras,  // half the record size, twice the count
+       [](auto& b, auto e) { put32(b, e + 4, 28); put64(b, e + 24, get64(b, e + 24) * 2); }},
+      {"not count", SectionKind::Meshes, [](auto& b, auto e) { put64(b, e + 24, get64(b, e + 24) + 1); }},
+      {"record size 0", SectionKind::Vertices, [](auto& b, auto e) { put32(b, e + 4, 0); }},
+      {"past the end", SectionKind::TexelData,
+       [](auto& b, auto e) { put64(b, e + 16, get64(b, e + 16) + 16); put64(b, e + 24, get64(b, e + 24) + 16); }},
+      {"past the end", SectionKind::Indices, [](auto& b, auto e) { put64(b, e + 8, ~std::uint64_t(15)); }},
+      {"exactly one", SectionKind::Scene, [](auto& b, auto e) { put64(b, e + 16, 0); put64(b, e + 24, 0); }},
+      {"(TexelData) is missing", SectionKind::Strings, [](auto& b, auto) { put32(b, 32, 14); }},
+      {"section table", SectionKind::Strings, [](auto& b, auto) { put32(b, 32, 0x7FFFFFFF); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.message);
+    Bytes b = good;
+    c.edit(b, entry_at(b, c.kind));
+    refix_checksum(b);
+    const ReadResult r = read_pack(b);
+    const ReadFailure* f = failure_of(r);
+    ASSERT_NE(f, nullptr);
+    EXPECT_TRUE(f->code == ReadError::BadSectionTable || f->code == ReadError::Truncated) << describe(r);
+    EXPECT_NE(f->message.find(c.message), std::string::npos) << f->message;
+  }
+  // A known kind added by a newer minor version is still a duplicate.
+  const Bytes dup = with_extra_section(good, u(SectionKind::Strings), kVersionMinor + 1);
+  EXPECT_NE(expect_refused(dup, ReadError::BadSectionTable).message.find("duplicate"), std::string::npos);
+  const Bytes old = with_extra_section(good, fourcc('N', 'E', 'W', 'S'), kVersionMinor);
+  EXPECT_NE(expect_refused(old, ReadError::BadSectionTable).message.find("unknown"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader: records. The writer does not validate, so each case breaks the contents and the
+// file is otherwise well formed with a correct checksum.
+
+void put_f32_at(Bytes& blob, std::size_t at, float f) { put32(blob, at, std::bit_cast<std::uint32_t>(f)); }
+
+TEST(PackReader, RejectsInvalidRecords) {
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  struct Case {
+    const char* message;  // a part of the expected message
+    void (*edit)(PackContents&);
+  };
+  const Case cases[] = {
+      // references
+      {"entity 2 \"hand\": model is 2; expected an index below 2 (the pack has 2 models)",
+       [](auto& c) { c.entities[2].model = 2; }},
+      {"model is none", [](auto& c) { c.entities[0].model = kNone; }},
+      {"material is 3", [](auto& c) { c.entities[1].material = 3; }},
+      {"parent is 2; expected an entity before this one", [](auto& c) { c.entities[1].parent = 2; }},
+      {"entity 2 \"hand\": parent is 2", [](auto& c) { c.entities[2].parent = 2; }},  // itself
+      {"entity 0 \"root\": parent is 2", [](auto& c) { c.entities[0].parent = 2; }},  // a cycle
+      {"animators [2, 4)", [](auto& c) { c.entities[2].animator_count = 2; }},
+      {"animators [4294967294, 4294967298)",
+       [](auto& c) { c.entities[2].first_animator = 0xFFFFFFFE; c.entities[2].animator_count = 4; }},
+      {"part 1: mesh is 5", [](auto& c) { c.parts[1].mesh = 5; }},
+      {"part 1: material is 3", [](auto& c) { c.parts[1].material = 3; }},
+      {"parts [1, 4)", [](auto& c) { c.models[1].part_count = 3; }},
+      {"diffuse_texture is 2", [](auto& c) { c.materials[1].diffuse_texture = 2; }},
+      {"not a 2D texture", [](auto& c) { c.materials[1].diffuse_texture = 1; }},
+      {"default_camera is 2", [](auto& c) { c.scene.default_camera = 2; }},
+      {"not a cube texture", [](auto& c) { c.scene.environment = 0; }},
+      {"environment is none", [](auto& c) { c.scene.environment = kNone; }},
+      {"expected none", [](auto& c) { c.scene.sky_kind = u(SkyKind::Gradient); }},
+      {"rotate track [3, 6)", [](auto& c) { c.animators[2].track_count[1] = 3; }},
+      {"scale track [4294967295, 4294967297)",
+       [](auto& c) { c.animators[2].track_first[2] = kNone; c.animators[2].track_count[2] = 2; }},
+      {"keyframe 2 has time 1, not after the previous key's 1", [](auto& c) { c.keyframes[2].time = 1; }},
+      {"light 1: name", [](auto& c) { c.lights[1].name.length = 1000; }},
+      {"model 0: name", [](auto& c) { c.models[0].name = StringRef{0xFFFFFFF0, 0x20}; }},
+      // meshes
+      {"mesh 1: index 5 is 4; expected below the mesh's vertex_count (4)",
+       [](auto& c) { put32(c.index_data, 16 + 4 * 5, 4); }},
+      {"5 vertices at offset 96", [](auto& c) { c.meshes[1].vertex_count = 5; }},
+      {"9 indices at offset 16", [](auto& c) { c.meshes[1].index_count = 9; }},
+      {"multiple of 3", [](auto& c) { c.meshes[0].index_count = 2; }},
+      {"vertex_offset 8 is not a multiple of 16", [](auto& c) { c.meshes[1].vertex_offset = 8; }},
+      {"index_offset 4 is not a multiple of 16", [](auto& c) { c.meshes[1].index_offset = 4; }},
+      {"mesh 1: vertex 1 normal", [](auto& c) { put_f32_at(c.vertex_data, 4 * 32 + 16, kNaN); }},
+      // enumerations
+      {"kind is 2, not a known LightKind", [](auto& c) { c.lights[0].kind = 2; }},
+      {"not a known Shading", [](auto& c) { c.materials[2].shading = kShadingCount; }},
+      {"not a known SkyKind", [](auto& c) { c.scene.sky_kind = 3; }},
+      {"wrap_t is 3", [](auto& c) { c.textures[0].wrap_t = 3; }},
+      {"mag_filter is 9", [](auto& c) { c.textures[1].mag_filter = 9; }},
+      {"not a known ColorSpace", [](auto& c) { c.textures[1].color_space = 2; }},
+      {"not a known RotationMode", [](auto& c) { c.entities[3].rotation_mode = 2; }},
+      {"not a known AnimatorKind", [](auto& c) { c.animators[1].kind = 3; }},
+      {"not a known Channel", [](auto& c) { c.animators[0].channel = 3; }},
+      {"component is 3", [](auto& c) { c.animators[0].component = 3; }},
+      {"not a known PathMode", [](auto& c) { c.animators[2].path_mode = 3; }},
+      // floats
+      {"camera 1 \"close-up\": rotation[2] is nan", [](auto& c) { c.cameras[1].rotation[2] = kNaN; }},
+      {"transform[12] is inf", [](auto& c) { c.parts[2].transform[12] = kInf; }},
+      {"keyframe 1: time is nan", [](auto& c) { c.keyframes[1].time = kNaN; }},
+      {"duration is 0", [](auto& c) { c.scene.duration = 0; }},
+      {"frame_rate is -30", [](auto& c) { c.scene.frame_rate = -30; }},
+      {"near_plane is 0", [](auto& c) { c.cameras[0].near_plane = 0; }},
+      {"far_plane is 0.1", [](auto& c) { c.cameras[0].far_plane = 0.1f; }},
+      {"yfov_degrees is 180", [](auto& c) { c.cameras[0].yfov_degrees = 180; }},
+      // textures
+      {"faces is 1; expected 6", [](auto& c) { c.textures[1].faces = 1; }},
+      {"mip_count is 4; expected 1 to 3", [](auto& c) { c.textures[0].mip_count = 4; }},
+      {"data_size is 40; expected 44", [](auto& c) { c.textures[0].data_size = 40; }},
+      {"texel data (offset 64", [](auto& c) { c.textures[1].data_offset = 64; }},
+      {"texel data", [](auto& c) { c.textures[1].data_offset = ~std::uint64_t(0) - 8; }},
+      {"size is 0x2", [](auto& c) { c.textures[0].width = 0; }},
+      {"expected square faces", [](auto& c) { c.textures[1].height = 1; }},
+  };
+  for (const Case& rc : cases) {
+    SCOPED_TRACE(rc.message);
+    PackContents c = make_contents();
+    rc.edit(c);
+    const ReadFailure f = expect_refused(write_pack(c), ReadError::BadRecord);
+    EXPECT_NE(f.message.find(rc.message), std::string::npos) << f.message;
+  }
+}
+
+TEST(PackReader, ReportsTheOffsetOfTheBadField) {
+  PackContents c = make_contents();
+  c.entities[3].model = 9;
+  Bytes b = write_pack(c);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset,
+            section_offset(b, SectionKind::Entities) + 3 * sizeof(EntityRecord) + offsetof(EntityRecord, model));
+
+  // The same kind of damage made to the file's bytes, checksum re-fixed.
+  b = write_pack(make_contents());
+  const std::uint64_t parent_at =
+      section_offset(b, SectionKind::Entities) + 1 * sizeof(EntityRecord) + offsetof(EntityRecord, parent);
+  put32(b, parent_at, 1);
+  refix_checksum(b);
+  const ReadFailure f = expect_refused(b, ReadError::BadRecord);
+  EXPECT_EQ(f.offset, parent_at);
+  EXPECT_NE(f.message.find("entity 1 \"arm\": parent is 1"), std::string::npos) << f.message;
+
+  PackContents bad_index = make_contents();
+  put32(bad_index.index_data, 8, 3);
+  b = write_pack(bad_index);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Indices) + 8);
+}
+
+TEST(PackReader, ChecksIndicesSharedBetweenMeshesAgainstEachMesh) {
+  // Mesh 0 reuses the quad's indices but owns only 3 vertices: index 3 is out of its range
+  // even though the quad alone would accept it.
+  PackContents c = make_contents();
+  c.meshes[0].index_offset = 16;
+  c.meshes[0].index_count = 6;
+  const ReadFailure f = expect_refused(write_pack(c), ReadError::BadRecord);
+  EXPECT_NE(f.message.find("mesh 0: index 5 is 3"), std::string::npos) << f.message;
+  // Sharing is fine when every mesh's vertex count covers the indices.
+  c.meshes[0].vertex_offset = 96;
+  c.meshes[0].vertex_count = 4;
+  const Bytes b = write_pack(c);  // the view refers into it
+  const ReadResult r = read_pack(b);
+  EXPECT_FALSE(failure_of(r)) << describe(r);
+}
+
+TEST(PackReader, AcceptsEmptyRangesAndUnusedFields) {
+  PackContents c = make_contents();
+  c.models[0] = {{}, kNone, 0, {0, 0, 0}, 0, {0, 0, 0}, 0};  // an empty range may point anywhere
+  c.entities[3].first_animator = kNone;
+  c.animators[1].channel = 77;  // Spin does not use channel, component or path_mode
+  c.animators[1].component = c.animators[1].path_mode = 9;
+  c.scene.sky_kind = u(SkyKind::Color);
+  c.scene.environment = kNone;
+  const Bytes b = write_pack(c);  // the view refers into it
+  const ReadResult r = read_pack(b);
+  ASSERT_FALSE(failure_of(r)) << describe(r);
+  expect_drawable(std::get<PackView>(r));
+}
+
+}  // namespace
+}  // namespace diorama::pack
