@@ -22,7 +22,10 @@ glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
 // World-from-camera rotation for a camera at `eye` looking at `target`; the camera looks
 // down its -z axis with +y as close to `up` as the view direction allows.
 glm::quat look_rotation(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up) {
-  const glm::vec3 forward = safe_normalize(target - eye, {0, 0, -1});
+  // In double: the squared length of a float offset near float's limit would overflow.
+  const glm::vec3 forward = glm::vec3(glm::dvec3(target) - glm::dvec3(eye) == glm::dvec3(0.0)
+                                          ? glm::dvec3(0, 0, -1)
+                                          : glm::normalize(glm::dvec3(target) - glm::dvec3(eye)));
   glm::vec3 u = safe_normalize(up, {0, 1, 0});
   // Looking straight along `up` leaves the roll undefined: pick another up (validation
   // warns about nothing here because a top-down camera is a reasonable thing to ask for).
@@ -31,6 +34,26 @@ glm::quat look_rotation(const glm::vec3& eye, const glm::vec3& target, const glm
   const glm::vec3 cam_up = glm::cross(right, forward);
   const glm::mat3 basis(right, cam_up, -forward);  // columns: camera x, y, z in world space
   return glm::normalize(glm::quat_cast(basis));
+}
+
+// Places `c` to look at the whole of `b` from the front and slightly above. Done in double:
+// a model may legally span most of float's range, where the float distance would overflow to
+// infinity and the camera to NaN; the result is clamped to what a float camera can hold.
+void frame_bounds(const Bounds& b, CameraDesc& c) {
+  const glm::dvec3 lo = b.empty ? glm::dvec3(-1.0) : glm::dvec3(b.min);
+  const glm::dvec3 hi = b.empty ? glm::dvec3(1.0) : glm::dvec3(b.max);
+  const glm::dvec3 centre = (lo + hi) * 0.5;
+  const double radius = std::max(0.5 * glm::length(hi - lo), 1e-3);
+  const double half_fov = glm::radians(static_cast<double>(c.yfov_degrees)) * 0.5;
+  constexpr double kLimit = 1e37;  // well inside float range, with room for near/far sums
+  const double distance = std::min(radius / std::sin(half_fov) * 1.1, kLimit);
+  const glm::dvec3 eye = glm::clamp(centre + glm::normalize(glm::dvec3(0.0, 0.35, 1.0)) * distance,
+                                    glm::dvec3(-kLimit), glm::dvec3(kLimit));
+  c.position = glm::vec3(eye);
+  c.look_at = glm::vec3(centre);
+  c.rotation.reset();
+  c.near_plane = static_cast<float>(std::max(distance - radius * 2.0, distance * 0.01));
+  c.far_plane = static_cast<float>(std::min(distance + radius * 4.0, 3.0 * kLimit));
 }
 
 // Entities in an order where every parent precedes its children, otherwise keeping file
@@ -182,18 +205,7 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
   out.scene.default_camera = 0;
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     CameraDesc c = cameras[i];
-    if (c.frame_bounds) {
-      const glm::vec3 centre = scene_bounds.empty ? glm::vec3(0) : (scene_bounds.min + scene_bounds.max) * 0.5f;
-      const float radius =
-          scene_bounds.empty ? 1.0f : std::max(0.5f * glm::length(scene_bounds.max - scene_bounds.min), 1e-3f);
-      const float half_fov = glm::radians(c.yfov_degrees) * 0.5f;
-      const float distance = radius / std::sin(half_fov) * 1.1f;
-      c.position = centre + glm::normalize(glm::vec3(0.0f, 0.35f, 1.0f)) * distance;
-      c.look_at = centre;
-      c.rotation.reset();
-      c.near_plane = std::max(distance - radius * 2.0f, distance * 0.01f);
-      c.far_plane = distance + radius * 4.0f;
-    }
+    if (c.frame_bounds) frame_bounds(scene_bounds, c);
     pack::CameraRecord r{};
     r.name = strings.add(c.name);
     r.position = arr(c.position);

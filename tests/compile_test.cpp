@@ -1,6 +1,7 @@
 // The whole pipeline, scene file to verified pack, through the library.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include <glm/gtc/quaternion.hpp>
@@ -138,6 +139,19 @@ TEST(Compile, ModelFileCompilesAsAFramedScene) {
   const glm::quat q(c.rotation[3], c.rotation[0], c.rotation[1], c.rotation[2]);
   const glm::vec3 forward = q * glm::vec3(0, 0, -1);
   EXPECT_GT(glm::dot(glm::normalize(centre - eye), forward), 0.999f);
+}
+
+// A model may span most of float's range; framing it must still give a finite camera.
+TEST(Compile, HugeModelStillGetsAFiniteFramingCamera) {
+  TempDir tmp;
+  const auto obj = tmp.write("huge.obj", "v -3.4e38 0 0\nv 3.4e38 0 0\nv 0 3.4e38 0\nf 1 2 3\n");
+  Diagnostics diags;
+  auto bytes = compile_to(obj, tmp / "huge.pack", diags);
+  ASSERT_TRUE(bytes) << messages(diags);
+  const auto v = view_of(*bytes);
+  ASSERT_EQ(v.cameras.size(), 1u);
+  for (float x : v.cameras[0].position) EXPECT_TRUE(std::isfinite(x));
+  EXPECT_LT(v.cameras[0].near_plane, v.cameras[0].far_plane);
 }
 
 TEST(Compile, FailedCompileLeavesThePreviousPackUntouched) {
