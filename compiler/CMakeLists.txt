@@ -22,8 +22,11 @@ add_library(diorama_import STATIC
 target_link_libraries(diorama_import
   PUBLIC diorama_base diorama_image glm::glm
   PRIVATE diorama_warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OPENMESH)
-# OpenMesh's headers warn under -Wshadow; they are third-party, so mark them as system headers.
-target_include_directories(diorama_import SYSTEM PRIVATE ${OPENMESH_INCLUDE_DIRS})
+# OpenMesh's PropertyT<T>::push_back() default-constructs VectorT without initialising it,
+# which GCC 12 reports as -Wmaybe-uninitialized once it is inlined into our code at -O2 and
+# above. It is OpenMesh's code (the value is overwritten right after), so the warning is
+# silenced for the one file that instantiates OpenMesh's mesh, and nowhere else.
+set_source_files_properties(import_mesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 add_library(diorama_scene STATIC
   scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp
