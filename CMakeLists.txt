@@ -27,6 +27,12 @@ if(DIORAMA_WERROR)
 endif()
 if(DIORAMA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # The sanitizers' instrumentation defeats GCC's flow analysis, which then reports
+  # -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function) at -O2. The same code
+  # is checked for that warning in the release configuration.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(diorama_warnings INTERFACE -Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 
