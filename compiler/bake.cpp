@@ -254,15 +254,8 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
         std::memcpy(pr.transform.data(), glm::value_ptr(part.transform), sizeof pr.transform);
         out.parts.push_back(pr);
         const pack::MeshRecord& mesh = out.meshes[pr.mesh];
-        for (int corner = 0; corner < 8; ++corner) {
-          const glm::vec3 p((corner & 1) ? mesh.bounds_max[0] : mesh.bounds_min[0],
-                            (corner & 2) ? mesh.bounds_max[1] : mesh.bounds_min[1],
-                            (corner & 4) ? mesh.bounds_max[2] : mesh.bounds_min[2]);
-          const glm::vec3 w = glm::vec3(part.transform * glm::vec4(p, 1.0f));
-          b.min = b.empty ? w : glm::min(b.min, w);
-          b.max = b.empty ? w : glm::max(b.max, w);
-          b.empty = false;
-        }
+        b.add_transformed(part.transform, glm::vec3(mesh.bounds_min[0], mesh.bounds_min[1], mesh.bounds_min[2]),
+                          glm::vec3(mesh.bounds_max[0], mesh.bounds_max[1], mesh.bounds_max[2]));
       }
       mr.bounds_min = arr(b.min);
       mr.bounds_max = arr(b.max);

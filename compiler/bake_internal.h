@@ -21,6 +21,18 @@ struct Bounds {
   glm::vec3 min{0.0f};
   glm::vec3 max{0.0f};
   bool empty = true;
+
+  // Grows the box to hold the box [lo, hi] after `transform` (all eight corners, so a
+  // rotated box is still covered).
+  void add_transformed(const glm::mat4& transform, const glm::vec3& lo, const glm::vec3& hi) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::vec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
+      const glm::vec3 w = glm::vec3(transform * glm::vec4(p, 1.0f));
+      min = empty ? w : glm::min(min, w);
+      max = empty ? w : glm::max(max, w);
+      empty = false;
+    }
+  }
 };
 
 // Fills cameras, lights, the scene record (sky fields except the environment texture, which

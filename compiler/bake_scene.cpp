@@ -182,15 +182,7 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     out.entities.push_back(r);
 
     const Bounds& b = model_bounds[m];
-    if (b.empty) continue;
-    for (int corner = 0; corner < 8; ++corner) {
-      const glm::vec3 p((corner & 1) ? b.max.x : b.min.x, (corner & 2) ? b.max.y : b.min.y,
-                        (corner & 4) ? b.max.z : b.min.z);
-      const glm::vec3 w = glm::vec3(world[record] * glm::vec4(p, 1.0f));
-      scene_bounds.min = scene_bounds.empty ? w : glm::min(scene_bounds.min, w);
-      scene_bounds.max = scene_bounds.empty ? w : glm::max(scene_bounds.max, w);
-      scene_bounds.empty = false;
-    }
+    if (!b.empty) scene_bounds.add_transformed(world[record], b.min, b.max);
   }
 
   // Cameras. A scene without one (or a model compiled on its own) gets a camera that frames
