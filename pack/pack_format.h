@@ -252,65 +252,89 @@ struct KeyframeRecord {
 
 // ---------------------------------------------------------------------------------------------
 // Field lists: the one place that says in which order the bytes of a record are written.
-// visit_fields(record, f) calls f on every field in file order; the writer and the reader
-// both walk these, so a field added here is written and read alike. They are constexpr so the
+// visit_fields(record, f) calls f(field, "name") on every field in file order; the writer,
+// the reader and the verifier's messages all walk these, so a field added here is written,
+// read and named alike. They are constexpr so the
 // size checks at the end of this file run at compile time.
 
 template <class F> constexpr void visit_fields(Header& r, F&& f) {
-  f(r.magic); f(r.version_major); f(r.version_minor); f(r.flags); f(r.file_size); f(r.checksum);
-  f(r.section_count); f(r.section_table_offset); f(r.reserved);
+  f(r.magic, "magic"); f(r.version_major, "version_major"); f(r.version_minor, "version_minor");
+  f(r.flags, "flags"); f(r.file_size, "file_size"); f(r.checksum, "checksum");
+  f(r.section_count, "section_count"); f(r.section_table_offset, "section_table_offset");
+  f(r.reserved, "reserved");
 }
 template <class F> constexpr void visit_fields(SectionEntry& r, F&& f) {
-  f(r.kind); f(r.record_size); f(r.offset); f(r.size); f(r.count);
+  f(r.kind, "kind"); f(r.record_size, "record_size"); f(r.offset, "offset"); f(r.size, "size");
+  f(r.count, "count");
 }
-template <class F> constexpr void visit_fields(StringRef& r, F&& f) { f(r.offset); f(r.length); }
+template <class F> constexpr void visit_fields(StringRef& r, F&& f) {
+  f(r.offset, "offset"); f(r.length, "length");
+}
 template <class F> constexpr void visit_fields(SceneRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.duration); f(r.frame_rate); f(r.default_camera); f(r.sky_kind);
-  f(r.sky_color); f(r.environment); f(r.sky_top); f(r.pad0); f(r.sky_bottom); f(r.pad1);
-  f(r.ambient_top); f(r.pad2); f(r.ambient_bottom); f(r.pad3);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.duration, "duration");
+  f(r.frame_rate, "frame_rate"); f(r.default_camera, "default_camera"); f(r.sky_kind, "sky_kind");
+  f(r.sky_color, "sky_color"); f(r.environment, "environment"); f(r.sky_top, "sky_top");
+  f(r.pad0, "pad0"); f(r.sky_bottom, "sky_bottom"); f(r.pad1, "pad1");
+  f(r.ambient_top, "ambient_top"); f(r.pad2, "pad2"); f(r.ambient_bottom, "ambient_bottom");
+  f(r.pad3, "pad3");
 }
 template <class F> constexpr void visit_fields(CameraRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.position); f(r.yfov_degrees); f(r.rotation); f(r.near_plane);
-  f(r.far_plane); f(r.pad);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.position, "position");
+  f(r.yfov_degrees, "yfov_degrees"); f(r.rotation, "rotation"); f(r.near_plane, "near_plane");
+  f(r.far_plane, "far_plane"); f(r.pad, "pad");
 }
 template <class F> constexpr void visit_fields(LightRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.kind); f(r.intensity); f(r.color); f(r.pad0); f(r.position);
-  f(r.pad1); f(r.direction); f(r.pad2); f(r.attenuation); f(r.pad3);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.kind, "kind");
+  f(r.intensity, "intensity"); f(r.color, "color"); f(r.pad0, "pad0"); f(r.position, "position");
+  f(r.pad1, "pad1"); f(r.direction, "direction"); f(r.pad2, "pad2");
+  f(r.attenuation, "attenuation"); f(r.pad3, "pad3");
 }
 template <class F> constexpr void visit_fields(TextureRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.kind); f(r.width); f(r.height); f(r.faces); f(r.mip_count);
-  f(r.color_space); f(r.wrap_s); f(r.wrap_t); f(r.min_filter); f(r.mag_filter);
-  f(r.data_offset); f(r.data_size);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.kind, "kind");
+  f(r.width, "width"); f(r.height, "height"); f(r.faces, "faces"); f(r.mip_count, "mip_count");
+  f(r.color_space, "color_space"); f(r.wrap_s, "wrap_s"); f(r.wrap_t, "wrap_t");
+  f(r.min_filter, "min_filter"); f(r.mag_filter, "mag_filter"); f(r.data_offset, "data_offset");
+  f(r.data_size, "data_size");
 }
 template <class F> constexpr void visit_fields(MaterialRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.shading); f(r.diffuse_texture); f(r.diffuse); f(r.shininess);
-  f(r.specular); f(r.reflectivity);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.shading, "shading");
+  f(r.diffuse_texture, "diffuse_texture"); f(r.diffuse, "diffuse"); f(r.shininess, "shininess");
+  f(r.specular, "specular"); f(r.reflectivity, "reflectivity");
 }
 template <class F> constexpr void visit_fields(Vertex& r, F&& f) {
-  f(r.position); f(r.normal); f(r.uv);
+  f(r.position, "position"); f(r.normal, "normal"); f(r.uv, "uv");
 }
 template <class F> constexpr void visit_fields(MeshRecord& r, F&& f) {
-  f(r.vertex_offset); f(r.vertex_count); f(r.index_count); f(r.index_offset); f(r.bounds_min);
-  f(r.pad0); f(r.bounds_max); f(r.pad1);
+  f(r.vertex_offset, "vertex_offset"); f(r.vertex_count, "vertex_count");
+  f(r.index_count, "index_count"); f(r.index_offset, "index_offset");
+  f(r.bounds_min, "bounds_min"); f(r.pad0, "pad0"); f(r.bounds_max, "bounds_max");
+  f(r.pad1, "pad1");
 }
 template <class F> constexpr void visit_fields(ModelRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.first_part); f(r.part_count); f(r.bounds_min); f(r.pad0);
-  f(r.bounds_max); f(r.pad1);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.first_part, "first_part");
+  f(r.part_count, "part_count"); f(r.bounds_min, "bounds_min"); f(r.pad0, "pad0");
+  f(r.bounds_max, "bounds_max"); f(r.pad1, "pad1");
 }
 template <class F> constexpr void visit_fields(PartRecord& r, F&& f) {
-  f(r.mesh); f(r.material); f(r.transform);
+  f(r.mesh, "mesh"); f(r.material, "material"); f(r.transform, "transform");
 }
 template <class F> constexpr void visit_fields(EntityRecord& r, F&& f) {
-  visit_fields(r.name, f); f(r.parent); f(r.model); f(r.material); f(r.rotation_mode);
-  f(r.translate); f(r.first_animator); f(r.euler_degrees); f(r.animator_count); f(r.rotation);
-  f(r.scale); f(r.pad0);
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.parent, "parent");
+  f(r.model, "model"); f(r.material, "material"); f(r.rotation_mode, "rotation_mode");
+  f(r.translate, "translate"); f(r.first_animator, "first_animator");
+  f(r.euler_degrees, "euler_degrees"); f(r.animator_count, "animator_count");
+  f(r.rotation, "rotation"); f(r.scale, "scale"); f(r.pad0, "pad0");
 }
 template <class F> constexpr void visit_fields(AnimatorRecord& r, F&& f) {
-  f(r.kind); f(r.channel); f(r.component); f(r.path_mode); f(r.amplitude); f(r.frequency);
-  f(r.phase_radians); f(r.offset); f(r.axis); f(r.degrees_per_second); f(r.track_first);
-  f(r.track_count);
+  f(r.kind, "kind"); f(r.channel, "channel"); f(r.component, "component");
+  f(r.path_mode, "path_mode"); f(r.amplitude, "amplitude"); f(r.frequency, "frequency");
+  f(r.phase_radians, "phase_radians"); f(r.offset, "offset"); f(r.axis, "axis");
+  f(r.degrees_per_second, "degrees_per_second"); f(r.track_first, "track_first");
+  f(r.track_count, "track_count");
 }
-template <class F> constexpr void visit_fields(KeyframeRecord& r, F&& f) { f(r.time); f(r.value); }
+template <class F> constexpr void visit_fields(KeyframeRecord& r, F&& f) {
+  f(r.time, "time"); f(r.value, "value");
+}
 
 // Which section holds which record type.
 template <class R> struct SectionOf;
@@ -340,7 +364,9 @@ template <class T> constexpr std::size_t field_size() {
 template <class R> constexpr std::size_t serialized_size() {
   R r{};
   std::size_t n = 0;
-  visit_fields(r, [&n](auto& field) { n += field_size<std::remove_cvref_t<decltype(field)>>(); });
+  visit_fields(r, [&n](auto& field, const char*) {
+    n += field_size<std::remove_cvref_t<decltype(field)>>();
+  });
   return n;
 }
 

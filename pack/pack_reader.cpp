@@ -32,7 +32,7 @@ template <class T> void load_field(T& v, const std::uint8_t* p) {
 template <class R> R decode(const std::uint8_t* p) {
   R r{};
   std::size_t at = 0;
-  visit_fields(r, [&](auto& field) {
+  visit_fields(r, [&](auto& field, const char*) {
     load_field(field, p + at);
     at += field_size<std::remove_cvref_t<decltype(field)>>();
   });

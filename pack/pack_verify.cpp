@@ -14,63 +14,34 @@
 namespace diorama::pack::detail {
 namespace {
 
-template <class R> constexpr std::size_t field_count() {
-  R r{};
-  std::size_t n = 0;
-  visit_fields(r, [&n](auto&) { ++n; });
-  return n;
-}
-
-// Per record type: its section, a word for messages, and its field names in visit order.
+// Per record type: its section and a word for messages (field names come from visit_fields).
 struct RecordInfo {
   Slot slot;
   const char* label;
-  std::string_view fields;  // separated by single spaces
 };
 template <class R> constexpr RecordInfo kInfo{};
-template <> constexpr RecordInfo kInfo<SceneRecord> = {kScene, "scene",
-    "name.offset name.length duration frame_rate default_camera sky_kind sky_color environment "
-    "sky_top pad0 sky_bottom pad1 ambient_top pad2 ambient_bottom pad3"};
-template <> constexpr RecordInfo kInfo<CameraRecord> = {kCameras, "camera",
-    "name.offset name.length position yfov_degrees rotation near_plane far_plane pad"};
-template <> constexpr RecordInfo kInfo<LightRecord> = {kLights, "light",
-    "name.offset name.length kind intensity color pad0 position pad1 direction pad2 attenuation "
-    "pad3"};
-template <> constexpr RecordInfo kInfo<TextureRecord> = {kTextures, "texture",
-    "name.offset name.length kind width height faces mip_count color_space wrap_s wrap_t "
-    "min_filter mag_filter data_offset data_size"};
-template <> constexpr RecordInfo kInfo<MaterialRecord> = {kMaterials, "material",
-    "name.offset name.length shading diffuse_texture diffuse shininess specular reflectivity"};
-template <> constexpr RecordInfo kInfo<MeshRecord> = {kMeshes, "mesh",
-    "vertex_offset vertex_count index_count index_offset bounds_min pad0 bounds_max pad1"};
-template <> constexpr RecordInfo kInfo<ModelRecord> = {kModels, "model",
-    "name.offset name.length first_part part_count bounds_min pad0 bounds_max pad1"};
-template <> constexpr RecordInfo kInfo<PartRecord> = {kParts, "part", "mesh material transform"};
-template <> constexpr RecordInfo kInfo<EntityRecord> = {kEntities, "entity",
-    "name.offset name.length parent model material rotation_mode translate first_animator "
-    "euler_degrees animator_count rotation scale pad0"};
-template <> constexpr RecordInfo kInfo<AnimatorRecord> = {kAnimators, "animator",
-    "kind channel component path_mode amplitude frequency phase_radians offset axis "
-    "degrees_per_second track_first track_count"};
-template <> constexpr RecordInfo kInfo<KeyframeRecord> = {kKeyframes, "keyframe", "time value"};
+template <> constexpr RecordInfo kInfo<SceneRecord> = {kScene, "scene"};
+template <> constexpr RecordInfo kInfo<CameraRecord> = {kCameras, "camera"};
+template <> constexpr RecordInfo kInfo<LightRecord> = {kLights, "light"};
+template <> constexpr RecordInfo kInfo<TextureRecord> = {kTextures, "texture"};
+template <> constexpr RecordInfo kInfo<MaterialRecord> = {kMaterials, "material"};
+template <> constexpr RecordInfo kInfo<MeshRecord> = {kMeshes, "mesh"};
+template <> constexpr RecordInfo kInfo<ModelRecord> = {kModels, "model"};
+template <> constexpr RecordInfo kInfo<PartRecord> = {kParts, "part"};
+template <> constexpr RecordInfo kInfo<EntityRecord> = {kEntities, "entity"};
+template <> constexpr RecordInfo kInfo<AnimatorRecord> = {kAnimators, "animator"};
+template <> constexpr RecordInfo kInfo<KeyframeRecord> = {kKeyframes, "keyframe"};
 
-// The k-th name of a space-separated list.
-constexpr std::string_view nth_name(std::string_view list, std::size_t k) {
-  for (; k > 0; --k) list.remove_prefix(std::min(list.size(), list.find(' ') + 1));
-  return list.substr(0, list.find(' '));
+template <class R> constexpr bool slot_matches() {
+  return kKinds[kInfo<R>.slot].kind == SectionOf<R>::kind;
 }
-template <class R> constexpr bool names_match() {
-  const std::string_view f = kInfo<R>.fields;
-  return std::size_t(std::count(f.begin(), f.end(), ' ')) + 1 == field_count<R>() &&
-         kKinds[kInfo<R>.slot].kind == SectionOf<R>::kind;
-}
-static_assert(names_match<SceneRecord>() && names_match<CameraRecord>() &&
-              names_match<LightRecord>() && names_match<TextureRecord>() &&
-              names_match<MaterialRecord>() && names_match<MeshRecord>() &&
-              names_match<ModelRecord>() && names_match<PartRecord>() &&
-              names_match<EntityRecord>() && names_match<AnimatorRecord>() &&
-              names_match<KeyframeRecord>(),
-              "kInfo disagrees with a field list or with kKinds");
+static_assert(slot_matches<SceneRecord>() && slot_matches<CameraRecord>() &&
+              slot_matches<LightRecord>() && slot_matches<TextureRecord>() &&
+              slot_matches<MaterialRecord>() && slot_matches<MeshRecord>() &&
+              slot_matches<ModelRecord>() && slot_matches<PartRecord>() &&
+              slot_matches<EntityRecord>() && slot_matches<AnimatorRecord>() &&
+              slot_matches<KeyframeRecord>(),
+              "kInfo disagrees with kKinds");
 
 // ---------------------------------------------------------------------------------------------
 // Record verification, after the section table has been accepted and every record decoded.
@@ -183,25 +154,23 @@ class Verifier {
         }
       }
       bool ok = true;
-      std::size_t field = 0;
       std::size_t offset = 0;
-      const auto check = [&](float value, std::size_t element, const std::string& suffix) {
+      const auto check = [&](float value, const char* name, std::size_t element, const std::string& suffix) {
         if (!ok || std::isfinite(value)) return;
-        ok = fail<R>(i, offset + element, nth_name(kInfo<R>.fields, field), suffix, " is ", value,
+        ok = fail<R>(i, offset + element, std::string_view(name), suffix, " is ", value,
                      "; expected a finite number");
       };
-      visit_fields(r, [&](auto& value) {
+      visit_fields(r, [&](auto& value, const char* name) {
         using T = std::remove_cvref_t<decltype(value)>;
         if constexpr (std::is_same_v<T, float>) {
-          check(value, 0, "");
+          check(value, name, 0, "");
         } else if constexpr (IsStdArray<T>::value) {
           if constexpr (std::is_same_v<typename T::value_type, float>) {
             for (std::size_t k = 0; k < value.size(); ++k) {
-              if (!std::isfinite(value[k])) check(value[k], 4 * k, cat("[", k, "]"));
+              if (!std::isfinite(value[k])) check(value[k], name, 4 * k, cat("[", k, "]"));
             }
           }
         }
-        ++field;
         offset += field_size<T>();
       });
       if (!ok) return false;

@@ -57,7 +57,7 @@ void clear_padding(AnimatorRecord&) {}
 void clear_padding(KeyframeRecord&) {}
 
 template <class R> void put_record(ByteSink& sink, R r) {
-  visit_fields(r, [&sink](auto& field) { sink.put(field); });
+  visit_fields(r, [&sink](auto& field, const char*) { sink.put(field); });
 }
 
 template <class R> void put_records(ByteSink& sink, std::span<const R> records) {

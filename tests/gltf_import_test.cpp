@@ -12,6 +12,7 @@
 
 #include "compiler/import.h"
 #include "tests/gltf_test_util.h"
+#include "tests/test_util.h"
 
 namespace diorama {
 namespace {
@@ -19,10 +20,7 @@ namespace {
 using namespace gltf_test_util;
 using Json = nlohmann::json;
 
-std::vector<std::uint8_t> read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using testing::read_bytes;
 
 void write_bytes(const fs::path& p, std::span<const std::uint8_t> bytes) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
@@ -35,21 +33,15 @@ void write_text(const fs::path& p, std::string_view text) {
   out << text;
 }
 
+// A test's folder with a scene/ folder inside, so files beside scene/ are "outside".
 class TempDir {
  public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("diorama-gltf-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_ / "scene");
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& root() const { return path_; }
-  fs::path scene() const { return path_ / "scene"; }
+  TempDir() { fs::create_directories(scene()); }
+  const fs::path& root() const { return dir_.path(); }
+  fs::path scene() const { return dir_.path() / "scene"; }
 
  private:
-  fs::path path_;
+  testing::TempDir dir_;
 };
 
 std::string base64(std::span<const std::uint8_t> bytes) {
@@ -256,7 +248,7 @@ struct UriCase {
   Code code;
 };
 
-class GltfUri : public testing::TestWithParam<std::tuple<bool, UriCase>> {};
+class GltfUri : public ::testing::TestWithParam<std::tuple<bool, UriCase>> {};
 
 TEST_P(GltfUri, IsRefused) {
   const auto& [as_image, c] = GetParam();
@@ -281,18 +273,18 @@ TEST_P(GltfUri, IsRefused) {
 
 INSTANTIATE_TEST_SUITE_P(
     Escapes, GltfUri,
-    testing::Combine(testing::Bool(),
-                     testing::Values(UriCase{"../outside.bin", Code::PathEscape},
-                                     UriCase{"../../etc/passwd", Code::PathEscape},
-                                     UriCase{"%2E%2E/outside.bin", Code::PathEscape},
-                                     UriCase{"sub/../../outside.bin", Code::PathEscape},
-                                     UriCase{"/etc/passwd", Code::PathEscape},
-                                     UriCase{"<absolute>", Code::PathEscape},
-                                     UriCase{"file:///etc/passwd", Code::UriScheme},
-                                     UriCase{"http://example.com/x.bin", Code::UriScheme},
-                                     UriCase{"sub", Code::NotRegularFile},
-                                     UriCase{"missing.bin", Code::FileNotFound},
-                                     UriCase{"bad%zz.bin", Code::ModelMalformed})));
+    ::testing::Combine(::testing::Bool(),
+                       ::testing::Values(UriCase{"../outside.bin", Code::PathEscape},
+                                       UriCase{"../../etc/passwd", Code::PathEscape},
+                                       UriCase{"%2E%2E/outside.bin", Code::PathEscape},
+                                       UriCase{"sub/../../outside.bin", Code::PathEscape},
+                                       UriCase{"/etc/passwd", Code::PathEscape},
+                                       UriCase{"<absolute>", Code::PathEscape},
+                                       UriCase{"file:///etc/passwd", Code::UriScheme},
+                                       UriCase{"http://example.com/x.bin", Code::UriScheme},
+                                       UriCase{"sub", Code::NotRegularFile},
+                                       UriCase{"missing.bin", Code::FileNotFound},
+                                       UriCase{"bad%zz.bin", Code::ModelMalformed})));
 
 TEST(GltfUris, FifoIsNotOpened) {
   TempDir dir;
