@@ -46,8 +46,11 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
 
+add_subdirectory(common)
 add_subdirectory(pack)
 add_subdirectory(compiler)
+add_subdirectory(player)
+add_subdirectory(diff)
 add_subdirectory(tools)
 
 if(DIORAMA_BUILD_TESTS)

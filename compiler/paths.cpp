@@ -1,5 +1,7 @@
 #include "compiler/paths.h"
 
+#include "common/atomic_write.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -8,7 +10,6 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
-#include <random>
 #include <system_error>
 
 namespace diorama {
@@ -256,44 +257,11 @@ std::optional<std::vector<std::uint8_t>> read_input_file(const fs::path& path, s
 }
 
 bool write_file_atomically(const fs::path& target, const std::vector<std::uint8_t>& bytes, Diagnostics& diags) {
-  const SourceLoc at{target.string(), 0, 0};
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  // The temporary name only needs to be unlikely to collide; its randomness never reaches
-  // the output bytes, so determinism is unaffected.
-  std::random_device rd;
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp-" + std::to_string(rd()));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    diags.error(Code::OutputWrite, at, "cannot create a temporary file in " + dir.string() + ": " + errno_text(errno));
+  if (auto failure = diorama::write_file_atomically(target, std::span<const std::uint8_t>(bytes))) {
+    diags.error(Code::OutputWrite, SourceLoc{target.string(), 0, 0}, *failure);
     return false;
   }
-  std::size_t done = 0;
-  bool ok = true;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      diags.error(Code::OutputWrite, at, "cannot write: " + errno_text(errno));
-      ok = false;
-      break;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (ok && ::fsync(fd) != 0) {
-    diags.error(Code::OutputWrite, at, "cannot flush to disk: " + errno_text(errno));
-    ok = false;
-  }
-  if (::close(fd) != 0 && ok) {
-    diags.error(Code::OutputWrite, at, "cannot close: " + errno_text(errno));
-    ok = false;
-  }
-  if (ok && std::rename(tmp.c_str(), target.c_str()) != 0) {
-    diags.error(Code::OutputWrite, at, "cannot rename the temporary file into place: " + errno_text(errno));
-    ok = false;
-  }
-  if (!ok) ::unlink(tmp.c_str());
-  return ok;
+  return true;
 }
 
 }  // namespace diorama

@@ -5,14 +5,26 @@ include(GoogleTest)
 set(DIORAMA_SHARED_ASSETS "${PROJECT_SOURCE_DIR}/../shared/assets" CACHE PATH "Third-party test assets")
 get_filename_component(DIORAMA_SHARED_ASSETS "${DIORAMA_SHARED_ASSETS}" ABSOLUTE)
 
+# diorama_test(name sources... [LABELS label...]). Tests labelled `gl` need an OpenGL context
+# (llvmpipe through EGL or OSMesa); `ctest -L gl` runs them alone and `ctest -LE gl` skips them.
+# llvmpipe's thread count is pinned so rasterisation, and so every golden pixel, is repeatable.
 function(diorama_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE diorama_warnings GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     DIORAMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DIORAMA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     DIORAMA_SHARED_ASSETS="${DIORAMA_SHARED_ASSETS}"
-    DIORAMA_COMPILE_EXE="$<TARGET_FILE:diorama-compile>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+    DIORAMA_COMPILE_EXE="$<TARGET_FILE:diorama-compile>"
+    DIORAMA_PLAY_EXE="$<TARGET_FILE:diorama-play>"
+    DIORAMA_DIFF_EXE="$<TARGET_FILE:diorama-diff>")
+  if(T_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 300 LABELS "${T_LABELS}" ENVIRONMENT "LP_NUM_THREADS=2")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  endif()
 endfunction()
 
 diorama_test(pack_test pack_roundtrip_test.cpp pack_reader_test.cpp)
@@ -33,3 +45,16 @@ target_link_libraries(scene_test PRIVATE diorama_scene)
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 add_dependencies(compile_test diorama-compile)
+
+diorama_test(diff_test diff_test.cpp)
+target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json)
+add_dependencies(diff_test diorama-diff)
+
+diorama_test(pose_test pose_test.cpp)
+target_link_libraries(pose_test PRIVATE diorama_pose)
+
+diorama_test(gl_context_test gl_context_test.cpp gl_test_support.cpp LABELS gl)
+target_link_libraries(gl_context_test PRIVATE diorama_gl_context)
+
+diorama_test(player_options_test player_options_test.cpp)
+target_link_libraries(player_options_test PRIVATE diorama_player PkgConfig::STB)

@@ -1,10 +1,6 @@
 // diorama-compile as a user runs it: exit codes, output streams, diagnostics format.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -16,30 +12,11 @@ namespace {
 
 using testing::TempDir;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using testing::CliRun;
+using testing::q;
 
 // Runs diorama-compile with `args` (already shell-quoted), capturing both streams.
-CliRun run(const std::string& args, const TempDir& tmp) {
-  const auto err_file = tmp / "stderr.txt";
-  const std::string cmd = std::string("'") + DIORAMA_COMPILE_EXE + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
-  CliRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  const auto err = testing::read_bytes(err_file);
-  r.err.assign(err.begin(), err.end());
-  return r;
-}
-
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+CliRun run(const std::string& args, const TempDir& tmp) { return testing::run_program(DIORAMA_COMPILE_EXE, args, tmp); }
 
 TEST(Cli, HelpDocumentsExitCodes) {
   TempDir tmp;

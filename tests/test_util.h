@@ -1,9 +1,12 @@
 // Small helpers shared by the tests: temporary folders and files.
 #pragma once
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -44,10 +47,38 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+
 inline std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
+
+struct CliRun {
+  int exit_code = -1;  // 128 + signal when the program was killed
+  std::string out;
+  std::string err;
+};
+
+// Runs `exe` with `args` (already shell-quoted) and no standard input, capturing both streams;
+// stderr goes through a file in `tmp`.
+inline CliRun run_program(const std::string& exe, const std::string& args, const TempDir& tmp) {
+  const auto err_file = tmp / "stderr.txt";
+  const std::string cmd = "'" + exe + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
+  CliRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const auto err = read_bytes(err_file);
+  r.err.assign(err.begin(), err.end());
+  return r;
+}
+
+// A path quoted for the shell.
+inline std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 inline std::filesystem::path source_dir() { return DIORAMA_SOURCE_DIR; }
 inline std::filesystem::path shared_assets() { return DIORAMA_SHARED_ASSETS; }

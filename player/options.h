@@ -1,0 +1,56 @@
+// The command line of diorama-play, parsed into a plain struct. Parsing only checks the
+// shape of each flag; whether a camera exists is checked once the pack is loaded.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "player/gl_context.h"
+#include "player/play_error.h"
+
+namespace diorama::play {
+
+// A frame range in scene frames: first, first + step, ... up to and including last.
+struct FrameRange {
+  std::int64_t first = 0;
+  std::int64_t last = 0;
+  std::int64_t step = 1;  // > 0
+};
+
+enum class Mode {
+  Help,
+  Version,
+  Window,       // no output flag: show the scene in a GLFW window
+  StillFrame,   // --time T -o frame.png (or -o alone: time 0)
+  Sequence,     // --frames A:B[:STEP] -o 'out/frame_%04d.png'
+  Video,        // --video out.mp4 [--frames A:B[:STEP]]
+};
+
+struct PlayOptions {
+  Mode mode = Mode::Window;
+  std::string pack_path;
+  std::optional<Backend> backend;     // --backend; probe when absent
+  int width = 1280;                   // --size WxH; also the headless image size
+  int height = 720;
+  bool size_given = false;            // --size was on the command line
+  bool fullscreen = false;            // --fullscreen
+  bool vsync = true;                  // --no-vsync turns it off
+  int msaa = 0;                       // --msaa N: 0 (off, the default), 2, 4, 8 or 16
+  std::optional<std::string> camera;  // --camera NAME
+  double time = 0.0;                  // --time T, seconds >= 0
+  std::optional<FrameRange> frames;   // --frames A:B[:STEP]
+  std::string output;                 // -o PATH (a pattern with one %d-style field for sequences)
+  std::string video;                  // --video PATH
+  std::optional<double> quit_after;   // --quit-after SECONDS of scene time (window mode)
+  bool verbose = false;               // --verbose
+};
+
+// argv[0] is skipped. Errors are PlayCode::Usage with `where` naming the flag.
+Result<PlayOptions> parse_options(const std::vector<std::string>& args);
+
+// The text --help prints.
+std::string usage_text();
+
+}  // namespace diorama::play
