@@ -178,6 +178,19 @@ struct MaterialRecord {
   float reflectivity;               // rho_r, scalar
 };
 
+// What a part whose material is kNone, on an entity without an override, is drawn with: the
+// scene format's defaults for a material (Lambertian, diffuse 0.8 grey, no texture).
+constexpr MaterialRecord default_material() {
+  MaterialRecord m{};
+  m.shading = static_cast<std::uint32_t>(Shading::Lambert);
+  m.diffuse_texture = kNone;
+  m.diffuse = {0.8f, 0.8f, 0.8f};
+  m.shininess = 32.0f;
+  m.specular = {0.0f, 0.0f, 0.0f};
+  m.reflectivity = 0.0f;
+  return m;
+}
+
 struct Vertex {
   std::array<float, 3> position;
   std::array<float, 3> normal;  // unit length

@@ -44,7 +44,7 @@ target_include_directories(diorama_pose PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_pose PUBLIC diorama_pack glm::glm PRIVATE diorama_warnings)
 
 # The renderer: sees only GL and the verified pack.
-add_library(diorama_render STATIC renderer.cpp gpu_scene.cpp shader_program.cpp ${shader_headers})
+add_library(diorama_render STATIC renderer.cpp gpu_scene.cpp shader_program.cpp offscreen.cpp gl_util.cpp ${shader_headers})
 target_include_directories(diorama_render PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_render
   PUBLIC diorama_pose diorama_gl_context
@@ -58,3 +58,4 @@ target_link_libraries(diorama_player
 
 add_executable(diorama-play main.cpp)
 target_link_libraries(diorama-play PRIVATE diorama_player diorama_warnings)
+target_compile_definitions(diorama-play PRIVATE DIORAMA_VERSION="${PROJECT_VERSION}")

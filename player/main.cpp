@@ -1,1 +1,34 @@
-int main() { return 0; }
+// diorama-play: shows a pack in a window or renders its frames headless. Parses the command
+// line, runs the player and turns its result into a message and an exit status.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "pack/pack_format.h"
+#include "player/options.h"
+#include "player/run.h"
+
+int main(int argc, char** argv) {
+  using namespace diorama::play;
+  const std::vector<std::string> args(argv, argv + argc);
+  auto options = parse_options(args);
+  if (!options) {
+    std::cerr << format_error(options.error()) << "\n" << "run 'diorama-play --help' for the flags\n";
+    return exit_status(options.error().code);
+  }
+  if (options->mode == Mode::Help) {
+    std::cout << usage_text();
+    return 0;
+  }
+  if (options->mode == Mode::Version) {
+    std::cout << "diorama-play " << DIORAMA_VERSION << " (pack format " << diorama::pack::kVersionMajor << "."
+              << diorama::pack::kVersionMinor << ")\n";
+    return 0;
+  }
+  const Status status = run_player(*options, std::cerr);
+  if (!status) {
+    std::cerr << format_error(status.error()) << "\n";
+    return exit_status(status.error().code);
+  }
+  return 0;
+}

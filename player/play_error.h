@@ -18,7 +18,8 @@ namespace diorama::play {
   X(Gl, "E0704", 1, "an OpenGL call failed (shader, framebuffer, resource)")             \
   X(Output, "E0705", 1, "an output file cannot be written")                              \
   X(Video, "E0706", 1, "ffmpeg is missing or failed while encoding")                     \
-  X(UnknownCamera, "E0707", 1, "--camera names no camera in the pack")
+  X(UnknownCamera, "E0707", 1, "--camera names no camera in the pack")                   \
+  X(Unsupported, "E0708", 1, "the pack needs more than this player supports")
 
 enum class PlayCode {
 #define DIORAMA_X(name, code, status, summary) name,

@@ -58,3 +58,11 @@ target_link_libraries(gl_context_test PRIVATE diorama_gl_context)
 
 diorama_test(player_options_test player_options_test.cpp)
 target_link_libraries(player_options_test PRIVATE diorama_player PkgConfig::STB)
+
+diorama_test(golden_test golden_test.cpp LABELS gl)
+target_link_libraries(golden_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
+add_dependencies(golden_test diorama-play diorama-compile)
+
+diorama_test(player_render_test player_render_test.cpp shading_test.cpp LABELS gl)
+target_link_libraries(player_render_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
+add_dependencies(player_render_test diorama-play diorama-compile)

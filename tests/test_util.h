@@ -61,9 +61,11 @@ struct CliRun {
 
 // Runs `exe` with `args` (already shell-quoted) and no standard input, capturing both streams;
 // stderr goes through a file in `tmp`.
-inline CliRun run_program(const std::string& exe, const std::string& args, const TempDir& tmp) {
+// `env` is prepended to the command line, e.g. "LP_NUM_THREADS=2 ".
+inline CliRun run_program(const std::string& exe, const std::string& args, const TempDir& tmp,
+                          const std::string& env = "") {
   const auto err_file = tmp / "stderr.txt";
-  const std::string cmd = "'" + exe + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
+  const std::string cmd = env + "'" + exe + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
   CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
