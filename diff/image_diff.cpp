@@ -1,0 +1,292 @@
+#include "diff/image_diff.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <type_traits>
+
+namespace diorama::diff {
+namespace {
+
+ImageShape shape_of(const Image& image) { return {image.width, image.height, image.channels}; }
+
+std::string size_text(const ImageShape& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+std::string channels_text(int channels) {
+  return std::to_string(channels) + " (" + channel_layout_name(channels) + ")";
+}
+
+// Why two images cannot be compared pixel for pixel; empty when they can.
+std::string incomparable_reason(const Image& expected, const Image& actual) {
+  if (!expected.valid()) return "the expected image is malformed (its sizes and pixel buffer disagree)";
+  if (!actual.valid()) return "the actual image is malformed (its sizes and pixel buffer disagree)";
+  std::string reason;
+  if (expected.width != actual.width || expected.height != actual.height)
+    reason = "size differs: expected " + size_text(shape_of(expected)) + ", actual " +
+             size_text(shape_of(actual));
+  if (expected.channels != actual.channels) {
+    if (!reason.empty()) reason += "; ";
+    reason += "channel count differs: expected " + channels_text(expected.channels) + ", actual " +
+              channels_text(actual.channels);
+  }
+  return reason;
+}
+
+// The largest channel delta of pixel `i`.
+int pixel_delta(const Image& a, const Image& b, std::size_t i) {
+  const std::size_t c = static_cast<std::size_t>(a.channels);
+  int worst = 0;
+  for (std::size_t k = 0; k < c; ++k)
+    worst = std::max(worst, std::abs(int{a.pixels[i * c + k]} - int{b.pixels[i * c + k]}));
+  return worst;
+}
+
+// Rec. 709 luma with integer weights summing to 256, so the grey is exact and repeatable.
+int luma(const Image& image, std::size_t i) {
+  const std::uint8_t* p = image.pixels.data() + i * static_cast<std::size_t>(image.channels);
+  if (image.channels < 3) return p[0];
+  return (54 * p[0] + 183 * p[1] + 19 * p[2] + 128) >> 8;
+}
+
+std::string fixed(double value, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
+  return buf;
+}
+
+// Shortest text that reads back as the same double; finite values only reach here.
+std::string json_number(double value) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, r.ptr);
+}
+
+// Length of the well-formed UTF-8 sequence at s[i], or 0 when the byte there does not start one
+// (overlong forms, surrogates and code points past U+10FFFF are not well formed).
+std::size_t utf8_sequence(const std::string& s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char lead = b(i);
+  std::size_t n;
+  unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+  if (lead < 0x80) return 1;
+  if (lead >= 0xC2 && lead <= 0xDF) n = 2;
+  else if (lead >= 0xE0 && lead <= 0xEF) {
+    n = 3;
+    if (lead == 0xE0) lo = 0xA0;
+    if (lead == 0xED) hi = 0x9F;
+  } else if (lead >= 0xF0 && lead <= 0xF4) {
+    n = 4;
+    if (lead == 0xF0) lo = 0x90;
+    if (lead == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size()) return 0;
+  if (b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+std::string json_string(const std::string& s) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "\"";
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c < 0x20 || c == 0x7F) {
+      out += "\\u00";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else if (c >= 0x80) {
+      const std::size_t n = utf8_sequence(s, i);
+      if (n == 0) {
+        out += "\\ufffd";
+        ++i;
+      } else {
+        out.append(s, i, n);
+        i += n;
+      }
+      continue;
+    } else {
+      out += static_cast<char>(c);
+    }
+    ++i;
+  }
+  return out + "\"";
+}
+
+std::string json_shape(const ImageShape& s) {
+  return "{\"width\": " + std::to_string(s.width) + ", \"height\": " + std::to_string(s.height) +
+         ", \"channels\": " + std::to_string(s.channels) + "}";
+}
+
+bool heat_map_written(const DiffResult& r, const ReportPaths& paths) {
+  return r.comparable && !paths.heat_map.empty();
+}
+
+}  // namespace
+
+bool failing_within(std::int64_t failing, std::int64_t total, double max_fraction) {
+  if (total <= 0) return true;
+  return static_cast<double>(failing) / static_cast<double>(total) <= max_fraction;
+}
+
+std::int64_t max_failing_pixels(std::int64_t total, double max_fraction) {
+  if (total <= 0) return failing_within(0, total, max_fraction) ? 0 : -1;
+  if (!failing_within(0, total, max_fraction)) return -1;
+  if (failing_within(total, total, max_fraction)) return total;
+  // The product is within a pixel or two of the answer; the division has the final word.
+  const double guess = std::floor(max_fraction * static_cast<double>(total));
+  std::int64_t k = std::clamp(static_cast<std::int64_t>(guess), std::int64_t{0}, total);
+  while (k < total && failing_within(k + 1, total, max_fraction)) ++k;
+  while (k > 0 && !failing_within(k, total, max_fraction)) --k;
+  return k;
+}
+
+double DiffResult::failing_fraction() const {
+  return total_pixels > 0 ? static_cast<double>(failing_pixels) / static_cast<double>(total_pixels) : 0.0;
+}
+
+DiffResult compare(const Image& expected, const Image& actual, const Tolerance& tolerance) {
+  DiffResult r;
+  r.expected = shape_of(expected);
+  r.actual = shape_of(actual);
+  r.tolerance = tolerance;
+  r.reason = incomparable_reason(expected, actual);
+  if (!r.reason.empty()) return r;
+  r.comparable = true;
+
+  const std::size_t pixels = expected.pixel_count();
+  const std::size_t channels = static_cast<std::size_t>(expected.channels);
+  std::uint64_t sum = 0;  // at most 255 per byte of a buffer that fits in memory: no overflow
+  for (std::size_t i = 0; i < pixels; ++i) {
+    int worst = 0;
+    for (std::size_t k = 0; k < channels; ++k) {
+      const int d = std::abs(int{expected.pixels[i * channels + k]} - int{actual.pixels[i * channels + k]});
+      sum += static_cast<std::uint64_t>(d);
+      worst = std::max(worst, d);
+    }
+    r.max_channel_delta = std::max(r.max_channel_delta, worst);
+    if (worst > tolerance.max_channel_delta) ++r.failing_pixels;
+  }
+  r.total_pixels = static_cast<std::int64_t>(pixels);
+  r.mean_channel_delta =
+      static_cast<double>(sum) / (static_cast<double>(pixels) * static_cast<double>(channels));
+  r.allowed_failing_pixels = max_failing_pixels(r.total_pixels, tolerance.max_failing_fraction);
+  r.match = failing_within(r.failing_pixels, r.total_pixels, tolerance.max_failing_fraction);
+  if (!r.match) {
+    r.reason = std::to_string(r.failing_pixels) + " of " + std::to_string(r.total_pixels) +
+               " pixels differ by more than " + std::to_string(tolerance.max_channel_delta) +
+               " in a channel; at most " + std::to_string(std::max<std::int64_t>(r.allowed_failing_pixels, 0)) +
+               " may";
+  }
+  return r;
+}
+
+std::optional<Image> heat_map(const Image& expected, const Image& actual, const Tolerance& tolerance) {
+  if (!incomparable_reason(expected, actual).empty()) return std::nullopt;
+  const int n = std::clamp(tolerance.max_channel_delta, 0, 255);
+  Image out;
+  out.width = expected.width;
+  out.height = expected.height;
+  out.channels = 3;
+  const std::size_t pixels = expected.pixel_count();
+  out.pixels.resize(pixels * 3);
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const int d = pixel_delta(expected, actual, i);
+    int r, g, b;
+    if (d == 0) {
+      r = g = b = 40 + (luma(expected, i) * 77) / 256;
+    } else if (d <= n) {
+      // Tolerated: dark blue at delta 1 up to light blue at delta N.
+      const int t = n > 1 ? (d - 1) * 255 / (n - 1) : 255;
+      r = 0;
+      g = 40 + t * 140 / 255;
+      b = 130 + t * 125 / 255;
+    } else {
+      // Failing: yellow just over N to red at 255, the worst reading as the hottest.
+      const int span = 254 - n;
+      const int t = span > 0 ? (d - n - 1) * 255 / span : 255;
+      r = 255;
+      g = 255 - t;
+      b = 0;
+    }
+    out.pixels[i * 3 + 0] = static_cast<std::uint8_t>(r);
+    out.pixels[i * 3 + 1] = static_cast<std::uint8_t>(g);
+    out.pixels[i * 3 + 2] = static_cast<std::uint8_t>(b);
+  }
+  return out;
+}
+
+std::string result_text(const DiffResult& r, const ReportPaths& paths) {
+  const auto image_line = [](const char* label, const std::string& path, const ImageShape& s) {
+    return std::string(label) + path + " (" + size_text(s) + ", " + channel_layout_name(s.channels) + ")\n";
+  };
+  std::string out;
+  out += image_line("expected: ", paths.expected, r.expected);
+  out += image_line("actual: ", paths.actual, r.actual);
+  if (r.comparable) {
+    out += "max channel delta: " + std::to_string(r.max_channel_delta) + " (tolerance " +
+           std::to_string(r.tolerance.max_channel_delta) + ")\n";
+    out += "mean channel delta: " + fixed(r.mean_channel_delta, 4) + "\n";
+    out += "failing pixels: " + std::to_string(r.failing_pixels) + " of " + std::to_string(r.total_pixels) +
+           " (" + fixed(100.0 * r.failing_fraction(), 4) + "%), at most " +
+           std::to_string(std::max<std::int64_t>(r.allowed_failing_pixels, 0)) + " allowed\n";
+  }
+  if (!paths.heat_map.empty()) {
+    out += heat_map_written(r, paths) ? "heat map: " + paths.heat_map + "\n"
+                                      : "heat map: not written (the images cannot be aligned)\n";
+  }
+  out += r.match ? std::string("verdict: match\n") : "verdict: differ (" + r.reason + ")\n";
+  return out;
+}
+
+std::string result_json(const DiffResult& r, const ReportPaths& paths) {
+  const auto num = [&](auto value) -> std::string {
+    if (!r.comparable) return "null";
+    if constexpr (std::is_floating_point_v<decltype(value)>) return json_number(value);
+    else return std::to_string(value);
+  };
+  std::string out = "{\n";
+  const auto field = [&](const char* key, const std::string& value, bool last = false) {
+    out += "  \"";
+    out += key;
+    out += "\": " + value + (last ? "\n" : ",\n");
+  };
+  field("match", r.match ? "true" : "false");
+  field("comparable", r.comparable ? "true" : "false");
+  field("reason", r.match ? "null" : json_string(r.reason));
+  field("expected", json_string(paths.expected));
+  field("actual", json_string(paths.actual));
+  field("heat_map", heat_map_written(r, paths) ? json_string(paths.heat_map) : "null");
+  field("width", num(r.expected.width));
+  field("height", num(r.expected.height));
+  field("channels", num(r.expected.channels));
+  field("expected_image", json_shape(r.expected));
+  field("actual_image", json_shape(r.actual));
+  field("max_channel_delta", num(r.max_channel_delta));
+  field("mean_channel_delta", num(r.mean_channel_delta));
+  field("failing_pixels", num(r.failing_pixels));
+  field("total_pixels", num(r.total_pixels));
+  field("failing_fraction", num(r.failing_fraction()));
+  field("allowed_failing_pixels", num(r.allowed_failing_pixels));
+  // A tolerance outside its range is only reachable through the library; NaN has no JSON form.
+  const double f = r.tolerance.max_failing_fraction;
+  field("tolerance", "{\"max_channel_delta\": " + std::to_string(r.tolerance.max_channel_delta) +
+                         ", \"max_failing_fraction\": " + (std::isfinite(f) ? json_number(f) : "null") + "}",
+        true);
+  return out + "}\n";
+}
+
+}  // namespace diorama::diff

@@ -1,1 +1,209 @@
-int main() { return 0; }
+// diorama-diff: parses the command line, reads the two images, compares them, writes the heat
+// map and prints the report. The work itself is in image_diff.h and png_io.h.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "diff/diff_error.h"
+#include "diff/image_diff.h"
+#include "diff/png_io.h"
+
+namespace {
+
+using diorama::diff::DiffCode;
+using diorama::diff::DiffError;
+using diorama::diff::Result;
+
+constexpr int kExitMatch = 0;
+constexpr int kExitDiffer = 1;
+
+constexpr const char* kHelp =
+    "usage: diorama-diff EXPECTED ACTUAL [--max-channel-delta N] [--max-failing-fraction F]\n"
+    "                    [--diff OUT.png] [--json]\n"
+    "       diorama-diff --help\n"
+    "\n"
+    "Compares two PNG images pixel by pixel, typically a golden image (EXPECTED) with a frame\n"
+    "rendered by diorama-play (ACTUAL), and prints the largest and mean channel difference, how\n"
+    "many pixels fail, and the verdict.\n"
+    "\n"
+    "options:\n"
+    "  --max-channel-delta N     an integer 0..255, default 0: a pixel fails when any of its\n"
+    "                            channels (alpha included) differs by more than N\n"
+    "  --max-failing-fraction F  a number 0..1, default 0: the images match when at most F of\n"
+    "                            all pixels fail (exactly F passes)\n"
+    "  --diff OUT.png            write a heat map (written atomically): equal pixels as dimmed\n"
+    "                            grey, differences within N blue, failing pixels yellow (just\n"
+    "                            over N) to red (255 off); not written when the images differ\n"
+    "                            in size or channel count, since they cannot be aligned\n"
+    "  --json                    print the report as one JSON object\n"
+    "  -h, --help                print this help\n"
+    "Values may also be given as --flag=VALUE.\n"
+    "\n"
+    "Images of different sizes or channel counts (RGB against RGBA) differ, with the reason;\n"
+    "that is a verdict, not an error. Errors go to stderr as  path: error[CODE]: message\n"
+    "  E0800  bad command line\n"
+    "  E0801  an image cannot be read or decoded (missing, not a PNG, truncated, 16-bit, too large)\n"
+    "  E0802  an output file cannot be written\n"
+    "\n"
+    "exit status:\n"
+    "  0  the images match within the tolerance\n"
+    "  1  the images differ\n"
+    "  2  error (E0800, E0801, E0802): no verdict was reached\n";
+
+struct Options {
+  bool help = false;
+  std::string expected;
+  std::string actual;
+  diorama::diff::Tolerance tolerance;
+  std::optional<std::string> heat_map;
+  bool json = false;
+};
+
+DiffError usage(std::string where, std::string message) {
+  return {DiffCode::Usage, std::move(where), std::move(message)};
+}
+
+std::optional<int> parse_delta(std::string_view text) {
+  int value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value < 0 || value > 255)
+    return std::nullopt;
+  return value;
+}
+
+std::optional<double> parse_fraction(std::string_view text) {
+  double value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  // from_chars accepts "nan" and "inf"; the range test below rejects both.
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !(value >= 0.0 && value <= 1.0))
+    return std::nullopt;
+  return value;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  if (fs::path(a).lexically_normal() == fs::path(b).lexically_normal()) return true;
+  std::error_code ec;
+  return fs::equivalent(a, b, ec) && !ec;
+}
+
+Result<Options> parse(const std::vector<std::string>& args) {
+  Options o;
+  std::vector<std::string> positional;
+  bool delta_seen = false, fraction_seen = false, options_done = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (options_done || arg == "-" || arg.empty() || arg[0] != '-') {
+      positional.push_back(arg);
+      continue;
+    }
+    if (arg == "--") {
+      options_done = true;
+      continue;
+    }
+    const std::size_t eq = arg.find('=');
+    const std::string flag = arg.substr(0, eq);
+    std::optional<std::string> inline_value;
+    if (eq != std::string::npos) inline_value = arg.substr(eq + 1);
+    const auto value = [&](const char* what) -> Result<std::string> {
+      if (inline_value) return *inline_value;
+      if (i + 1 >= args.size()) return usage(flag, std::string("needs a value: ") + what);
+      return args[++i];
+    };
+    const auto no_value = [&]() -> Result<diorama::diff::Ok> {
+      if (inline_value) return usage(flag, "takes no value");
+      return diorama::diff::Ok{};
+    };
+    if (flag == "-h" || flag == "--help") {
+      if (auto r = no_value(); !r) return r.error();
+      o.help = true;
+    } else if (flag == "--json") {
+      if (auto r = no_value(); !r) return r.error();
+      o.json = true;
+    } else if (flag == "--max-channel-delta") {
+      if (delta_seen) return usage(flag, "is given twice");
+      delta_seen = true;
+      auto v = value("N, an integer from 0 to 255");
+      if (!v) return v.error();
+      const auto n = parse_delta(*v);
+      if (!n) return usage(flag, "expected an integer from 0 to 255, got '" + *v + "'");
+      o.tolerance.max_channel_delta = *n;
+    } else if (flag == "--max-failing-fraction") {
+      if (fraction_seen) return usage(flag, "is given twice");
+      fraction_seen = true;
+      auto v = value("F, a number from 0 to 1");
+      if (!v) return v.error();
+      const auto f = parse_fraction(*v);
+      if (!f) return usage(flag, "expected a number from 0 to 1 (such as 0.001), got '" + *v + "'");
+      o.tolerance.max_failing_fraction = *f;
+    } else if (flag == "--diff") {
+      if (o.heat_map) return usage(flag, "is given twice");
+      auto v = value("the PNG file to write the heat map to");
+      if (!v) return v.error();
+      if (v->empty()) return usage(flag, "needs a file name, got an empty one");
+      o.heat_map = *v;
+    } else {
+      return usage(arg, "unknown option; see diorama-diff --help");
+    }
+  }
+  if (o.help) return o;
+  if (positional.size() != 2) {
+    std::string got = std::to_string(positional.size());
+    for (std::size_t k = 0; k < positional.size(); ++k) got += (k ? ", '" : ": '") + positional[k] + "'";
+    return usage("", "expected two images, EXPECTED and ACTUAL; got " + got + " (see --help)");
+  }
+  o.expected = positional[0];
+  o.actual = positional[1];
+  if (o.heat_map) {
+    for (const std::string* input : {&o.expected, &o.actual}) {
+      if (same_file(*o.heat_map, *input))
+        return usage("--diff", "the heat map would overwrite the input image '" + *input + "'");
+    }
+  }
+  return o;
+}
+
+int fail(const DiffError& e) {
+  std::fprintf(stderr, "%s\n", diorama::diff::format_error(e).c_str());
+  return diorama::diff::exit_status(e.code);
+}
+
+int run(const Options& o) {
+  const auto expected = diorama::diff::read_png(o.expected);
+  const auto actual = diorama::diff::read_png(o.actual);
+  if (!expected || !actual) {
+    // Both are reported, so fixing one file does not just reveal the other's problem.
+    int status = 0;
+    if (!expected) status = fail(expected.error());
+    if (!actual) status = fail(actual.error());
+    return status;
+  }
+  const auto result = diorama::diff::compare(*expected, *actual, o.tolerance);
+  if (o.heat_map && result.comparable) {
+    const auto map = diorama::diff::heat_map(*expected, *actual, o.tolerance);
+    if (const auto written = diorama::diff::write_png(*o.heat_map, *map); !written)
+      return fail(written.error());
+  }
+  const diorama::diff::ReportPaths paths{o.expected, o.actual, o.heat_map.value_or("")};
+  const std::string report =
+      o.json ? diorama::diff::result_json(result, paths) : diorama::diff::result_text(result, paths);
+  std::fputs(report.c_str(), stdout);
+  return result.match ? kExitMatch : kExitDiffer;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto options = parse(std::vector<std::string>(argv + 1, argv + argc));
+  if (!options) return fail(options.error());
+  if (options->help) {
+    std::fputs(kHelp, stdout);
+    return kExitMatch;
+  }
+  return run(*options);
+}

@@ -1,0 +1,318 @@
+#include "player/options.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <string_view>
+
+#include "player/frame_output.h"
+#include "player/video.h"
+
+namespace diorama::play {
+namespace {
+
+constexpr int kMaxSize = 16384;
+constexpr std::int64_t kMaxFrames = 1'000'000;
+
+PlayError usage(std::string where, std::string message) {
+  return PlayError{PlayCode::Usage, std::move(where), std::move(message)};
+}
+
+std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+bool all_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// Digits only: no sign (so "-0" and "+1" are refused along with "-1"), no spaces, no
+// trailing text. std::nullopt also for values beyond int64.
+std::optional<std::int64_t> parse_count(std::string_view s) {
+  if (!all_digits(s)) return std::nullopt;
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+// A plain non-negative decimal such as 2, 0.5, .5 or 1e3. from_chars alone would also take
+// "inf", "nan" and a leading '-', hence the first-character check; "-0" is refused rather
+// than silently read as 0. Out-of-range text (1e400, 1e-400) is refused too.
+std::optional<double> parse_seconds(std::string_view s) {
+  if (s.empty() || !((s[0] >= '0' && s[0] <= '9') || s[0] == '.')) return std::nullopt;
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+Result<Backend> parse_backend_flag(std::string_view flag, const std::string& value) {
+  if (auto b = parse_backend(value)) return *b;
+  return usage(std::string(flag), "expected egl, osmesa or glfw, got " + quoted(value));
+}
+
+Status parse_size(std::string_view flag, const std::string& value, PlayOptions& o) {
+  const std::size_t x = value.find_first_of("xX");
+  const auto w = x == std::string::npos ? std::nullopt : parse_count(std::string_view(value).substr(0, x));
+  const auto h = x == std::string::npos ? std::nullopt : parse_count(std::string_view(value).substr(x + 1));
+  if (!w || !h) return usage(std::string(flag), "expected WxH such as 1280x720, got " + quoted(value));
+  if (*w < 1 || *w > kMaxSize || *h < 1 || *h > kMaxSize) {
+    return usage(std::string(flag), "expected a width and a height from 1 to " + std::to_string(kMaxSize) +
+                                        ", got " + quoted(value));
+  }
+  o.width = static_cast<int>(*w);
+  o.height = static_cast<int>(*h);
+  o.size_given = true;
+  return Ok{};
+}
+
+Result<int> parse_msaa(std::string_view flag, const std::string& value) {
+  const auto n = parse_count(value);
+  if (n && (*n == 0 || *n == 2 || *n == 4 || *n == 8 || *n == 16)) return static_cast<int>(*n);
+  return usage(std::string(flag), "expected a sample count of 0, 2, 4, 8 or 16, got " + quoted(value));
+}
+
+Result<FrameRange> parse_frames(std::string_view flag, const std::string& value) {
+  const std::string expected = "expected A:B or A:B:STEP with integers 0 <= A <= B and STEP >= 1, got ";
+  std::vector<std::string_view> parts;
+  std::string_view rest = value;
+  for (;;) {
+    const std::size_t colon = rest.find(':');
+    parts.push_back(rest.substr(0, colon));
+    if (colon == std::string_view::npos) break;
+    rest.remove_prefix(colon + 1);
+  }
+  if (parts.size() != 2 && parts.size() != 3) return usage(std::string(flag), expected + quoted(value));
+  const auto first = parse_count(parts[0]);
+  const auto last = parse_count(parts[1]);
+  const auto step = parts.size() == 3 ? parse_count(parts[2]) : std::optional<std::int64_t>(1);
+  if (!first || !last || !step || *first > *last || *step < 1) {
+    return usage(std::string(flag), expected + quoted(value));
+  }
+  // Both ends are >= 0, so the difference cannot overflow.
+  const std::int64_t count = (*last - *first) / *step + 1;
+  if (count > kMaxFrames) {
+    return usage(std::string(flag), "expected at most " + std::to_string(kMaxFrames) + " frames, got " +
+                                        quoted(value) + " (" + std::to_string(count) + " frames)");
+  }
+  return FrameRange{*first, *last, *step};
+}
+
+enum class Arg { None, Value };
+
+struct FlagSpec {
+  std::string_view name;
+  std::string_view alias;  // a short spelling, or empty
+  Arg arg;
+  std::string_view value_hint;  // what the value looks like, for "needs a value" messages
+};
+
+constexpr FlagSpec kFlags[] = {
+    {"--backend", "", Arg::Value, "egl, osmesa or glfw"},
+    {"--size", "", Arg::Value, "WxH such as 1280x720"},
+    {"--fullscreen", "", Arg::None, ""},
+    {"--no-vsync", "", Arg::None, ""},
+    {"--msaa", "", Arg::Value, "a sample count of 0, 2, 4, 8 or 16"},
+    {"--camera", "", Arg::Value, "a camera name"},
+    {"--time", "", Arg::Value, "a time in seconds >= 0"},
+    {"--frames", "", Arg::Value, "A:B or A:B:STEP"},
+    {"--output", "-o", Arg::Value, "an output file"},
+    {"--video", "", Arg::Value, "a video file such as out.mp4"},
+    {"--quit-after", "", Arg::Value, "a time in seconds > 0"},
+    {"--verbose", "", Arg::None, ""},
+    {"--help", "-h", Arg::None, ""},
+    {"--version", "", Arg::None, ""},
+};
+
+const FlagSpec* find_flag(std::string_view name) {
+  for (const auto& f : kFlags) {
+    if (f.name == name || (!f.alias.empty() && f.alias == name)) return &f;
+  }
+  return nullptr;
+}
+
+// Errors name the flag as it was typed ("-o" or "--output").
+Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::string& value, PlayOptions& o,
+                  bool& time_given) {
+  const std::string_view n = spec.name;
+  if (n == "--backend") {
+    auto b = parse_backend_flag(typed, value);
+    if (!b) return b.error();
+    o.backend = *b;
+  } else if (n == "--size") {
+    return parse_size(typed, value, o);
+  } else if (n == "--fullscreen") {
+    o.fullscreen = true;
+  } else if (n == "--no-vsync") {
+    o.vsync = false;
+  } else if (n == "--msaa") {
+    auto m = parse_msaa(typed, value);
+    if (!m) return m.error();
+    o.msaa = *m;
+  } else if (n == "--camera") {
+    if (value.empty()) return usage(typed, "expected a camera name, got ''");
+    o.camera = value;
+  } else if (n == "--time") {
+    const auto t = parse_seconds(value);
+    if (!t) return usage(typed, "expected a time in seconds >= 0 such as 2.5, got " + quoted(value));
+    o.time = *t;
+    time_given = true;
+  } else if (n == "--frames") {
+    auto f = parse_frames(typed, value);
+    if (!f) return f.error();
+    o.frames = *f;
+  } else if (n == "--output") {
+    if (value.empty()) return usage(typed, "expected an output file, got ''");
+    o.output = value;
+  } else if (n == "--video") {
+    if (value.empty()) return usage(typed, "expected a video file such as out.mp4, got ''");
+    if (auto s = check_video_path(value); !s) return usage(typed, s.error().message);
+    o.video = value;
+  } else if (n == "--quit-after") {
+    const auto t = parse_seconds(value);
+    if (!t || *t <= 0.0) return usage(typed, "expected a time in seconds > 0 such as 10, got " + quoted(value));
+    o.quit_after = *t;
+  } else if (n == "--verbose") {
+    o.verbose = true;
+  }
+  return Ok{};
+}
+
+// The rules between flags, once every flag has been read on its own.
+Status choose_mode(PlayOptions& o, bool time_given) {
+  if (!o.output.empty() && !o.video.empty()) {
+    return usage("--video", "-o and --video cannot be combined: -o writes images, --video a video file");
+  }
+  if (time_given && o.frames) {
+    return usage("--time", "--time cannot be combined with --frames: --time picks one still frame, "
+                           "--frames a range of frames");
+  }
+  if (!o.video.empty()) {
+    o.mode = Mode::Video;
+  } else if (!o.output.empty()) {
+    if (o.frames) {
+      if (auto s = check_sequence_pattern(o.output); !s) return usage("-o", s.error().message);
+      o.mode = Mode::Sequence;
+    } else {
+      o.mode = Mode::StillFrame;
+    }
+  } else {
+    o.mode = Mode::Window;
+    if (o.frames) return usage("--frames", "--frames needs -o PATTERN (numbered images) or --video PATH");
+    if (time_given) return usage("--time", "--time needs -o PATH: it picks the moment of a still frame");
+  }
+  if (o.mode != Mode::Window) {
+    if (o.fullscreen) return usage("--fullscreen", "--fullscreen applies to the window only, not to -o or --video");
+    if (o.quit_after) return usage("--quit-after", "--quit-after applies to the window only, not to -o or --video");
+  }
+  return Ok{};
+}
+
+}  // namespace
+
+Result<PlayOptions> parse_options(const std::vector<std::string>& args) {
+  PlayOptions o;
+  bool time_given = false;
+  bool only_positionals = false;  // after "--"
+  std::vector<const FlagSpec*> seen;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (!only_positionals && a == "--") {
+      only_positionals = true;
+      continue;
+    }
+    // A lone "-" is a (strange) file name, not a flag.
+    if (only_positionals || a.size() < 2 || a[0] != '-') {
+      if (!o.pack_path.empty()) {
+        return usage(a, "expected one pack file, got a second one: " + quoted(o.pack_path) + " and " + quoted(a));
+      }
+      if (a.empty()) return usage("PACK", "expected a pack file, got ''");
+      o.pack_path = a;
+      continue;
+    }
+    // --flag=value; short flags (-o, -h) take their value as the next argument only.
+    std::string typed = a;
+    std::optional<std::string> inline_value;
+    if (a.starts_with("--")) {
+      if (const std::size_t eq = a.find('='); eq != std::string::npos) {
+        typed = a.substr(0, eq);
+        inline_value = a.substr(eq + 1);
+      }
+    }
+    const FlagSpec* spec = find_flag(typed);
+    if (!spec) return usage(typed, "unknown flag " + quoted(typed) + " (see --help)");
+    // Help and version answer at once, whatever follows; errors before them still count.
+    if (spec->name == "--help" || spec->name == "--version") {
+      PlayOptions info;
+      info.mode = spec->name == "--help" ? Mode::Help : Mode::Version;
+      return info;
+    }
+    if (std::find(seen.begin(), seen.end(), spec) != seen.end()) {
+      return usage(typed, typed + " was given more than once");
+    }
+    seen.push_back(spec);
+    std::string value;
+    if (spec->arg == Arg::Value) {
+      if (inline_value) {
+        value = *inline_value;
+      } else if (i + 1 < args.size()) {
+        // The next argument is the value even when it starts with '-', so "--time -1" says
+        // what is wrong with -1 rather than calling it an unknown flag.
+        value = args[++i];
+      } else {
+        return usage(typed, "expected " + std::string(spec->value_hint) + " after " + typed + ", got nothing");
+      }
+    } else if (inline_value) {
+      return usage(typed, typed + " takes no value, got " + quoted(*inline_value));
+    }
+    if (auto s = apply_flag(*spec, typed, value, o, time_given); !s) return s.error();
+  }
+  if (o.pack_path.empty()) return usage("PACK", "expected a pack file (diorama-play PACK [flags]), got none");
+  if (auto s = choose_mode(o, time_given); !s) return s.error();
+  return o;
+}
+
+std::string usage_text() {
+  return "usage: diorama-play PACK [flags]                                   show the scene in a window\n"
+         "       diorama-play PACK -o FRAME.png [--time T]                    render one frame\n"
+         "       diorama-play PACK -o 'frame_%04d.png' --frames A:B[:STEP]    render numbered frames\n"
+         "       diorama-play PACK --video OUT.mp4 [--frames A:B[:STEP]]      encode a video (needs ffmpeg)\n"
+         "       diorama-play --help | --version\n"
+         "\n"
+         "Plays a pack written by diorama-compile. Every flag that takes a value also accepts\n"
+         "--flag=VALUE.\n"
+         "\n"
+         "flags:\n"
+         "  --backend NAME      the OpenGL context: glfw (a window), egl or osmesa (headless).\n"
+         "                      Default: glfw for the window; EGL, then OSMesa, for -o and --video.\n"
+         "                      glfw with -o or --video renders offscreen in a window's context\n"
+         "  --size WxH          window size, or the image and video size; 1 to 16384 each\n"
+         "                      (default 1280x720)\n"
+         "  --fullscreen        window only: fill the primary monitor at its current mode\n"
+         "  --no-vsync          do not wait for the display between frames (matters in a window)\n"
+         "  --msaa N            multisampling with N samples: 0 (off, the default), 2, 4, 8 or 16\n"
+         "  --camera NAME       look through the camera called NAME (default: the scene's default\n"
+         "                      camera)\n"
+         "  --time T            with -o alone: the moment of the still frame, in seconds >= 0\n"
+         "                      (default 0)\n"
+         "  --frames A:B[:STEP] scene frames A, A+STEP, ... up to B (STEP defaults to 1; at most\n"
+         "                      1000000 frames). With -o, the path is a pattern with one field:\n"
+         "                      %d, %4d or %04d (%% for a literal %). With --video, the default is\n"
+         "                      the whole scene\n"
+         "  -o, --output PATH   write a PNG image (or numbered PNGs with --frames)\n"
+         "  --video PATH        write a video through ffmpeg: .mp4 or .mkv (H.264) or .webm (VP9)\n"
+         "  --quit-after S      window only: close after S seconds of scene time (S > 0)\n"
+         "  --verbose           print details of the run to stderr\n"
+         "  -h, --help          print this help\n"
+         "  --version           print the version\n"
+         "\n"
+         "Outputs are written to a temporary file and renamed, so a failed run never leaves a\n"
+         "half-written file. Errors are printed as  WHERE: error[CODE]: message  (codes in\n"
+         "docs/diagnostics.md).\n"
+         "\n"
+         "exit status:\n"
+         "  0  success\n"
+         "  1  failure: bad pack, no OpenGL context, output or video failure, unknown camera\n"
+         "  2  bad command line\n";
+}
+
+}  // namespace diorama::play

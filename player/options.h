@@ -39,18 +39,31 @@ struct PlayOptions {
   bool vsync = true;                  // --no-vsync turns it off
   int msaa = 0;                       // --msaa N: 0 (off, the default), 2, 4, 8 or 16
   std::optional<std::string> camera;  // --camera NAME
-  double time = 0.0;                  // --time T, seconds >= 0
+  double time = 0.0;                  // --time T, seconds >= 0 (StillFrame only)
   std::optional<FrameRange> frames;   // --frames A:B[:STEP]
-  std::string output;                 // -o PATH (a pattern with one %d-style field for sequences)
+  std::string output;                 // -o/--output PATH (a pattern with one %d-style field for sequences)
   std::string video;                  // --video PATH
   std::optional<double> quit_after;   // --quit-after SECONDS of scene time (window mode)
   bool verbose = false;               // --verbose
 };
 
-// argv[0] is skipped. Errors are PlayCode::Usage with `where` naming the flag.
+// argv[0] is skipped. Errors are PlayCode::Usage with `where` naming the flag as typed ("-o"
+// or "--output"), "PACK" when the pack is missing, or the extra argument when there are two.
+//
+// Rules beyond each flag's own value (see usage_text() for the values):
+//  - every flag with a value also takes --flag=VALUE; the argument after a flag is its value
+//    even when it starts with '-'; after "--" every argument is the pack's name;
+//  - each flag may appear once; exactly one PACK;
+//  - --help / -h and --version return Mode::Help / Mode::Version as soon as they are read
+//    (an error earlier on the line is still reported);
+//  - the mode: --video gives Video (frames empty: the whole scene), -o with --frames gives
+//    Sequence (the path must pass check_sequence_pattern), -o alone StillFrame, else Window;
+//  - -o with --video, --time with --frames, --time or --frames without an output,
+//    --fullscreen or --quit-after outside Window mode are errors;
+//  - the --video extension must pass check_video_path.
 Result<PlayOptions> parse_options(const std::vector<std::string>& args);
 
-// The text --help prints.
+// The text --help prints: every flag, its default, and the exit statuses.
 std::string usage_text();
 
 }  // namespace diorama::play

@@ -1,0 +1,98 @@
+// Errors of diorama-diff, as values: a stable code, the file or flag it concerns, and a sentence
+// for the person who ran it. Only main() prints them or turns them into an exit status.
+// A difference between two images is not an error: it is a DiffResult (see image_diff.h).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace diorama::diff {
+
+// X(name, code, exit status, summary). Codes are stable and listed in docs/diagnostics.md;
+// a new one is added at the end, never renumbered. Every error exits 2, so that a script can
+// tell "the images differ" (1) from "the comparison could not be made" (2).
+#define DIORAMA_DIFF_ERRORS(X)                                              \
+  X(Usage, "E0800", 2, "bad command line")                                 \
+  X(ImageRead, "E0801", 2, "an image cannot be read or decoded")           \
+  X(Output, "E0802", 2, "an output file cannot be written")
+
+enum class DiffCode {
+#define DIORAMA_X(name, code, status, summary) name,
+  DIORAMA_DIFF_ERRORS(DIORAMA_X)
+#undef DIORAMA_X
+};
+
+inline const char* code_id(DiffCode c) {
+  switch (c) {
+#define DIORAMA_X(name, code, status, summary) \
+  case DiffCode::name:                         \
+    return code;
+    DIORAMA_DIFF_ERRORS(DIORAMA_X)
+#undef DIORAMA_X
+  }
+  return "E08??";
+}
+
+inline int exit_status(DiffCode c) {
+  switch (c) {
+#define DIORAMA_X(name, code, status, summary) \
+  case DiffCode::name:                         \
+    return status;
+    DIORAMA_DIFF_ERRORS(DIORAMA_X)
+#undef DIORAMA_X
+  }
+  return 2;
+}
+
+inline const char* code_summary(DiffCode c) {
+  switch (c) {
+#define DIORAMA_X(name, code, status, summary) \
+  case DiffCode::name:                         \
+    return summary;
+    DIORAMA_DIFF_ERRORS(DIORAMA_X)
+#undef DIORAMA_X
+  }
+  return "";
+}
+
+struct DiffError {
+  DiffCode code;
+  std::string where;    // a file path or a flag, e.g. "golden/frame.png" or "--max-channel-delta"
+  std::string message;  // one sentence: what was expected, what was found
+};
+
+// "where: error[E0801]: message"; "diorama-diff" stands in for an empty `where`.
+inline std::string format_error(const DiffError& e) {
+  std::string out = e.where.empty() ? std::string("diorama-diff") : e.where;
+  out += ": error[";
+  out += code_id(e.code);
+  out += "]: ";
+  out += e.message;
+  return out;
+}
+
+// A value or the error that prevented it.
+template <class T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}
+  Result(DiffError error) : v_(std::move(error)) {}
+  bool ok() const { return v_.index() == 0; }
+  explicit operator bool() const { return ok(); }
+  T& value() { return std::get<0>(v_); }
+  const T& value() const { return std::get<0>(v_); }
+  T& operator*() { return value(); }
+  const T& operator*() const { return value(); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  const DiffError& error() const { return std::get<1>(v_); }
+
+ private:
+  std::variant<T, DiffError> v_;
+};
+
+struct Ok {};
+using Status = Result<Ok>;
+
+}  // namespace diorama::diff
