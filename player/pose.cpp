@@ -1,0 +1,207 @@
+// Posing entities: the scene clock, the three animators and parent chains.
+#include "player/pose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <span>
+
+#include <glm/gtc/matrix_transform.hpp>
+// extractEulerAngleZYX lives in GLM's "experimental" extensions; it has been stable for years
+// and saves hand-writing a gimbal-safe decomposition.
+#define GLM_ENABLE_EXPERIMENTAL
+#include <glm/gtx/euler_angles.hpp>
+#undef GLM_ENABLE_EXPERIMENTAL
+
+namespace diorama::play {
+namespace {
+
+using pack::AnimatorKind;
+using pack::AnimatorRecord;
+using pack::Channel;
+using pack::KeyframeRecord;
+using pack::PathMode;
+
+// The transform while the animators run, in double. `euler` is the Euler triple in degrees
+// that rotate oscillators edit, present while it equals `rotation` (see pose.h).
+struct State {
+  glm::dvec3 translate{0.0};
+  glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
+  glm::dvec3 scale{1.0};
+  std::optional<glm::dvec3> euler;
+};
+
+glm::dvec3 dvec3(const std::array<float, 3>& v) { return {v[0], v[1], v[2]}; }
+
+// Rotation by `degrees` about a unit axis. The angle is reduced first so that huge angles
+// (a fast spin late in a long scene) keep their fractional degrees.
+glm::dquat axis_rotation(double degrees, const glm::dvec3& axis) {
+  return glm::angleAxis(glm::radians(std::fmod(degrees, 360.0)), axis);
+}
+
+// R = Rz * Ry * Rx: about x first, then y, then z, all about the parent's axes.
+glm::dquat euler_rotation(const glm::dvec3& degrees) {
+  return axis_rotation(degrees.z, {0, 0, 1}) * axis_rotation(degrees.y, {0, 1, 0}) *
+         axis_rotation(degrees.x, {1, 0, 0});
+}
+
+// The inverse of euler_rotation, up to the choice of representative (see pose.h).
+glm::dvec3 euler_degrees_of(const glm::dquat& q) {
+  double z = 0.0, y = 0.0, x = 0.0;
+  glm::extractEulerAngleZYX(glm::mat4_cast(q), z, y, x);  // M = Rz(z) * Ry(y) * Rx(x)
+  return glm::degrees(glm::dvec3(x, y, z));
+}
+
+// amplitude * cos(2*pi*frequency*t + phase) + offset. Only the fraction of the cycle count
+// matters to the cosine; taking it before scaling by 2*pi keeps late times exact.
+double oscillation(const AnimatorRecord& a, double t) {
+  const double cycles = std::fmod(double(a.frequency) * t, 1.0);
+  return double(a.amplitude) * std::cos(2.0 * std::numbers::pi * cycles + double(a.phase_radians)) +
+         double(a.offset);
+}
+
+void oscillate(const AnimatorRecord& a, double t, State& s) {
+  const std::uint32_t c = a.component;
+  if (c > 2) return;  // never in a verified pack
+  const double value = oscillation(a, t);
+  switch (static_cast<Channel>(a.channel)) {
+    case Channel::Translate: s.translate[c] = value; break;
+    case Channel::Scale: s.scale[c] = value; break;
+    case Channel::Rotate: {
+      glm::dvec3 euler = s.euler ? *s.euler : euler_degrees_of(s.rotation);
+      euler[c] = value;
+      s.euler = euler;
+      s.rotation = euler_rotation(euler);
+      break;
+    }
+  }
+}
+
+void spin(const AnimatorRecord& a, double t, State& s) {
+  const glm::dvec3 axis = dvec3(a.axis);
+  const double length = glm::length(axis);
+  if (!(length > 0.0)) return;
+  s.rotation = glm::normalize(axis_rotation(double(a.degrees_per_second) * t, axis / length) * s.rotation);
+  s.euler.reset();
+}
+
+// Local time of a track with key times t0 < tn at scene time t (docs/scene-format.md, "path").
+double track_time(PathMode mode, double t0, double tn, double t) {
+  const double span = tn - t0;
+  switch (mode) {
+    case PathMode::Once: return std::clamp(t, t0, tn);
+    case PathMode::Loop: return t >= t0 ? t0 + std::fmod(t - t0, span) : t0;
+    case PathMode::PingPong:
+      return t >= t0 ? t0 + span - std::abs(std::fmod(t - t0, 2.0 * span) - span) : t0;
+  }
+  return t0;
+}
+
+glm::dvec3 key_vector(const KeyframeRecord& k) { return {k.value[0], k.value[1], k.value[2]}; }
+
+// A track's value at scene time t: the key at or just before the local time, blended with
+// the next one. A local time exactly on a key gives that key's value untouched.
+template <class Value, class Blend>
+Value track_value(std::span<const KeyframeRecord> keys, PathMode mode, double t,
+                  Value (*value)(const KeyframeRecord&), Blend blend) {
+  if (keys.size() == 1) return value(keys.front());
+  const double u = track_time(mode, keys.front().time, keys.back().time, t);
+  // First key after u; a NaN u compares false everywhere and lands on the last key.
+  const auto next = std::upper_bound(keys.begin(), keys.end(), u,
+                                     [](double time, const KeyframeRecord& k) { return time < double(k.time); });
+  if (next == keys.begin()) return value(keys.front());
+  if (next == keys.end()) return value(keys.back());
+  const KeyframeRecord& a = *(next - 1);
+  const KeyframeRecord& b = *next;
+  if (u == double(a.time)) return value(a);
+  const double f = (u - double(a.time)) / (double(b.time) - double(a.time));
+  return blend(value(a), value(b), f);
+}
+
+glm::dquat key_quaternion(const KeyframeRecord& k) { return unit_quaternion(k.value); }
+
+void path(const pack::PackView& pack, const AnimatorRecord& a, double t, State& s) {
+  const auto mode = static_cast<PathMode>(a.path_mode);
+  const std::span<const KeyframeRecord> all(pack.keyframes);
+  auto track = [&](Channel c) -> std::span<const KeyframeRecord> {
+    const auto i = static_cast<std::size_t>(c);
+    const std::uint64_t first = a.track_first[i];
+    const std::uint64_t count = a.track_count[i];
+    if (count == 0 || first + count > all.size()) return {};  // untouched; never out of range once verified
+    return all.subspan(first, count);
+  };
+  const auto lerp = [](const glm::dvec3& x, const glm::dvec3& y, double f) {
+    return glm::dvec3(std::lerp(x.x, y.x, f), std::lerp(x.y, y.y, f), std::lerp(x.z, y.z, f));
+  };
+  if (const auto keys = track(Channel::Translate); !keys.empty()) {
+    s.translate = track_value(keys, mode, t, key_vector, lerp);
+  }
+  if (const auto keys = track(Channel::Scale); !keys.empty()) {
+    s.scale = track_value(keys, mode, t, key_vector, lerp);
+  }
+  if (const auto keys = track(Channel::Rotate); !keys.empty()) {
+    // glm::slerp takes the shorter arc (it flips the second key when the dot product is negative).
+    const auto slerp = [](const glm::dquat& x, const glm::dquat& y, double f) {
+      return glm::normalize(glm::slerp(x, y, f));
+    };
+    s.rotation = track_value(keys, mode, t, key_quaternion, slerp);
+    s.euler.reset();
+  }
+}
+
+State own_state(const pack::EntityRecord& e) {
+  State s;
+  s.translate = dvec3(e.translate);
+  s.scale = dvec3(e.scale);
+  if (static_cast<pack::RotationMode>(e.rotation_mode) == pack::RotationMode::Quaternion) {
+    s.rotation = unit_quaternion(e.rotation);
+  } else {
+    s.euler = dvec3(e.euler_degrees);
+    s.rotation = euler_rotation(*s.euler);
+  }
+  return s;
+}
+
+}  // namespace
+
+double frame_time(std::int64_t frame, double frame_rate) { return static_cast<double>(frame) / frame_rate; }
+
+glm::dquat unit_quaternion(const std::array<float, 4>& xyzw) {
+  const glm::dquat q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+  const double length = glm::length(q);  // in double: no float component can overflow it
+  return length > 0.0 ? q / length : glm::dquat(1.0, 0.0, 0.0, 0.0);
+}
+
+EntityPose local_pose(const pack::PackView& pack, std::uint32_t entity, double t) {
+  if (entity >= pack.entities.size()) return {};
+  const pack::EntityRecord& e = pack.entities[entity];
+  State s = own_state(e);
+  const std::uint64_t first = e.first_animator;
+  const std::uint64_t end = std::min<std::uint64_t>(first + e.animator_count, pack.animators.size());
+  for (std::uint64_t i = first; i < end; ++i) {
+    const AnimatorRecord& a = pack.animators[i];
+    switch (static_cast<AnimatorKind>(a.kind)) {
+      case AnimatorKind::Oscillate: oscillate(a, t, s); break;
+      case AnimatorKind::Spin: spin(a, t, s); break;
+      case AnimatorKind::Path: path(pack, a, t, s); break;
+    }
+  }
+  return {glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)};
+}
+
+glm::mat4 pose_matrix(const EntityPose& pose) {
+  return glm::translate(glm::mat4(1.0f), pose.translate) * glm::mat4_cast(pose.rotation) *
+         glm::scale(glm::mat4(1.0f), pose.scale);
+}
+
+void pose_entities(const pack::PackView& pack, double t, std::vector<glm::mat4>& world) {
+  world.resize(pack.entities.size());
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    const glm::mat4 local = pose_matrix(local_pose(pack, static_cast<std::uint32_t>(i), t));
+    const std::uint32_t parent = pack.entities[i].parent;
+    world[i] = parent < i ? world[parent] * local : local;
+  }
+}
+
+}  // namespace diorama::play

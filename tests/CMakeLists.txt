@@ -52,6 +52,7 @@ add_dependencies(diff_test diorama-diff)
 
 diorama_test(pose_test pose_test.cpp)
 target_link_libraries(pose_test PRIVATE diorama_pose)
+add_dependencies(pose_test diorama-compile)
 
 diorama_test(gl_context_test gl_context_test.cpp gl_test_support.cpp LABELS gl)
 target_link_libraries(gl_context_test PRIVATE diorama_gl_context)
