@@ -6,8 +6,12 @@
 //  - the context is OpenGL 3.3 core profile or a later core version, current on the calling
 //    thread from creation until destruction, and its GL table is loaded through glad;
 //  - headless backends (EGL, OSMesa) have no usable default framebuffer: the renderer draws
-//    into its own framebuffer object, so both produce the same pixels from the same commands;
-//  - a window backend's default framebuffer is sRGB-capable and sized by framebuffer_size().
+//    into its own framebuffer object and sets its own viewport, so both produce the same
+//    pixels from the same commands;
+//  - a window backend's default framebuffer is sRGB-capable and sized by framebuffer_size();
+//  - at most one GlContext exists at a time in a process: EGL displays and GLFW's library
+//    state are per process, and each context tears them down when it is destroyed. Opening
+//    one after another is fine.
 #pragma once
 
 #include <memory>
@@ -26,7 +30,7 @@ const char* backend_name(Backend b);  // "egl", "osmesa", "glfw"
 std::optional<Backend> parse_backend(const std::string& name);
 
 struct ContextOptions {
-  int width = 1280;         // window size, or the size a headless backend's buffer needs
+  int width = 1280;         // Glfw: window size; headless backends ignore it
   int height = 720;
   bool fullscreen = false;  // Glfw: the primary monitor at its current mode
   bool vsync = true;        // Glfw: swap interval 1
@@ -52,11 +56,12 @@ class GlContext {
   GlContext() = default;
 };
 
-// Opens the given backend.
+// Opens the given backend. Errors have code NoContext, `where` the backend's name and a
+// message saying which call failed and why.
 Result<std::unique_ptr<GlContext>> open_context(Backend backend, const ContextOptions& options);
 
-// Headless probing: EGL surfaceless first, then OSMesa. On failure the error lists why each
-// backend failed.
+// Headless probing: EGL (surfaceless, then an EGL device) first, then OSMesa. On failure the
+// error has `where` "headless" and lists why each backend failed.
 Result<std::unique_ptr<GlContext>> open_headless_context(const ContextOptions& options);
 
 }  // namespace diorama::play

@@ -57,8 +57,8 @@ add_dependencies(pose_test diorama-compile)
 diorama_test(gl_context_test gl_context_test.cpp gl_test_support.cpp LABELS gl)
 target_link_libraries(gl_context_test PRIVATE diorama_gl_context)
 
-diorama_test(player_options_test player_options_test.cpp)
-target_link_libraries(player_options_test PRIVATE diorama_player PkgConfig::STB)
+diorama_test(player_options_test player_options_test.cpp tool_codes_test.cpp)
+target_link_libraries(player_options_test PRIVATE diorama_player diorama_diff PkgConfig::STB)
 
 diorama_test(golden_test golden_test.cpp LABELS gl)
 target_link_libraries(golden_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)

@@ -9,10 +9,10 @@
 namespace diorama::testing {
 
 // Environment for every player run: llvmpipe's thread count pinned (so pixels never depend on
-// the machine's core count) and, in sanitizer builds, LeakSanitizer told about leaks inside
+// the machine's core count), Mesa's on-disk shader cache off (runs do not depend on earlier ones) and, in sanitizer builds, LeakSanitizer told about leaks inside
 // Mesa and LLVM that are not ours.
 inline std::string player_env() {
-  return "LP_NUM_THREADS=2 LSAN_OPTIONS=suppressions='" + (source_dir() / "tests" / "lsan_gl.supp").string() + "' ";
+  return "LP_NUM_THREADS=2 MESA_SHADER_CACHE_DISABLE=true LSAN_OPTIONS=suppressions='" + (source_dir() / "tests" / "lsan_gl.supp").string() + "' ";
 }
 
 inline CliRun run_player(const std::string& args, const TempDir& tmp) {
