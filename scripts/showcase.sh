@@ -1,13 +1,29 @@
 #!/usr/bin/env bash
-# The main job: sets everything up, builds, and compiles the example scenes into packs under
-# out/, printing what each pack holds.
+# The main job: sets everything up, builds, compiles the example scenes into packs and renders
+# them headless into out/: the showcase as a picture, five frames and a short video of orbit.
+# When a display is available it then opens the showcase in a window (ESC closes it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc 2>/dev/null || echo 2)"
-mkdir -p out
+bin=build/release
+mkdir -p out/orbit
 for scene in showcase orbit; do
-  build/release/compiler/diorama-compile "scenes/$scene.yaml" -o "out/$scene.pack"
+  "$bin/compiler/diorama-compile" "scenes/$scene.yaml" -o "out/$scene.pack"
 done
-build/release/compiler/diorama-compile --info out/showcase.pack
+"$bin/compiler/diorama-compile" --info out/showcase.pack
+
+play="$bin/player/diorama-play"
+"$play" out/showcase.pack --size 1280x720 --msaa 4 -o out/showcase.png --verbose
+# orbit lasts 12 s at 30 fps: five frames spread over it, and the whole scene as a video.
+"$play" out/orbit.pack --size 1280x720 --msaa 4 --frames 0:288:72 -o 'out/orbit/frame_%04d.png'
+"$play" out/orbit.pack --size 1280x720 --msaa 4 --video out/orbit.mp4
+echo "wrote out/showcase.png, out/orbit/frame_0000.png .. frame_0288.png and out/orbit.mp4"
+
+if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+  echo "opening the showcase in a window (ESC closes it)"
+  "$play" out/showcase.pack --size 1280x720 --msaa 4
+else
+  echo "no display: skipping the window (run $play out/showcase.pack on a desktop)"
+fi

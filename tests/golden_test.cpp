@@ -126,8 +126,8 @@ TEST_P(GoldenFrame, MatchesGolden) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Goldens, GoldenFrame, ::testing::ValuesIn(goldens().goldens),
-                         [](const ::testing::TestParamInfo<Golden>& info) {
-                           std::string n = fs::path(info.param.image).stem().string();
+                         [](const ::testing::TestParamInfo<Golden>& param_info) {
+                           std::string n = fs::path(param_info.param.image).stem().string();
                            for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return n;
                          });
