@@ -1,1 +1,620 @@
+// The four seed shading models checked pixel by pixel against ../shared/seed/NOTES.md, not
+// against the shader: each test renders one finely tessellated sphere with the player, casts
+// the ray through a pixel's centre with the same camera, intersects the analytic sphere and
+// evaluates the NOTES.md formula on the CPU in linear light, then encodes to 8-bit sRGB as the
+// GL_SRGB8_ALPHA8 framebuffer does. Named probes catch the mistakes the notes warn about (the
+// wrong reflection lobes, the text's hemisphere weight, ambient in Lambert); a sweep over the
+// whole disc catches everything else. Every probe also checks that the mistake it targets
+// would change the pixel by more than the tolerance, so no probe passes by construction.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "diff/image.h"
+#include "diff/png_io.h"
+#include "player_test_util.h"
+
+namespace diorama {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::q;
+using testing::TempDir;
+using Rgb = glm::dvec3;  // linear RGB
+using Srgb8 = std::array<int, 3>;
+
+// Per channel, in 8-bit sRGB steps: the bound for a formula evaluated at a pixel.
+constexpr int kTolerance = 2;
+
+// ---- Colour: the standard sRGB transfer function (IEC 61966-2-1) ----
+
+double srgb_encode(double linear) {
+  const double l = std::clamp(linear, 0.0, 1.0);
+  return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+}
+
+double srgb_decode(double encoded) {
+  return encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
+}
+
+Srgb8 to_srgb8(const Rgb& linear) {
+  Srgb8 out{};
+  for (int c = 0; c < 3; ++c) out[c] = static_cast<int>(std::lround(255.0 * srgb_encode(linear[c])));
+  return out;
+}
+
+Rgb from_srgb8(const Srgb8& s) {
+  return {srgb_decode(s[0] / 255.0), srgb_decode(s[1] / 255.0), srgb_decode(s[2] / 255.0)};
+}
+
+int max_delta(const Srgb8& a, const Srgb8& b) {
+  int d = 0;
+  for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a[c] - b[c]));
+  return d;
+}
+
+std::string str(const Srgb8& s) {
+  return "(" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " + std::to_string(s[2]) + ")";
+}
+
+std::string str(const glm::dvec3& v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << "(" << v.x << ", " << v.y << ", " << v.z << ")";
+  return o.str();
+}
+
+// A value for the scene file, precise enough that the compiler's float is the nearest one.
+std::string yaml(const glm::dvec3& v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "[" << v.x << ", " << v.y << ", " << v.z << "]";
+  return o.str();
+}
+
+// ---- The shading models of NOTES.md ----
+
+struct DirectionalLight {
+  glm::dvec3 wi;   // unit, from the surface towards the light
+  Rgb radiance;    // Llight: colour * intensity
+};
+
+struct Hemisphere {
+  Rgb top;
+  Rgb bottom;
+};
+
+struct Material {
+  Rgb diffuse;   // rho_d (times the texture, where there is one)
+  Rgb specular;  // rho_s
+  double shininess = 1;
+  double reflectivity = 0;
+};
+
+// Reflects `v` about the unit normal `n`, as GLSL's reflect(v, n) does.
+glm::dvec3 reflect(const glm::dvec3& v, const glm::dvec3& n) { return v - 2.0 * glm::dot(n, v) * n; }
+
+Rgb lambert(const glm::dvec3& N, const Material& m, const DirectionalLight& light) {
+  return light.radiance * m.diffuse * std::max(0.0, glm::dot(N, light.wi));
+}
+
+// The light's part of every Phong model: diffuse plus the highlight, with R the mirror of the
+// light direction and no highlight where N·wi <= 0.
+Rgb phong_direct(const glm::dvec3& N, const glm::dvec3& wo, const Material& m, const DirectionalLight& light) {
+  const double n_dot_wi = glm::dot(N, light.wi);
+  Rgb L = light.radiance * m.diffuse * std::max(0.0, n_dot_wi);
+  if (n_dot_wi > 0.0) {
+    const glm::dvec3 R = reflect(-light.wi, N);
+    L += light.radiance * m.specular * std::pow(std::max(0.0, glm::dot(R, wo)), m.shininess);
+  }
+  return L;
+}
+
+Rgb ambient_average(const Hemisphere& a) { return (a.top + a.bottom) * 0.5; }
+
+Rgb ambient_hemisphere(const Hemisphere& a, const glm::dvec3& N) {
+  return a.bottom + (a.top - a.bottom) * ((N.y + 1.0) * 0.5);
+}
+
+Rgb phong(const glm::dvec3& N, const glm::dvec3& wo, const Material& m, const DirectionalLight& light,
+          const Hemisphere& ambient) {
+  return m.diffuse * ambient_average(ambient) + phong_direct(N, wo, m, light);
+}
+
+Rgb phong_hemisphere(const glm::dvec3& N, const glm::dvec3& wo, const Material& m, const DirectionalLight& light,
+                     const Hemisphere& ambient) {
+  return m.diffuse * ambient_hemisphere(ambient, N) + phong_direct(N, wo, m, light);
+}
+
+// The environment seen along Rv, the mirror of the view direction.
+glm::dvec3 view_reflection(const glm::dvec3& N, const glm::dvec3& wo) { return reflect(-wo, N); }
+
+// A cube map of six uniform faces, px nx py ny pz nz, as 8-bit sRGB.
+using CubeColours = std::array<Srgb8, 6>;
+
+// The face a direction looks up: the axis of its largest component.
+int cube_face(const glm::dvec3& d) {
+  const glm::dvec3 a = glm::abs(d);
+  if (a.x >= a.y && a.x >= a.z) return d.x >= 0 ? 0 : 1;
+  if (a.y >= a.z) return d.y >= 0 ? 2 : 3;
+  return d.z >= 0 ? 4 : 5;
+}
+
+// How clearly `d` lies inside its face: the second largest component over the largest, so
+// 0 is the face's centre and 1 its edge.
+double edge_closeness(const glm::dvec3& d) {
+  std::array<double, 3> a{std::abs(d.x), std::abs(d.y), std::abs(d.z)};
+  std::sort(a.begin(), a.end());
+  return a[1] / a[2];
+}
+
+Rgb phong_environment(const glm::dvec3& N, const glm::dvec3& wo, const Material& m, const DirectionalLight& light,
+                      const Hemisphere& ambient, const CubeColours& env) {
+  return phong_hemisphere(N, wo, m, light, ambient) +
+         from_srgb8(env[static_cast<std::size_t>(cube_face(view_reflection(N, wo)))]) * m.reflectivity;
+}
+
+// ---- The camera, built as the player builds it, and the analytic sphere ----
+
+struct Camera {
+  glm::dvec3 eye{0, 0, 4};
+  glm::dvec3 target{0, 0, 0};
+  double fov_degrees = 35;
+  double near_plane = 0.1;
+  double far_plane = 100;
+  int width = 300;
+  int height = 200;
+
+  glm::dmat4 view_projection() const {
+    return glm::perspective(glm::radians(fov_degrees), double(width) / double(height), near_plane, far_plane) *
+           glm::lookAt(eye, target, glm::dvec3(0, 1, 0));
+  }
+
+  // The ray through the centre of pixel (x, y), rows counted from the top as in the PNG.
+  glm::dvec3 ray(int x, int y) const {
+    const glm::dmat4 inv = glm::inverse(view_projection());
+    const glm::dvec2 ndc(2.0 * (x + 0.5) / width - 1.0, 1.0 - 2.0 * (y + 0.5) / height);
+    const glm::dvec4 near_point = inv * glm::dvec4(ndc, -1.0, 1.0);
+    const glm::dvec4 far_point = inv * glm::dvec4(ndc, 1.0, 1.0);
+    return glm::normalize(glm::dvec3(far_point) / far_point.w - glm::dvec3(near_point) / near_point.w);
+  }
+
+  // The pixel a world point falls in.
+  std::array<int, 2> pixel_of(const glm::dvec3& p) const {
+    const glm::dvec4 clip = view_projection() * glm::dvec4(p, 1.0);
+    const glm::dvec2 ndc = glm::dvec2(clip) / clip.w;
+    return {static_cast<int>(std::floor((ndc.x + 1.0) * 0.5 * width)),
+            static_cast<int>(std::floor((1.0 - ndc.y) * 0.5 * height))};
+  }
+};
+
+constexpr double kRadius = 1.0;
+
+// What the ray through a pixel sees of the sphere at the origin.
+struct Hit {
+  glm::dvec3 N;   // the unit normal there
+  glm::dvec3 wo;  // unit, towards the eye
+};
+
+std::optional<Hit> hit_sphere(const Camera& cam, int x, int y) {
+  const glm::dvec3 d = cam.ray(x, y);
+  const glm::dvec3 o = cam.eye;
+  const double b = glm::dot(o, d);
+  const double disc = b * b - (glm::dot(o, o) - kRadius * kRadius);
+  if (disc < 0) return std::nullopt;
+  const double t = -b - std::sqrt(disc);
+  if (t <= 0) return std::nullopt;
+  const glm::dvec3 p = o + t * d;
+  return Hit{p / kRadius, glm::normalize(cam.eye - p)};
+}
+
+// The pixel whose sphere point has the normal closest to `n` (n must face the camera).
+std::array<int, 2> pixel_facing(const Camera& cam, const glm::dvec3& n) {
+  return cam.pixel_of(glm::normalize(n) * kRadius);
+}
+
+// ---- Scenes and renders ----
+
+// A scene with one sphere at the origin, the camera of `cam`, one directional light and the
+// given ambient; `material` and `extra` (textures, sky) are YAML written by the test.
+std::string sphere_scene(const Camera& cam, const DirectionalLight& light, const Hemisphere& ambient,
+                         const std::string& material, const std::string& extra) {
+  std::ostringstream s;
+  s << "scene: {name: shading, duration: 1, frame_rate: 10}\n"
+    << "cameras:\n  front: {position: " << yaml(cam.eye) << ", look_at: " << yaml(cam.target)
+    << ", fov: " << cam.fov_degrees << ", near: " << cam.near_plane << ", far: " << cam.far_plane << "}\n"
+    // The scene gives the direction the light travels; the formulas use the one towards it.
+    // Half the radiance as colour and an intensity of 2, so both must reach Llight.
+    << "lights:\n  sun: {type: directional, direction: " << yaml(-light.wi)
+    << ", color: " << yaml(light.radiance * 0.5) << ", intensity: 2}\n"
+    << "ambient: {top: " << yaml(ambient.top) << ", bottom: " << yaml(ambient.bottom) << "}\n"
+    << "models:\n  ball: {primitive: {type: sphere, radius: " << kRadius << ", segments: 256, rings: 128}}\n"
+    << "materials:\n  surface: " << material << "\n"
+    << "entities:\n  ball: {model: ball, material: surface}\n"
+    << extra;
+  return s.str();
+}
+
+std::string material_yaml(const std::string& shading, const Material& m, const std::string& more = "") {
+  std::ostringstream s;
+  s.precision(17);
+  s << "{shading: " << shading << ", diffuse: " << yaml(m.diffuse) << ", specular: " << yaml(m.specular)
+    << ", shininess: " << m.shininess << ", reflectivity: " << m.reflectivity << more << "}";
+  return s.str();
+}
+
+// A width x height RGB PNG of one sRGB colour.
+void write_uniform_png(const fs::path& path, int width, int height, const Srgb8& colour) {
+  diff::Image img{width, height, 3, {}};
+  for (int i = 0; i < width * height; ++i)
+    for (int c = 0; c < 3; ++c) img.pixels.push_back(static_cast<std::uint8_t>(colour[c]));
+  const auto written = diff::write_png(path, img);
+  ASSERT_TRUE(written.ok()) << diff::format_error(written.error());
+}
+
+// Compiles `scene` in `tmp` and renders its default camera at the camera's size.
+void render(const TempDir& tmp, const Camera& cam, const std::string& scene, diff::Image& out) {
+  const fs::path src = tmp.write("scene.yaml", scene);
+  const fs::path pack = tmp / "scene.pack";
+  const auto compiled = testing::run_program(DIORAMA_COMPILE_EXE, q(src) + " -o " + q(pack) + " -q", tmp);
+  ASSERT_EQ(compiled.exit_code, 0) << compiled.err << "\n" << scene;
+  const fs::path png = tmp / "frame.png";
+  const auto played = testing::run_player(
+      q(pack) + " --size " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " -o " + q(png), tmp);
+  ASSERT_EQ(played.exit_code, 0) << played.err;
+  auto img = diff::read_png(png);
+  ASSERT_TRUE(img.ok()) << diff::format_error(img.error());
+  ASSERT_EQ(img->width, cam.width);
+  ASSERT_EQ(img->height, cam.height);
+  ASSERT_GE(img->channels, 3);
+  out = std::move(*img);
+}
+
+Srgb8 pixel(const diff::Image& img, int x, int y) {
+  const std::size_t at = (static_cast<std::size_t>(y) * img.width + x) * img.channels;
+  return {img.pixels[at], img.pixels[at + 1], img.pixels[at + 2]};
+}
+
+// A rendered pixel against an expected linear colour.
+::testing::AssertionResult pixel_is(const diff::Image& img, const std::array<int, 2>& xy, const Rgb& expected,
+                                    int tolerance = kTolerance) {
+  if (xy[0] < 0 || xy[1] < 0 || xy[0] >= img.width || xy[1] >= img.height)
+    return ::testing::AssertionFailure() << "pixel (" << xy[0] << ", " << xy[1] << ") is outside the image";
+  const Srgb8 want = to_srgb8(expected);
+  const Srgb8 got = pixel(img, xy[0], xy[1]);
+  const int d = max_delta(want, got);
+  if (d <= tolerance) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "pixel (" << xy[0] << ", " << xy[1] << "): expected sRGB " << str(want)
+                                       << " (linear " << str(expected) << "), got " << str(got) << ": off by " << d
+                                       << " > " << tolerance;
+}
+
+// A probe's mistaken alternative must move the pixel by more than the tolerance, or the probe
+// could not tell the two apart.
+::testing::AssertionResult distinguishes(const Rgb& right, const Rgb& wrong) {
+  const int d = max_delta(to_srgb8(right), to_srgb8(wrong));
+  if (d > 2 * kTolerance) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "the probe cannot fail: the mistake it targets gives "
+                                       << str(to_srgb8(wrong)) << " instead of " << str(to_srgb8(right));
+}
+
+// Where a value is neither clipped nor lost in the dark, so the pixel carries information.
+::testing::AssertionResult informative(const Rgb& linear) {
+  for (int c = 0; c < 3; ++c) {
+    if (linear[c] < 0.01 || linear[c] > 0.95)
+      return ::testing::AssertionFailure() << "channel " << c << " of " << str(linear)
+                                           << " carries no information";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// Every pixel whose ray meets the sphere well inside its outline (N·wo > 0.3, away from the
+// tessellated silhouette) and that `include` accepts must match `expected` within the
+// tolerance. Reports how many do not, the worst, and the mean signed error per channel (a
+// systematic offset shows there even when every pixel is within the tolerance).
+struct SweepResult {
+  int checked = 0;
+  int failed = 0;
+  int worst = 0;
+  std::string worst_message;
+  glm::dvec3 mean_error{0.0};  // rendered minus expected, in 8-bit steps
+};
+
+SweepResult sweep(const diff::Image& img, const Camera& cam, const std::function<bool(const Hit&)>& include,
+                  const std::function<Rgb(const Hit&)>& expected) {
+  SweepResult r;
+  glm::dvec3 sum(0.0);
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto hit = hit_sphere(cam, x, y);
+      if (!hit || glm::dot(hit->N, hit->wo) < 0.3 || !include(*hit)) continue;
+      const Rgb e = expected(*hit);
+      const Srgb8 want = to_srgb8(e);
+      const Srgb8 got = pixel(img, x, y);
+      for (int c = 0; c < 3; ++c) sum[c] += got[c] - want[c];
+      ++r.checked;
+      const int d = max_delta(want, got);
+      if (d > kTolerance) ++r.failed;
+      if (d > r.worst) {
+        r.worst = d;
+        r.worst_message = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "), N " + str(hit->N) +
+                          ": expected " + str(want) + ", got " + str(got);
+      }
+    }
+  }
+  if (r.checked > 0) r.mean_error = sum / double(r.checked);
+  return r;
+}
+
+void expect_sweep_matches(const SweepResult& r, int at_least) {
+  EXPECT_GE(r.checked, at_least) << "too few pixels swept";
+  EXPECT_EQ(r.failed, 0) << r.failed << " of " << r.checked << " pixels off by more than " << kTolerance
+                         << "; worst by " << r.worst << " at " << r.worst_message << "; mean error "
+                         << str(r.mean_error);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_LT(std::abs(r.mean_error[c]), 0.5) << "systematic offset in channel " << c << ": mean error "
+                                               << str(r.mean_error) << " over " << r.checked << " pixels";
+}
+
+// The pixel of the sphere where the light's mirror direction R points most nearly at the eye.
+std::array<int, 2> highlight_pixel(const Camera& cam, const DirectionalLight& light) {
+  std::array<int, 2> best{-1, -1};
+  double best_dot = -2;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto hit = hit_sphere(cam, x, y);
+      if (!hit || glm::dot(hit->N, light.wi) <= 0) continue;
+      const double d = glm::dot(reflect(-light.wi, hit->N), hit->wo);
+      if (d > best_dot) {
+        best_dot = d;
+        best = {x, y};
+      }
+    }
+  }
+  return best;
+}
+
+Hit hit_at(const Camera& cam, const std::array<int, 2>& xy) {
+  const auto hit = hit_sphere(cam, xy[0], xy[1]);
+  EXPECT_TRUE(hit.has_value()) << "pixel (" << xy[0] << ", " << xy[1] << ") misses the sphere";
+  return hit.value_or(Hit{{0, 0, 1}, {0, 0, 1}});
+}
+
+// ---- The tests ----
+
+TEST(Shading, LambertIsLightTimesDiffuseTimesCosineAndNothingOnTheUnlitSide) {
+  TempDir tmp;
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.6, 0.45, 0.6)), {0.9, 0.8, 0.7}};
+  // An ambient hemisphere Lambert must ignore.
+  const Hemisphere ambient{{0.3, 0.3, 0.35}, {0.1, 0.1, 0.1}};
+  const Material m{{0.7, 0.5, 0.35}, {0, 0, 0}, 1, 0};
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(
+      render(tmp, cam, sphere_scene(cam, light, ambient, material_yaml("lambert", m), ""), img));
+
+  // The centre of the lit side faces the light: L = Llight * rho_d * N·wi with N·wi ~ 1.
+  const auto centre = pixel_facing(cam, light.wi);
+  const Hit c = hit_at(cam, centre);
+  ASSERT_GT(glm::dot(c.N, light.wi), 0.999);
+  EXPECT_TRUE(informative(lambert(c.N, m, light)));
+  EXPECT_TRUE(pixel_is(img, centre, lambert(c.N, m, light))) << "centre of the lit side";
+
+  // Halfway round to the terminator, N·wi ~ 0.5: the cosine, not a constant.
+  const auto half = pixel_facing(cam, {-0.2, -0.05, 0.98});
+  const Hit h = hit_at(cam, half);
+  ASSERT_NEAR(glm::dot(h.N, light.wi), 0.5, 0.1);
+  EXPECT_TRUE(pixel_is(img, half, lambert(h.N, m, light))) << "half-lit point";
+
+  // Everything the light does not reach is black: no ambient term in Lambert.
+  ASSERT_TRUE(distinguishes(Rgb(0.0), m.diffuse * ambient_average(ambient)));
+  int unlit = 0;
+  int not_black = 0;
+  std::string first;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto hit = hit_sphere(cam, x, y);
+      if (!hit || glm::dot(hit->N, hit->wo) < 0.3 || glm::dot(hit->N, light.wi) > -0.02) continue;
+      ++unlit;
+      if (pixel(img, x, y) != Srgb8{0, 0, 0} && not_black++ == 0)
+        first = "(" + std::to_string(x) + ", " + std::to_string(y) + ") is " + str(pixel(img, x, y));
+    }
+  }
+  EXPECT_GT(unlit, 1000);
+  EXPECT_EQ(not_black, 0) << not_black << " of " << unlit << " unlit pixels are not black; first " << first;
+
+  const auto lit = [&](const Hit& x) { return glm::dot(x.N, light.wi) > 0.02; };
+  expect_sweep_matches(sweep(img, cam, lit, [&](const Hit& x) { return lambert(x.N, m, light); }), 5000);
+}
+
+TEST(Shading, PhongHasTheAmbientAverageAndTheMirrorOfTheLightAsHighlight) {
+  TempDir tmp;
+  const Camera cam;
+  // From the right and behind, 120 degrees from the view: the highlight's normal is halfway,
+  // 60 degrees from the eye, and on the unlit front the light's mirror direction points
+  // towards the eye (wi·wo < 0), where a highlight without the N·wi > 0 condition would show.
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.78, 0.38, -0.5)), {0.9, 0.85, 0.8}};
+  const Hemisphere ambient{{0.35, 0.3, 0.25}, {0.05, 0.08, 0.12}};
+  const Material m{{0.5, 0.35, 0.25}, {0.45, 0.45, 0.5}, 4, 0};
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render(tmp, cam, sphere_scene(cam, light, ambient, material_yaml("phong", m), ""), img));
+  const auto expected = [&](const Hit& x) { return phong(x.N, x.wo, m, light, ambient); };
+
+  // The highlight, where R = reflect(-wi, N) points most nearly at the eye.
+  const auto peak = highlight_pixel(cam, light);
+  const Hit p = hit_at(cam, peak);
+  ASSERT_GT(glm::dot(p.N, p.wo), 0.35) << "the highlight is too close to the outline";
+  ASSERT_GT(glm::dot(reflect(-light.wi, p.N), p.wo), 0.99);
+  EXPECT_TRUE(informative(expected(p)));
+  EXPECT_TRUE(pixel_is(img, peak, expected(p))) << "highlight";
+  // The text's reflect(wi, N) is the opposite lobe: no highlight here.
+  const Rgb wrong_lobe =
+      m.diffuse * ambient_average(ambient) + light.radiance * m.diffuse * glm::dot(p.N, light.wi);
+  ASSERT_TRUE(distinguishes(expected(p), wrong_lobe));
+
+  // The unlit front: rho_d times the ambient average, the same high and low on the sphere.
+  for (const glm::dvec3 n : {glm::dvec3(-0.3, 0.75, 0.6), glm::dvec3(-0.3, -0.75, 0.6), glm::dvec3(0, 0, 1)}) {
+    const auto xy = pixel_facing(cam, n);
+    const Hit u = hit_at(cam, xy);
+    ASSERT_LT(glm::dot(u.N, light.wi), -0.05);
+    EXPECT_TRUE(informative(expected(u)));
+    EXPECT_TRUE(pixel_is(img, xy, m.diffuse * ambient_average(ambient))) << "unlit, N " << str(u.N);
+    if (std::abs(u.N.y) > 0.5) {
+      ASSERT_TRUE(distinguishes(expected(u), m.diffuse * ambient_hemisphere(ambient, u.N)));
+    }
+  }
+
+  // No highlight on the unlit side, where R·wo would be largest without the N·wi > 0 rule.
+  std::array<int, 2> spurious{-1, -1};
+  double spurious_dot = -2;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto hit = hit_sphere(cam, x, y);
+      if (!hit || glm::dot(hit->N, hit->wo) < 0.3 || glm::dot(hit->N, light.wi) > -0.03) continue;
+      const double d = glm::dot(reflect(-light.wi, hit->N), hit->wo);
+      if (d > spurious_dot) {
+        spurious_dot = d;
+        spurious = {x, y};
+      }
+    }
+  }
+  const Hit s = hit_at(cam, spurious);
+  const Rgb unguarded =
+      expected(s) + light.radiance * m.specular * std::pow(std::max(0.0, spurious_dot), m.shininess);
+  ASSERT_TRUE(distinguishes(expected(s), unguarded));
+  EXPECT_TRUE(pixel_is(img, spurious, expected(s))) << "unlit side where an unguarded highlight would be";
+
+  // Right at the terminator the highlight switches off: a sliver of pixels either side may go
+  // either way with interpolated normals.
+  const auto away_from_terminator = [&](const Hit& x) { return std::abs(glm::dot(x.N, light.wi)) > 0.02; };
+  expect_sweep_matches(sweep(img, cam, away_from_terminator, expected), 10000);
+}
+
+TEST(Shading, PhongHemisphereTextureBlendsTheAmbientByHalfOfNyPlusOne) {
+  TempDir tmp;
+  const Camera cam;
+  // From the right, level: the top and bottom of the left half are unlit, where the
+  // hemisphere term is all there is.
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.85, 0.0, 0.5)), {0.8, 0.8, 0.85}};
+  const Hemisphere ambient{{0.5, 0.45, 0.4}, {0.06, 0.08, 0.1}};
+  const Srgb8 texel{180, 140, 120};
+  ASSERT_NO_FATAL_FAILURE(write_uniform_png(tmp / "albedo.png", 4, 4, texel));
+  const Rgb factor{0.9, 1.0, 0.8};
+  // rho_d(x): the texture decoded from sRGB, times `diffuse`.
+  const Material m{from_srgb8(texel) * factor, {0.3, 0.3, 0.3}, 20, 0};
+  const std::string material = material_yaml("phong_hemisphere_texture", {factor, m.specular, m.shininess, 0},
+                                             ", diffuse_texture: albedo");
+  diff::Image img;
+  const std::string textures = "textures:\n  albedo: {file: albedo.png}\n";
+  ASSERT_NO_FATAL_FAILURE(render(tmp, cam, sphere_scene(cam, light, ambient, material, textures), img));
+  const auto expected = [&](const Hit& x) { return phong_hemisphere(x.N, x.wo, m, light, ambient); };
+
+  // Near the top, the bottom and the equator of the unlit side: the text's weight 2 N.y - 1
+  // leaves the range between the colours below N.y = 0.5, the average ignores N.
+  for (const glm::dvec3 n : {glm::dvec3(-0.4, 0.85, 0.34), glm::dvec3(-0.4, -0.85, 0.34), glm::dvec3(-0.7, 0, 0.7),
+                             glm::dvec3(-0.6, 0.45, 0.66)}) {
+    const auto xy = pixel_facing(cam, n);
+    const Hit u = hit_at(cam, xy);
+    ASSERT_LT(glm::dot(u.N, light.wi), -0.05) << str(u.N);
+    const Rgb want = expected(u);
+    EXPECT_TRUE(informative(want));
+    EXPECT_TRUE(pixel_is(img, xy, m.diffuse * ambient_hemisphere(ambient, u.N))) << "unlit, N " << str(u.N);
+    const double text_weight = 2.0 * u.N.y - 1.0;
+    const Rgb text = m.diffuse * (ambient.bottom + (ambient.top - ambient.bottom) * text_weight);
+    ASSERT_TRUE(distinguishes(want, text)) << "N " << str(u.N);
+  }
+  // The top probe alone with the average: a hemisphere that is not blended at all.
+  const Hit top = hit_at(cam, pixel_facing(cam, {-0.4, 0.85, 0.34}));
+  ASSERT_TRUE(distinguishes(expected(top), m.diffuse * ambient_average(ambient)));
+
+  // The lit side and its highlight, with the textured diffuse colour.
+  const auto peak = highlight_pixel(cam, light);
+  const Hit p = hit_at(cam, peak);
+  EXPECT_TRUE(informative(expected(p)));
+  EXPECT_TRUE(pixel_is(img, peak, expected(p))) << "highlight";
+  const auto lit = pixel_facing(cam, {0.55, 0.5, 0.67});
+  const Hit l = hit_at(cam, lit);
+  ASSERT_GT(glm::dot(l.N, light.wi), 0.5);
+  EXPECT_TRUE(pixel_is(img, lit, expected(l))) << "lit side";
+  // A texture sampled as linear data, not decoded from sRGB, would be far brighter.
+  const Material undecoded{Rgb(texel[0], texel[1], texel[2]) / 255.0 * factor, m.specular, m.shininess, 0};
+  ASSERT_TRUE(distinguishes(expected(l), phong_hemisphere(l.N, l.wo, undecoded, light, ambient)));
+
+  const auto away_from_terminator = [&](const Hit& x) { return std::abs(glm::dot(x.N, light.wi)) > 0.02; };
+  expect_sweep_matches(sweep(img, cam, away_from_terminator, expected), 10000);
+}
+
+TEST(Shading, PhongEnvironmentReflectsTheViewDirectionIntoTheSky) {
+  TempDir tmp;
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.6, 0.5, 0.62)), {0.7, 0.7, 0.7}};
+  const Hemisphere ambient{{0.3, 0.3, 0.3}, {0.05, 0.05, 0.05}};
+  // Six faces, each its own colour, so the face a direction looks up is known from the pixel.
+  const CubeColours faces{
+      {{200, 70, 60}, {60, 190, 80}, {80, 90, 210}, {190, 180, 60}, {170, 60, 180}, {60, 170, 190}}};
+  const char* names[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+  std::string sky = "sky:\n  environment:\n    faces:\n";
+  for (int f = 0; f < 6; ++f) {
+    const std::string file = std::string(names[f]) + ".png";
+    ASSERT_NO_FATAL_FAILURE(write_uniform_png(tmp / file, 16, 16, faces[std::size_t(f)]));
+    sky += "      " + std::string(names[f]) + ": " + file + "\n";
+  }
+  const Material m{{0.12, 0.1, 0.08}, {0.3, 0.3, 0.3}, 24, 0.5};
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(
+      render(tmp, cam, sphere_scene(cam, light, ambient, material_yaml("phong_environment", m), sky), img));
+  const auto expected = [&](const Hit& x) { return phong_environment(x.N, x.wo, m, light, ambient, faces); };
+
+  // Probes named by the face the mirror of the view direction should hit. At the middle of
+  // the sphere the view reflects straight back (+z); reflect(wo, N) would look behind (-z).
+  struct Probe {
+    const char* face;
+    glm::dvec3 normal;
+  };
+  for (const Probe& probe : {Probe{"pz", {0, 0, 1}}, Probe{"py", {0, 1, 1}}, Probe{"ny", {0, -1, 1}},
+                             Probe{"nx", {-1, 0, 1}}, Probe{"px", {1, 0, 1}}}) {
+    const auto xy = pixel_facing(cam, probe.normal);
+    const Hit h = hit_at(cam, xy);
+    const glm::dvec3 rv = view_reflection(h.N, h.wo);
+    ASSERT_STREQ(names[cube_face(rv)], probe.face) << "Rv " << str(rv);
+    ASSERT_LT(edge_closeness(rv), 0.3) << "Rv " << str(rv) << " is near a cube edge";
+    const Rgb want = expected(h);
+    EXPECT_TRUE(informative(want));
+    EXPECT_TRUE(pixel_is(img, xy, want)) << "Rv towards " << probe.face << ", N " << str(h.N);
+    const Rgb wrong = phong_hemisphere(h.N, h.wo, m, light, ambient) +
+                      from_srgb8(faces[std::size_t(cube_face(reflect(h.wo, h.N)))]) * m.reflectivity;
+    ASSERT_TRUE(distinguishes(want, wrong)) << probe.face;
+  }
+
+  // Behind the sphere the sky shows the face looked at: the camera looks down -z.
+  const std::array<std::array<int, 2>, 5> background{{{5, cam.height / 2},
+                                                      {cam.width - 6, cam.height / 2},
+                                                      {0, 0},
+                                                      {cam.width - 1, cam.height - 1},
+                                                      {cam.width / 2, 3}}};
+  for (const auto& xy : background) {
+    ASSERT_FALSE(hit_sphere(cam, xy[0], xy[1]).has_value());
+    ASSERT_STREQ(names[cube_face(cam.ray(xy[0], xy[1]))], "nz");
+    EXPECT_TRUE(pixel_is(img, xy, from_srgb8(faces[5]))) << "sky";
+  }
+
+  // Everywhere on the disc whose reflection is clear of the cube's edges.
+  const auto clear_of_edges = [&](const Hit& x) {
+    return edge_closeness(view_reflection(x.N, x.wo)) < 0.9 && std::abs(glm::dot(x.N, light.wi)) > 0.02;
+  };
+  expect_sweep_matches(sweep(img, cam, clear_of_edges, expected), 8000);
+}
+
+}  // namespace
+}  // namespace diorama
