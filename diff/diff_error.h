@@ -4,8 +4,8 @@
 #pragma once
 
 #include <string>
-#include <utility>
-#include <variant>
+
+#include "common/result.h"
 
 namespace diorama::diff {
 
@@ -72,27 +72,9 @@ inline std::string format_error(const DiffError& e) {
   return out;
 }
 
-// A value or the error that prevented it.
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}
-  Result(DiffError error) : v_(std::move(error)) {}
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() { return std::get<0>(v_); }
-  const T& value() const { return std::get<0>(v_); }
-  T& operator*() { return value(); }
-  const T& operator*() const { return value(); }
-  T* operator->() { return &value(); }
-  const T* operator->() const { return &value(); }
-  const DiffError& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, DiffError> v_;
-};
-
-struct Ok {};
+using Result = diorama::Result<T, DiffError>;
+using Ok = diorama::Ok;
 using Status = Result<Ok>;
 
 }  // namespace diorama::diff

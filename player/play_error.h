@@ -3,8 +3,8 @@
 #pragma once
 
 #include <string>
-#include <utility>
-#include <variant>
+
+#include "common/result.h"
 
 namespace diorama::play {
 
@@ -40,25 +40,9 @@ struct PlayError {
 // "where: error[E0702]: message", the compiler's diagnostic shape without line and column.
 std::string format_error(const PlayError& e);
 
-// A value or the error that prevented it.
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}
-  Result(PlayError error) : v_(std::move(error)) {}
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() { return std::get<0>(v_); }
-  const T& value() const { return std::get<0>(v_); }
-  T& operator*() { return value(); }
-  T* operator->() { return &value(); }
-  const PlayError& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, PlayError> v_;
-};
-
-struct Ok {};
+using Result = diorama::Result<T, PlayError>;
+using Ok = diorama::Ok;
 using Status = Result<Ok>;
 
 }  // namespace diorama::play

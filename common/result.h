@@ -1,0 +1,37 @@
+// A value or the error that prevented it: how the player and the diff tool return failures
+// without exceptions. Each tool names its own error type (play::PlayError, diff::DiffError).
+#pragma once
+
+#include <utility>
+#include <variant>
+
+namespace diorama {
+
+template <class T, class E>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::in_place_index<0>, std::move(value)) {}
+  Result(E error) : v_(std::in_place_index<1>, std::move(error)) {}
+
+  bool ok() const { return v_.index() == 0; }
+  explicit operator bool() const { return ok(); }
+
+  // Only on success (ok()); std::get throws std::bad_variant_access otherwise.
+  T& value() { return std::get<0>(v_); }
+  const T& value() const { return std::get<0>(v_); }
+  T& operator*() { return value(); }
+  const T& operator*() const { return value(); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+
+  // Only on failure (!ok()).
+  const E& error() const { return std::get<1>(v_); }
+
+ private:
+  std::variant<T, E> v_;
+};
+
+// The value of a Result that has nothing to return but success.
+struct Ok {};
+
+}  // namespace diorama
