@@ -67,3 +67,15 @@ add_dependencies(golden_test diorama-play diorama-compile)
 diorama_test(player_render_test player_render_test.cpp shading_test.cpp LABELS gl)
 target_link_libraries(player_render_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
 add_dependencies(player_render_test diorama-play diorama-compile)
+
+# The GLFW backend needs a display: run its tests once more under a virtual X server when
+# xvfb-run is installed (scripts/setup.sh installs it), so CI covers the window path too.
+# Display numbers are searched from 171 here and from 181 in PlayerWindow tests, so the two never
+# race for the same one under ctest -j.
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME GlfwUnderXvfb
+           COMMAND ${XVFB_RUN} -a -n 171 -s "-screen 0 640x480x24" $<TARGET_FILE:gl_context_test> --gtest_filter=GlfwTest.OpensClearsPresentsAndCloses)
+  set_tests_properties(GlfwUnderXvfb PROPERTIES LABELS gl ENVIRONMENT "LP_NUM_THREADS=2" TIMEOUT 120
+                       FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()

@@ -213,7 +213,7 @@ TEST(PlayerWindow, RunsUnderXvfbAndQuitsOnTime) {
   if (!have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
   TempDir tmp;
   const fs::path pack = testing::compile_scene("scenes/orbit.yaml", tmp);
-  const CliRun r = testing::run_program("xvfb-run", "-a -s '-screen 0 640x480x24' env " + testing::player_env() +
+  const CliRun r = testing::run_program("xvfb-run", "-a -n 181 -s '-screen 0 640x480x24' env " + testing::player_env() +
                                                         "'" DIORAMA_PLAY_EXE "' " + q(pack) +
                                                         " --size 320x180 --quit-after 0.5 --verbose",
                                         tmp);
