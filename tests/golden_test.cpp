@@ -35,6 +35,9 @@ struct Golden {
   std::string why;  // required when the tolerance is not zero
 };
 
+// What ctest shows for a parameter: the golden's file, not its bytes.
+void PrintTo(const Golden& g, std::ostream* os) { *os << g.image; }
+
 struct GoldenSet {
   std::string size;
   std::vector<Golden> goldens;
