@@ -52,6 +52,7 @@ add_subdirectory(compiler)
 add_subdirectory(player)
 add_subdirectory(diff)
 add_subdirectory(tools)
+add_subdirectory(bench)
 
 if(DIORAMA_BUILD_TESTS)
   enable_testing()
