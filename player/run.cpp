@@ -108,14 +108,14 @@ Result<Session> start(const PlayOptions& o, std::ostream& log) {
 // Steady-state timing for --verbose: the first frame apart, since it pays for lazy driver work.
 struct FrameTimes {
   double first_ms = 0.0;     // from start to the first frame's pixels
-  double render_ms = 0.0;    // draw and read back, frames after the first
+  double render_ms = 0.0;    // draw and read back (or present), frames after the first
   double output_ms = 0.0;    // encode and write, all frames
   std::int64_t count = 0;
 
   void report(std::ostream& log, const char* what) const {
     log << "diorama-play: first frame after " << ms(first_ms) << "; " << count << " " << what;
     if (count > 1) log << ", " << ms(render_ms / double(count - 1)) << " per frame to render";
-    if (count > 0) log << ", " << ms(output_ms / double(count)) << " per frame to write";
+    if (output_ms > 0.0) log << ", " << ms(output_ms / double(count)) << " per frame to write";
     log << "\n";
   }
 };
@@ -154,13 +154,13 @@ Status run_window(const PlayOptions& o, Session& s, std::ostream& log) {
   for (std::int64_t n = 0;; ++n) {
     const double scene_elapsed = frame_time(n, fps);
     if (o.quit_after && scene_elapsed >= *o.quit_after) break;
+    // Pace to the scene's frame rate: frame n is drawn no earlier than n / fps after start.
+    std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(scene_elapsed)));
     if (!s.context->poll_events()) break;
     int w = 0, h = 0;
     s.context->framebuffer_size(w, h);
-    if (w <= 0 || h <= 0) {  // minimised: keep the clock, draw nothing
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      continue;
-    }
+    if (w <= 0 || h <= 0) continue;  // minimised: the clock goes on, nothing is drawn
     const auto t0 = Clock::now();
     const FrameRequest request{s.camera, frame_time(n % loop, fps), w, h};
     if (o.msaa > 0) {
@@ -175,9 +175,6 @@ Status run_window(const PlayOptions& o, Session& s, std::ostream& log) {
     } else {
       s.renderer->draw(0, request);
     }
-    // Pace to the scene's frame rate: frame n is shown no earlier than n / fps after start.
-    std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
-                                                   std::chrono::duration<double>(scene_elapsed)));
     s.context->present();
     if (n == 0) ft.first_ms = ms_since(s.start);
     else ft.render_ms += ms_since(t0);
