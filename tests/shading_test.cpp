@@ -616,5 +616,50 @@ TEST(Shading, PhongEnvironmentReflectsTheViewDirectionIntoTheSky) {
   expect_sweep_matches(sweep(img, cam, clear_of_edges, expected), 8000);
 }
 
+// A point light near the sphere: the direction to it changes across the surface, and its
+// radiance falls off as 1 / (constant + linear d + quadratic d^2) with the distance d, which
+// the other tests (directional lights only) never exercise.
+TEST(Shading, PointLightFallsOffWithTheSceneAttenuation) {
+  TempDir tmp;
+  const Camera cam;
+  const glm::dvec3 light_position(1.2, 1.0, 2.0);
+  const Rgb radiance(1.8, 1.6, 1.4);  // colour * intensity
+  const glm::dvec3 k(0.5, 0.3, 0.2);  // constant, linear, quadratic
+  const Material m{{0.7, 0.5, 0.35}, {0, 0, 0}, 1, 0};
+  std::ostringstream scene;
+  scene << "scene: {name: point, duration: 1, frame_rate: 10}\n"
+        << "cameras:\n  front: {position: " << yaml(cam.eye) << ", look_at: " << yaml(cam.target)
+        << ", fov: " << cam.fov_degrees << ", near: " << cam.near_plane << ", far: " << cam.far_plane << "}\n"
+        << "lights:\n  bulb: {type: point, position: " << yaml(light_position) << ", color: " << yaml(radiance * 0.5)
+        << ", intensity: 2, attenuation: {constant: " << k.x << ", linear: " << k.y << ", quadratic: " << k.z << "}}\n"
+        << "models:\n  ball: {primitive: {type: sphere, radius: " << kRadius << ", segments: 256, rings: 128}}\n"
+        << "materials:\n  surface: " << material_yaml("lambert", m) << "\n"
+        << "entities:\n  ball: {model: ball, material: surface}\n";
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render(tmp, cam, scene.str(), img));
+
+  const auto expected = [&](const Hit& h) {
+    const glm::dvec3 p = h.N * kRadius;
+    const double d = glm::length(light_position - p);
+    const glm::dvec3 wi = (light_position - p) / d;
+    return radiance / (k.x + k.y * d + k.z * d * d) * m.diffuse * std::max(0.0, glm::dot(h.N, wi));
+  };
+  const auto unattenuated = [&](const Hit& h) {
+    const glm::dvec3 wi = glm::normalize(light_position - h.N * kRadius);
+    return radiance * m.diffuse * std::max(0.0, glm::dot(h.N, wi));
+  };
+  // The point nearest the light: the falloff there is what a renderer without it would miss.
+  const auto nearest = pixel_facing(cam, light_position);
+  const Hit n = hit_at(cam, nearest);
+  EXPECT_TRUE(informative(expected(n)));
+  EXPECT_TRUE(distinguishes(expected(n), unattenuated(n) / k.x));
+  EXPECT_TRUE(pixel_is(img, nearest, expected(n))) << "the point nearest the light";
+
+  const auto lit = [&](const Hit& h) {
+    return glm::dot(h.N, glm::normalize(light_position - h.N * kRadius)) > 0.02;
+  };
+  expect_sweep_matches(sweep(img, cam, lit, expected), 3000);
+}
+
 }  // namespace
 }  // namespace diorama
