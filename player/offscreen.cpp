@@ -82,14 +82,13 @@ void OffscreenTarget::blit_to(GLuint framebuffer) const {
   gl_->BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-Frame OffscreenTarget::read_back() const {
+void OffscreenTarget::read_back(Frame& f) const {
   const GladGLContext& gl = *gl_;
   if (samples_ > 0) {
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, multisample_fbo_);
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
     gl.BlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
-  Frame f;
   f.width = width_;
   f.height = height_;
   f.rgba.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 4);
@@ -97,7 +96,6 @@ Frame OffscreenTarget::read_back() const {
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, f.rgba.data());
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  return f;
 }
 
 }  // namespace diorama::play

@@ -26,8 +26,8 @@ class OffscreenTarget {
   int height() const { return height_; }
 
   // Resolves the multisampled buffer if there is one and reads the image back (bottom-up RGBA8,
-  // sRGB-encoded).
-  Frame read_back() const;
+  // sRGB-encoded) into `frame`, whose storage is reused from one frame to the next.
+  void read_back(Frame& frame) const;
 
   // Copies (and resolves) the image into `framebuffer` of the same size, e.g. a window's (0).
   void blit_to(GLuint framebuffer) const;

@@ -128,10 +128,11 @@ Status render_headless(const PlayOptions& o, Session& s, const std::vector<std::
   auto target = OffscreenTarget::create(gl, o.width, o.height, o.msaa);
   if (!target) return target.error();
   FrameTimes ft;
+  Frame frame;  // one buffer for every frame: a 1280x720 frame is 3.7 MB to allocate and clear
   for (std::size_t i = 0; i < times.size(); ++i) {
     const auto t0 = Clock::now();
     s.renderer->draw(target->draw_framebuffer(), FrameRequest{s.camera, times[i], o.width, o.height});
-    Frame frame = target->read_back();
+    target->read_back(frame);
     if (i == 0) ft.first_ms = ms_since(s.start);
     else ft.render_ms += ms_since(t0);
     const auto t1 = Clock::now();
