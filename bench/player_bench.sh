@@ -6,10 +6,8 @@
 # change of load hits both; each figure is the best of the three. Prints the time from start
 # to the first frame's pixels, the steady time per frame (draw + read back, frames 2..N, PNG
 # writing excluded), the ratios player/floor, and the wall time of a whole process drawing and
-# writing one frame. Two diagnostic rows say where a difference comes from: the floor setting
-# uniforms the way the player does (looked up by name at every use), and the player with its
-# PNG encoder replaced by a stub through LD_PRELOAD (when a C compiler is at hand), so the
-# frames are no longer interleaved with ~100 ms of zlib on the drawing thread.
+# writing one frame (the floor's only draws it). A diagnostic row says whether uniforms cost
+# anything: the floor setting them the way the player does (looked up by name at every use).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:?usage: bench/player_bench.sh BUILD_DIR [FRAMES]}
@@ -29,21 +27,6 @@ LP_NUM_THREADS=$(nproc)
 export LP_NUM_THREADS
 "$compile" scenes/showcase.yaml -o "$work/showcase.pack" -q
 
-# diorama-play calls stb_image_write from Debian's libstb, so a preloaded definition replaces it.
-stub=""
-if command -v cc >/dev/null; then
-  cat >"$work/png_stub.c" <<'C'
-typedef void stbi_write_func(void *context, void *data, int size);
-int stbi_write_png_to_func(stbi_write_func *func, void *context, int w, int h, int comp, const void *data, int stride) {
-  static unsigned char signature[8] = {0x89, 'P', 'N', 'G', 13, 10, 26, 10};
-  (void)w; (void)h; (void)comp; (void)data; (void)stride;
-  func(context, signature, 8);
-  return 1;
-}
-C
-  cc -O2 -shared -fPIC -o "$work/png_stub.so" "$work/png_stub.c" && stub="$work/png_stub.so"
-fi
-
 min() { python3 -c "import sys; print('%.2f' % min(float(x) for x in sys.argv[1:]))" "$@"; }
 ratio() { python3 -c "import sys; print('%.2f' % (float(sys.argv[1]) / float(sys.argv[2])))" "$1" "$2"; }
 # In the log file $1: the number of milliseconds after the text $2, or before the text $2.
@@ -60,24 +43,13 @@ if ! "$diff" "$work/play0.png" "$work/floor0.png" >"$work/diff.txt"; then
 fi
 
 echo "load before: $(uptime | sed 's/.*load average: //'); LP_NUM_THREADS=$LP_NUM_THREADS; $frames frames"
-p_first=() p_frame=() f_first=() f_frame=() f_median=() u_first=() u_frame=() s_first=() s_frame=()
+p_first=() p_frame=() f_first=() f_frame=() f_median=() u_first=() u_frame=()
 for _ in 1 2 3; do
   rm -rf "$work/seq" && mkdir "$work/seq"
   "$play" "$work/showcase.pack" --size 1280x720 --frames "0:$((frames - 1))" -o "$work/seq/f_%04d.png" \
     --verbose 2>"$work/play.log"
   p_first+=("$(after "$work/play.log" "first frame after")")
   p_frame+=("$(before "$work/play.log" "per frame to render")")
-  if [ -n "$stub" ]; then
-    LD_PRELOAD="$stub" "$play" "$work/showcase.pack" --size 1280x720 --frames "0:$((frames - 1))" \
-      -o "$work/seq/f_%04d.png" --verbose 2>"$work/stub.log"
-    # Still ~100 ms per frame to write: the stub did not take the encoder's place.
-    if python3 -c "import sys; sys.exit(float(sys.argv[1]) >= 20)" "$(before "$work/stub.log" "per frame to write")"; then
-      s_first+=("$(after "$work/stub.log" "first frame after")")
-      s_frame+=("$(before "$work/stub.log" "per frame to render")")
-    else
-      stub=""
-    fi
-  fi
   "$floor" "$work/showcase.pack" --frames "$frames" >"$work/floor.log"
   f_first+=("$(after "$work/floor.log" "first frame after")")
   f_frame+=("$(after "$work/floor.log" "mean")")
@@ -98,7 +70,9 @@ best_wall() {  # prints the best wall time in ms of running "$@" three times
   echo "$best"
 }
 p_wall=$(best_wall "$play" "$work/showcase.pack" --size 1280x720 --time 0 -o "$work/one.png")
-f_wall=$(best_wall "$floor" "$work/showcase.pack" --frames 1 --png "$work/one_floor.png")
+# The floor writes its PNG with stb, far slower than the player's libpng: time it drawing only,
+# so its row is a floor for the player's (which includes writing the PNG) in this column too.
+f_wall=$(best_wall "$floor" "$work/showcase.pack" --frames 1)
 echo "load after: $(uptime | sed 's/.*load average: //')"
 
 pf=$(min "${p_first[@]}") pt=$(min "${p_frame[@]}")
@@ -111,9 +85,5 @@ printf '%-34s %16s %16s %18s\n' "ratio player/floor" "$(ratio "$pf" "$ff")" "$(r
   "$(ratio "$p_wall" "$f_wall")"
 echo "diagnostics:"
 printf '%-34s %16s %16s %18s\n' "raw-gl-floor --player-uniforms" "$uf" "$ut" -
-if [ -n "$stub" ]; then
-  printf '%-34s %16s %16s %18s\n' "diorama-play, PNG encoder stubbed" "$(min "${s_first[@]}")" "$(min "${s_frame[@]}")" -
-fi
 echo "per frame: mean over frames 2..$frames (draw + glReadPixels); floor median $fm ms; best of 3 runs"
 echo "runs: player first ${p_first[*]}, per frame ${p_frame[*]}; floor first ${f_first[*]}, per frame ${f_frame[*]}"
-[ -z "$stub" ] || echo "runs: stubbed player first ${s_first[*]}, per frame ${s_frame[*]}"

@@ -3,6 +3,7 @@
 
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(glfw3 REQUIRED)
+find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_program(GLAD_EXECUTABLE glad REQUIRED DOC "glad 2 generator (Debian package python3-glad)")
 
@@ -54,7 +55,7 @@ target_link_libraries(diorama_render
 add_library(diorama_player STATIC options.cpp pack_file.cpp frame_output.cpp video.cpp run.cpp)
 target_link_libraries(diorama_player
   PUBLIC diorama_render diorama_common
-  PRIVATE diorama_warnings PkgConfig::STB)
+  PRIVATE diorama_warnings PNG::PNG)
 
 add_executable(diorama-play main.cpp)
 target_link_libraries(diorama-play PRIVATE diorama_player diorama_warnings)

@@ -1,30 +1,94 @@
 #include "player/frame_output.h"
 
-// stb_image_write's implementation comes compiled in Debian's libstb (linked through pkg-config).
-#include <stb/stb_image_write.h>
+#include <png.h>
+#include <zlib.h>  // the strategy constant; PNG::PNG brings zlib's headers with libpng's
 
 #include <algorithm>
-#include <climits>
-#include <cstring>
+#include <new>
 
 #include "common/atomic_write.h"
 
 namespace diorama::play {
 namespace {
 
-void append_bytes(void* context, void* data, int size) {
-  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  out->insert(out->end(), bytes, bytes + size);
-}
+// Compression settings, measured on 1280x720 frames of the example scenes (showcase, orbit):
+// zlib's run-length strategy after the Sub filter encodes a frame in 7-14 ms, 6x faster than
+// stb_image_write's default, and smaller than it or than zlib level 1..3 with the default
+// strategy at the same filter; Paeth saves another ~5% for 30-45% more time. One filter for
+// every row, rather than libpng's per-row heuristic, keeps the time flat and low. Under Z_RLE
+// the level only has to be non-zero.
+constexpr int kZlibLevel = 1;
+constexpr int kZlibStrategy = Z_RLE;
+constexpr int kRowFilter = PNG_FILTER_SUB;
+
+// libpng's own limit on a side (png_set_IHDR refuses more), checked up front so that a refusal
+// is reported as the frame's size and not as an encoder failure.
+constexpr std::uint64_t kMaxSide = PNG_USER_WIDTH_MAX;
 
 bool frame_is_valid(const Frame& f) {
   if (f.width <= 0 || f.height <= 0) return false;
-  // stb_image_write indexes with int: the filtered image (one filter byte per row) must fit.
   const auto w = static_cast<std::uint64_t>(f.width);
   const auto h = static_cast<std::uint64_t>(f.height);
-  if ((w * 3 + 1) * h > static_cast<std::uint64_t>(INT_MAX)) return false;
+  if (w > kMaxSide || h > kMaxSide) return false;
   return f.rgba.size() == w * h * 4;
+}
+
+// libpng must not get control back from its error handler: the jump lands in encode_rows().
+// The message is dropped, as the only errors a valid frame can meet are allocation failures.
+[[noreturn]] void on_png_error(png_structp png, png_const_charp /*message*/) { png_longjmp(png, 1); }
+
+// Nothing the encoder is asked to do warrants a warning, and only main() prints.
+void on_png_warning(png_structp, png_const_charp) {}
+
+void on_png_write(png_structp png, png_bytep data, std::size_t size) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  bool grown = true;
+  try {
+    out->insert(out->end(), data, data + size);
+  } catch (const std::bad_alloc&) {
+    grown = false;  // an exception must not unwind through libpng's C frames
+  }
+  // Outside the handler, so the jump does not skip the exception's destruction.
+  if (!grown) png_error(png, "out of memory");
+}
+
+void on_png_flush(png_structp) {}
+
+// Every libpng call is here. An error longjmps back to the setjmp below past libpng's frames
+// and this one's, so the locals are plain pointers and integers that are not changed after
+// setjmp, and no object with a destructor lives in this frame. `rgba` is bottom-up RGBA8 of
+// `width` x `height`; the PNG is appended to `out`.
+bool encode_rows(const std::uint8_t* rgba, png_uint_32 width, png_uint_32 height,
+                 std::vector<std::uint8_t>* out) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, on_png_error, on_png_warning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, out, on_png_write, on_png_flush);
+  // No tIME, text or other ancillary chunk is set: the bytes depend on the pixels alone (and on
+  // the zlib build).
+  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, kRowFilter);
+  png_set_compression_level(png, kZlibLevel);
+  png_set_compression_strategy(png, kZlibStrategy);
+  png_write_info(png, info);
+  // libpng drops the alpha byte of each pixel itself, so rows go in straight from the readback.
+  png_set_filler(png, 0, PNG_FILLER_AFTER);
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * 4;
+  for (png_uint_32 y = 0; y < height; ++y) {  // GL rows are bottom-up
+    png_write_row(png, rgba + static_cast<std::size_t>(height - 1 - y) * row_bytes);
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
 }
 
 // One integer field of a sequence pattern: where it starts and ends in the pattern, and how
@@ -84,27 +148,12 @@ std::string unescape(std::string_view s) {
 
 }  // namespace
 
-// Compression: stb_image_write's level and filter choice are process-wide mutable globals
-// (stbi_write_png_compression_level, stbi_write_force_png_filter); they are left at their
-// defaults and never written, so the bytes depend on the pixels alone.
 std::vector<std::uint8_t> encode_png(const Frame& frame) {
   if (!frame_is_valid(frame)) return {};
-  const auto w = static_cast<std::size_t>(frame.width);
-  const auto h = static_cast<std::size_t>(frame.height);
-  std::vector<std::uint8_t> rgb(w * h * 3);
-  for (std::size_t y = 0; y < h; ++y) {
-    const std::uint8_t* src = frame.rgba.data() + (h - 1 - y) * w * 4;  // GL rows are bottom-up
-    std::uint8_t* dst = rgb.data() + y * w * 3;
-    for (std::size_t x = 0; x < w; ++x) {
-      dst[x * 3 + 0] = src[x * 4 + 0];
-      dst[x * 3 + 1] = src[x * 4 + 1];
-      dst[x * 3 + 2] = src[x * 4 + 2];
-    }
-  }
+  const auto width = static_cast<png_uint_32>(frame.width);
+  const auto height = static_cast<png_uint_32>(frame.height);
   std::vector<std::uint8_t> png;
-  if (!stbi_write_png_to_func(append_bytes, &png, frame.width, frame.height, 3, rgb.data(), frame.width * 3)) {
-    return {};
-  }
+  if (!encode_rows(frame.rgba.data(), width, height, &png)) return {};
   return png;
 }
 

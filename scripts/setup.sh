@@ -9,8 +9,10 @@ packages=(
   libyaml-cpp-dev libvalijson-dev libstb-dev libxxhash-dev
   googletest libgtest-dev libbenchmark-dev
   gltfpack
-  # the player: GL loader generator, context backends and Mesa's software rasterizer (llvmpipe)
+  # the player: GL loader generator, context backends, Mesa's software rasterizer (llvmpipe), and
+  # libpng for frame output
   python3-glad libglfw3-dev libegl-dev libgl-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0
+  libpng-dev
   # video output, and a virtual display for the windowed player's smoke test
   ffmpeg xvfb xauth
 )

@@ -8,10 +8,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -331,11 +333,82 @@ TEST(FrameOutput, PngBytesAreDeterministic) {
   EXPECT_EQ(encode_png(alpha), a);
 }
 
+// Pixels with little structure for a compressor to find, so that the encoded frame spans many
+// IDAT chunks and filter bytes of every row matter.
+Frame noisy_frame(int w, int h, std::uint32_t seed) {
+  Frame f{w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * 4)};
+  std::uint32_t state = seed;
+  for (auto& byte : f.rgba) {
+    state = state * 1664525u + 1013904223u;
+    byte = static_cast<std::uint8_t>(state >> 24);
+  }
+  return f;
+}
+
+// Decodes `png` with stb_image and expects the frame's pixels, top row first, alpha dropped.
+void expect_decodes_to(const std::vector<std::uint8_t>& png, const Frame& f) {
+  ASSERT_FALSE(png.empty());
+  int w = 0, h = 0, channels = 0;
+  stbi_uc* pixels = stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &w, &h, &channels, 0);
+  ASSERT_NE(pixels, nullptr) << stbi_failure_reason();
+  ASSERT_EQ(w, f.width);
+  ASSERT_EQ(h, f.height);
+  ASSERT_EQ(channels, 3);
+  std::size_t wrong = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* gl = f.rgba.data() + (static_cast<std::size_t>(h - 1 - y) * w + x) * 4;
+      const stbi_uc* p = pixels + (static_cast<std::size_t>(y) * w + x) * 3;
+      if (p[0] != gl[0] || p[1] != gl[1] || p[2] != gl[2]) ++wrong;
+    }
+  }
+  stbi_image_free(pixels);
+  EXPECT_EQ(wrong, 0u) << "of " << w << "x" << h << " pixels";
+}
+
+// The chunk types of a PNG in file order, from its framing (length, type, data, CRC).
+std::vector<std::string> chunk_types(const std::vector<std::uint8_t>& png) {
+  std::vector<std::string> types;
+  std::size_t at = 8;  // the signature
+  while (at + 12 <= png.size()) {
+    const std::uint32_t length = (std::uint32_t{png[at]} << 24) | (std::uint32_t{png[at + 1]} << 16) |
+                                 (std::uint32_t{png[at + 2]} << 8) | std::uint32_t{png[at + 3]};
+    types.emplace_back(reinterpret_cast<const char*>(png.data() + at + 4), 4);
+    at += 12 + std::size_t{length};
+  }
+  EXPECT_EQ(at, png.size()) << "the chunks do not end with the file";
+  return types;
+}
+
+TEST(FrameOutput, LargeFrameRoundTripsDeterministically) {
+  const Frame f = noisy_frame(1280, 720, 1);
+  const auto a = encode_png(f);
+  expect_decodes_to(a, f);
+  // The same pixels from a separate copy give the same bytes; no timestamp or other ancillary
+  // chunk is written, so there is nothing in the file but the header, the data and the end.
+  EXPECT_EQ(encode_png(noisy_frame(1280, 720, 1)), a);
+  const auto types = chunk_types(a);
+  ASSERT_GE(types.size(), 4u);  // incompressible data spans several IDAT chunks
+  EXPECT_EQ(types.front(), "IHDR");
+  EXPECT_EQ(types.back(), "IEND");
+  for (std::size_t i = 1; i + 1 < types.size(); ++i) EXPECT_EQ(types[i], "IDAT") << i;
+  EXPECT_NE(encode_png(noisy_frame(1280, 720, 2)), a);
+}
+
+TEST(FrameOutput, ThinAndSinglePixelFramesRoundTrip) {
+  for (auto [w, h] : {std::pair{1, 1}, std::pair{1, 700}, std::pair{2000, 1}, std::pair{3, 2}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    const Frame f = noisy_frame(w, h, 7);
+    expect_decodes_to(encode_png(f), f);
+  }
+}
+
 TEST(FrameOutput, InvalidFrameIsRefused) {
   Frame f = test_frame(4, 4);
   f.rgba.pop_back();
   EXPECT_TRUE(encode_png(f).empty());
   EXPECT_TRUE(encode_png(Frame{}).empty());
+  EXPECT_TRUE(encode_png(Frame{-2, -2, std::vector<std::uint8_t>(16)}).empty());
   TempDir tmp;
   const auto path = (tmp / "a.png").string();
   auto s = write_png(path, f);
@@ -343,6 +416,23 @@ TEST(FrameOutput, InvalidFrameIsRefused) {
   EXPECT_EQ(s.error().code, PlayCode::Output);
   EXPECT_EQ(s.error().where, path);
   EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(FrameOutput, FrameWiderThanPngAllowsIsRefusedBySize) {
+  // libpng takes at most 1000000 pixels a side; the refusal names the size, not the encoder.
+  const Frame wide{1000001, 1, std::vector<std::uint8_t>(1000001 * 4, 0x80)};
+  EXPECT_TRUE(encode_png(wide).empty());
+  TempDir tmp;
+  const auto path = (tmp / "wide.png").string();
+  auto s = write_png(path, wide);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, PlayCode::Output);
+  EXPECT_NE(s.error().message.find("cannot encode a 1000001x1 frame"), std::string::npos)
+      << s.error().message;
+  EXPECT_FALSE(fs::exists(path));
+  // The largest accepted width still encodes.
+  const Frame widest = noisy_frame(1000000, 1, 3);
+  expect_decodes_to(encode_png(widest), widest);
 }
 
 TEST(FrameOutput, WritePngWritesTheEncodedBytes) {
