@@ -36,6 +36,8 @@ if(DIORAMA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(cmake/diorama_embed.cmake)
+
 find_package(PkgConfig REQUIRED)
 find_package(glm REQUIRED)
 find_package(yaml-cpp REQUIRED)

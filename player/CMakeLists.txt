@@ -19,18 +19,7 @@ add_library(diorama_glad STATIC ${glad_dir}/src/gl.c)
 target_include_directories(diorama_glad SYSTEM PUBLIC ${glad_dir}/include)
 
 # Shaders are embedded so the binary never looks for files at run time.
-set(shader_headers)
-foreach(shader mesh.vert shading.frag sky.vert sky.frag)
-  string(REPLACE "." "_" shader_id ${shader})
-  set(header ${CMAKE_CURRENT_BINARY_DIR}/generated/shader_${shader_id}.h)
-  add_custom_command(
-    OUTPUT ${header}
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/${shader}
-            -DOUTPUT=${header} -DNAME=kShader_${shader_id} -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/${shader} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-    COMMENT "Embedding shader ${shader}")
-  list(APPEND shader_headers ${header})
-endforeach()
+diorama_embed_shaders(shader_headers shader_ mesh.vert shading.frag sky.vert sky.frag)
 
 # Context backends behind gl_context.h.
 add_library(diorama_gl_context STATIC gl_context.cpp context_egl.cpp context_osmesa.cpp context_glfw.cpp play_error.cpp)
