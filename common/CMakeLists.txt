@@ -1,4 +1,4 @@
 # Small file utilities shared by the compiler, the player and the diff tool.
-add_library(diorama_common STATIC atomic_write.cpp)
+add_library(diorama_common STATIC atomic_write.cpp read_file.cpp)
 target_include_directories(diorama_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_common PRIVATE diorama_warnings)

@@ -1,10 +1,7 @@
 #include "compiler/paths.h"
 
 #include "common/atomic_write.h"
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include "common/read_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -27,71 +24,33 @@ bool is_under(const fs::path& path, const fs::path& root) {
 
 std::string errno_text(int err) { return std::strerror(err); }
 
-// Reads an already opened descriptor to the end, refusing more than `max_bytes`.
-std::optional<std::vector<std::uint8_t>> read_fd(int fd, std::uint64_t expected, std::uint64_t max_bytes,
-                                                 const std::string& name, const SourceLoc& at,
-                                                 Diagnostics& diags) {
-  std::vector<std::uint8_t> bytes;
-  try {
-    bytes.reserve(static_cast<std::size_t>(expected));
-    std::uint8_t chunk[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd, chunk, sizeof chunk);
-      if (n == 0) break;
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        diags.error(Code::FileRead, at, "cannot read '" + name + "': " + errno_text(errno));
-        return std::nullopt;
-      }
-      if (bytes.size() + static_cast<std::uint64_t>(n) > max_bytes) {
-        diags.error(Code::FileTooLarge, at,
-                    "'" + name + "' is larger than the limit of " + std::to_string(max_bytes) + " bytes");
-        return std::nullopt;
-      }
-      bytes.insert(bytes.end(), chunk, chunk + n);
-    }
-  } catch (const std::bad_alloc&) {
-    diags.error(Code::FileTooLarge, at, "not enough memory to read '" + name + "'");
-    return std::nullopt;
-  }
-  return bytes;
-}
-
-// Opens `path` for reading without following a final symbolic link and without blocking
-// (a FIFO swapped in after the stat must not hang us), then re-checks it is a regular file.
+// Reads the file through the shared reader and reports a failure as the compiler's diagnostic.
 std::optional<std::vector<std::uint8_t>> open_and_read(const fs::path& path, std::uint64_t max_bytes,
                                                        Code read_error, const SourceLoc& at,
                                                        Diagnostics& diags, bool follow_links) {
+  auto result = read_whole_file(path, max_bytes, follow_links);
+  if (auto* bytes = std::get_if<std::vector<std::uint8_t>>(&result)) return std::move(*bytes);
+  const ReadFileFailure& f = std::get<ReadFileFailure>(result);
   const std::string name = path.string();
-  int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC;
-  if (!follow_links) flags |= O_NOFOLLOW;
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) {
-    const int err = errno;
-    if (err == ENOENT) {
-      diags.error(Code::FileNotFound, at, "'" + name + "' does not exist");
-    } else {
-      diags.error(read_error, at, "cannot open '" + name + "': " + errno_text(err));
-    }
-    return std::nullopt;
+  using Kind = ReadFileFailure::Kind;
+  switch (f.kind) {
+    case Kind::NotFound: diags.error(Code::FileNotFound, at, "'" + name + "' does not exist"); break;
+    case Kind::Open: diags.error(read_error, at, "cannot open '" + name + "': " + errno_text(f.error)); break;
+    case Kind::Stat: diags.error(read_error, at, "cannot stat '" + name + "': " + errno_text(f.error)); break;
+    case Kind::NotRegular: diags.error(Code::NotRegularFile, at, "'" + name + "' is not a regular file"); break;
+    case Kind::TooLarge:
+      diags.error(Code::FileTooLarge, at,
+                  "'" + name + "' is " + std::to_string(f.size) + " bytes, more than the limit of " +
+                      std::to_string(max_bytes));
+      break;
+    case Kind::Read: diags.error(Code::FileRead, at, "cannot read '" + name + "': " + errno_text(f.error)); break;
+    case Kind::GrewTooLarge:
+      diags.error(Code::FileTooLarge, at,
+                  "'" + name + "' is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+      break;
+    case Kind::OutOfMemory: diags.error(Code::FileTooLarge, at, "not enough memory to read '" + name + "'"); break;
   }
-  struct stat st {};
-  std::optional<std::vector<std::uint8_t>> result;
-  if (::fstat(fd, &st) != 0) {
-    diags.error(read_error, at, "cannot stat '" + name + "': " + errno_text(errno));
-  } else if (!S_ISREG(st.st_mode)) {
-    diags.error(Code::NotRegularFile, at, "'" + name + "' is not a regular file");
-  } else if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
-    diags.error(Code::FileTooLarge, at,
-                "'" + name + "' is " + std::to_string(st.st_size) + " bytes, more than the limit of " +
-                    std::to_string(max_bytes));
-  } else {
-    // Regular files never block; clear O_NONBLOCK anyway so reads behave normally.
-    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-    result = read_fd(fd, static_cast<std::uint64_t>(st.st_size), max_bytes, name, at, diags);
-  }
-  ::close(fd);
-  return result;
+  return std::nullopt;
 }
 
 const char* file_kind(const fs::file_status& st) {

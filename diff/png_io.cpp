@@ -4,14 +4,13 @@
 #include <stb_image_write.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <climits>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <new>
 
 #include "common/atomic_write.h"
+#include "common/read_file.h"
 
 namespace diorama::diff {
 namespace {
@@ -112,20 +111,9 @@ Result<Image> decode_png(std::span<const std::uint8_t> bytes, const std::string&
 
 Result<Image> read_png(const std::filesystem::path& path, const DecodeLimits& limits) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return read_error(name, "cannot read: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return read_error(name, std::string("cannot open: ") + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return read_error(name, "cannot determine the file's size");
-  if (static_cast<std::uintmax_t>(size) > kMaxFileBytes)
-    return read_error(name, "the file is " + std::to_string(size) +
-                                " bytes, more than any PNG within the limits");
-  in.seekg(0, std::ios::beg);
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    return read_error(name, std::string("cannot read: ") + std::strerror(errno));
+  auto read = read_whole_file(path, kMaxFileBytes);
+  if (auto* f = std::get_if<ReadFileFailure>(&read)) return read_error(name, describe(*f, kMaxFileBytes));
+  const auto& bytes = std::get<std::vector<std::uint8_t>>(read);
   return decode_png(bytes, name, limits);
 }
 

@@ -3,6 +3,8 @@
 // reports, and the command line's exit codes.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -363,6 +365,10 @@ TEST(DiffPng, MissingFileAndDirectoryAreErrors) {
   const auto missing = tmp / "missing.png";
   expect_read_error(read_png(missing), missing.string(), "No such file");
   expect_read_error(read_png(tmp.path()), tmp.path().string(), "directory");
+  // A FIFO would block a plain open until a writer came; it must be refused at once.
+  const auto fifo = tmp / "pipe.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_read_error(read_png(fifo), fifo.string(), "not a regular file");
 }
 
 TEST(DiffPng, UnwritableOutputIsAnOutputError) {

@@ -3,6 +3,8 @@
 // repeatable, the clock moves things, and --frames and --time agree on what a time looks like.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <fstream>
 
@@ -45,6 +47,16 @@ TEST(PlayerCli, MissingPackIsAnErrorNamingIt) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("nope.pack: error[E0701]"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(tmp / "x.png"));
+}
+
+TEST(PlayerCli, FifoInPlaceOfThePackIsRefusedWithoutHanging) {
+  TempDir tmp;
+  const fs::path fifo = tmp / "pipe.pack";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const CliRun r = testing::run_player(q(fifo) + " -o " + q(tmp / "x.png"), tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("pipe.pack: error[E0701]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
 }
 
 TEST(PlayerCli, CorruptPackIsRefusedBeforeAnyDrawing) {
