@@ -7,16 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "player/frame.h"
 #include "player/play_error.h"
 
 namespace diorama::play {
-
-// An image as read back from GL: rows bottom-up, RGBA8, sRGB-encoded.
-struct Frame {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> rgba;  // width * height * 4
-};
 
 // PNG bytes of the frame, top row first, RGB (alpha dropped: frames are opaque). The
 // encoding is deterministic: the same pixels give the same bytes.

@@ -5,7 +5,7 @@
 
 #include <glad/gl.h>
 
-#include "player/frame_output.h"
+#include "player/frame.h"
 #include "player/play_error.h"
 
 namespace diorama::play {

@@ -69,35 +69,64 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
                    std::vector<ShaderProgram> shading, ShaderProgram sky)
     : gl_(gl), pack_(pack), scene_(std::move(scene)), shading_(std::move(shading)), sky_(std::move(sky)) {
   gl_.GenVertexArrays(1, &empty_vertex_array_);
-}
-
-void Renderer::set_scene_uniforms(const ShaderProgram& p, const glm::mat4& view_projection, const glm::vec3& eye) {
-  gl_.UniformMatrix4fv(p.uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(view_projection));
-  gl_.Uniform3fv(p.uniform("u_eye"), 1, glm::value_ptr(eye));
-  gl_.Uniform3fv(p.uniform("u_ambient_top"), 1, pack_.scene.ambient_top.data());
-  gl_.Uniform3fv(p.uniform("u_ambient_bottom"), 1, pack_.scene.ambient_bottom.data());
-  gl_.Uniform1i(p.uniform("u_light_count"), static_cast<GLint>(pack_.lights.size()));
-  for (std::size_t i = 0; i < pack_.lights.size(); ++i) {
-    const pack::LightRecord& l = pack_.lights[i];
-    const std::string at = "[" + std::to_string(i) + "]";
-    const glm::vec3 radiance = vec3_of(l.color) * l.intensity;
-    gl_.Uniform1i(p.uniform(("u_light_kind" + at).c_str()), static_cast<GLint>(l.kind));
-    gl_.Uniform3fv(p.uniform(("u_light_radiance" + at).c_str()), 1, glm::value_ptr(radiance));
-    gl_.Uniform3fv(p.uniform(("u_light_position" + at).c_str()), 1, l.position.data());
-    gl_.Uniform3fv(p.uniform(("u_light_direction" + at).c_str()), 1, l.direction.data());
-    gl_.Uniform3fv(p.uniform(("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
+  for (const ShaderProgram& p : shading_) {
+    shading_uniforms_.push_back(ShadingUniforms{
+        p.uniform("u_view_projection"), p.uniform("u_eye"), p.uniform("u_model"), p.uniform("u_normal_matrix"),
+        p.uniform("u_diffuse"), p.uniform("u_specular"), p.uniform("u_shininess"), p.uniform("u_reflectivity"),
+        p.uniform("u_has_diffuse_texture")});
   }
-  gl_.Uniform1i(p.uniform("u_diffuse_texture"), kDiffuseUnit);
-  gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
+  sky_inverse_view_projection_ = sky_.uniform("u_inverse_view_projection");
+  set_constant_uniforms();
+
+  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
+    for (std::uint32_t e = 0; e < pack_.entities.size(); ++e) {
+      const pack::EntityRecord& entity = pack_.entities[e];
+      const pack::ModelRecord& model = pack_.models[entity.model];
+      for (std::uint32_t k = 0; k < model.part_count; ++k) {
+        const pack::PartRecord& part = pack_.parts[model.first_part + k];
+        const std::uint32_t m = entity.material != pack::kNone ? entity.material : part.material;
+        const pack::MaterialRecord& material = m != pack::kNone ? pack_.materials[m] : default_material_;
+        if (material.shading == s) draws_.push_back(Draw{e, s, &part, &material});
+      }
+    }
+  }
 }
 
-void Renderer::set_material(const ShaderProgram& p, const pack::MaterialRecord& m) {
-  gl_.Uniform3fv(p.uniform("u_diffuse"), 1, m.diffuse.data());
-  gl_.Uniform3fv(p.uniform("u_specular"), 1, m.specular.data());
-  gl_.Uniform1f(p.uniform("u_shininess"), m.shininess);
-  gl_.Uniform1f(p.uniform("u_reflectivity"), m.reflectivity);
+// Uniform values live in the program object, so what the pack fixes is set once.
+void Renderer::set_constant_uniforms() {
+  for (const ShaderProgram& p : shading_) {
+    gl_.UseProgram(p.id());
+    gl_.Uniform3fv(p.uniform("u_ambient_top"), 1, pack_.scene.ambient_top.data());
+    gl_.Uniform3fv(p.uniform("u_ambient_bottom"), 1, pack_.scene.ambient_bottom.data());
+    gl_.Uniform1i(p.uniform("u_light_count"), static_cast<GLint>(pack_.lights.size()));
+    for (std::size_t i = 0; i < pack_.lights.size(); ++i) {
+      const pack::LightRecord& l = pack_.lights[i];
+      const std::string at = "[" + std::to_string(i) + "]";
+      const glm::vec3 radiance = vec3_of(l.color) * l.intensity;
+      gl_.Uniform1i(p.uniform(("u_light_kind" + at).c_str()), static_cast<GLint>(l.kind));
+      gl_.Uniform3fv(p.uniform(("u_light_radiance" + at).c_str()), 1, glm::value_ptr(radiance));
+      gl_.Uniform3fv(p.uniform(("u_light_position" + at).c_str()), 1, l.position.data());
+      gl_.Uniform3fv(p.uniform(("u_light_direction" + at).c_str()), 1, l.direction.data());
+      gl_.Uniform3fv(p.uniform(("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
+    }
+    gl_.Uniform1i(p.uniform("u_diffuse_texture"), kDiffuseUnit);
+    gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
+  }
+  gl_.UseProgram(sky_.id());
+  gl_.Uniform3fv(sky_.uniform("u_sky_color"), 1, pack_.scene.sky_color.data());
+  gl_.Uniform3fv(sky_.uniform("u_sky_top"), 1, pack_.scene.sky_top.data());
+  gl_.Uniform3fv(sky_.uniform("u_sky_bottom"), 1, pack_.scene.sky_bottom.data());
+  gl_.Uniform1i(sky_.uniform("u_environment"), kEnvironmentUnit);
+  gl_.UseProgram(0);
+}
+
+void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord& m) {
+  gl_.Uniform3fv(u.diffuse, 1, m.diffuse.data());
+  gl_.Uniform3fv(u.specular, 1, m.specular.data());
+  gl_.Uniform1f(u.shininess, m.shininess);
+  gl_.Uniform1f(u.reflectivity, m.reflectivity);
   const bool textured = m.diffuse_texture != pack::kNone;
-  gl_.Uniform1i(p.uniform("u_has_diffuse_texture"), textured ? 1 : 0);
+  gl_.Uniform1i(u.has_diffuse_texture, textured ? 1 : 0);
   gl_.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
   gl_.BindTexture(GL_TEXTURE_2D, textured ? scene_.texture(m.diffuse_texture).id : 0);
 }
@@ -107,11 +136,7 @@ void Renderer::draw_sky(const glm::mat4& view, const glm::mat4& projection) {
   const glm::mat4 rotation_only = glm::mat4(glm::mat3(view));
   const glm::mat4 inverse = glm::inverse(projection * rotation_only);
   gl_.UseProgram(sky_.id());
-  gl_.UniformMatrix4fv(sky_.uniform("u_inverse_view_projection"), 1, GL_FALSE, glm::value_ptr(inverse));
-  gl_.Uniform3fv(sky_.uniform("u_sky_color"), 1, pack_.scene.sky_color.data());
-  gl_.Uniform3fv(sky_.uniform("u_sky_top"), 1, pack_.scene.sky_top.data());
-  gl_.Uniform3fv(sky_.uniform("u_sky_bottom"), 1, pack_.scene.sky_bottom.data());
-  gl_.Uniform1i(sky_.uniform("u_environment"), kEnvironmentUnit);
+  gl_.UniformMatrix4fv(sky_inverse_view_projection_, 1, GL_FALSE, glm::value_ptr(inverse));
   // Drawn last, where nothing else was: depth 1.0 passes only on cleared pixels.
   gl_.DepthFunc(GL_LEQUAL);
   gl_.DepthMask(GL_FALSE);
@@ -145,38 +170,26 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
                  pack_.scene.environment != pack::kNone ? scene_.texture(pack_.scene.environment).id : 0);
 
   pose_entities(pack_, request.time, world_);
-  const pack::MaterialRecord fallback = pack::default_material();
-  // One pass per shading model, entities in pack order within it: few program switches, and
-  // a fixed order so the same frame always rasterises the same way.
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    const ShaderProgram& program = shading_[s];
-    bool program_ready = false;
-    for (std::size_t e = 0; e < pack_.entities.size(); ++e) {
-      const pack::EntityRecord& entity = pack_.entities[e];
-      const pack::ModelRecord& model = pack_.models[entity.model];
-      for (std::uint32_t k = 0; k < model.part_count; ++k) {
-        const pack::PartRecord& part = pack_.parts[model.first_part + k];
-        const std::uint32_t material_index = entity.material != pack::kNone ? entity.material : part.material;
-        const pack::MaterialRecord& material = material_index != pack::kNone ? pack_.materials[material_index] : fallback;
-        if (material.shading != s) continue;
-        const glm::mat4 model_matrix = world_[e] * glm::make_mat4(part.transform.data());
-        const glm::mat3 linear(model_matrix);
-        // A scale animated through zero flattens the part to nothing; its normals are undefined.
-        if (std::abs(glm::determinant(linear)) < 1e-12f) continue;
-        if (!program_ready) {
-          gl.UseProgram(program.id());
-          set_scene_uniforms(program, view_projection, cam.position);
-          program_ready = true;
-        }
-        set_material(program, material);
-        const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
-        gl.UniformMatrix4fv(program.uniform("u_model"), 1, GL_FALSE, glm::value_ptr(model_matrix));
-        gl.UniformMatrix3fv(program.uniform("u_normal_matrix"), 1, GL_FALSE, glm::value_ptr(normal_matrix));
-        const GpuMesh& mesh = scene_.mesh(part.mesh);
-        gl.BindVertexArray(mesh.vertex_array);
-        gl.DrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, reinterpret_cast<const void*>(mesh.index_offset));
-      }
+  std::uint32_t current = pack::kShadingCount;  // no program yet
+  for (const Draw& d : draws_) {
+    const glm::mat4 model_matrix = world_[d.entity] * glm::make_mat4(d.part->transform.data());
+    const glm::mat3 linear(model_matrix);
+    // A scale animated through zero flattens the part to nothing; its normals are undefined.
+    if (std::abs(glm::determinant(linear)) < 1e-12f) continue;
+    const ShadingUniforms& u = shading_uniforms_[d.shading];
+    if (d.shading != current) {
+      gl.UseProgram(shading_[d.shading].id());
+      gl.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+      gl.Uniform3fv(u.eye, 1, glm::value_ptr(cam.position));
+      current = d.shading;
     }
+    set_material(u, *d.material);
+    const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
+    gl.UniformMatrix4fv(u.model, 1, GL_FALSE, glm::value_ptr(model_matrix));
+    gl.UniformMatrix3fv(u.normal_matrix, 1, GL_FALSE, glm::value_ptr(normal_matrix));
+    const GpuMesh& mesh = scene_.mesh(d.part->mesh);
+    gl.BindVertexArray(mesh.vertex_array);
+    gl.DrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, reinterpret_cast<const void*>(mesh.index_offset));
   }
   draw_sky(cam.view, cam.projection);
   gl.BindVertexArray(0);

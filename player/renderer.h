@@ -46,15 +46,35 @@ class Renderer {
  private:
   Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene,
            std::vector<ShaderProgram> shading, ShaderProgram sky);
+  // Where a shading program takes what changes between frames and draws; the uniforms that
+  // never change (lights, ambient, samplers) are set once when the renderer is made.
+  struct ShadingUniforms {
+    GLint view_projection, eye, model, normal_matrix;
+    GLint diffuse, specular, shininess, reflectivity, has_diffuse_texture;
+  };
+  // One part of one entity, with what the pack says it is drawn with. The list is fixed by the
+  // pack, so it is built once, sorted by shading model (few program switches) and in pack order
+  // within each (the same frame always rasterises the same way).
+  struct Draw {
+    std::uint32_t entity;
+    std::uint32_t shading;
+    const pack::PartRecord* part;
+    const pack::MaterialRecord* material;
+  };
+
+  void set_constant_uniforms();
   void draw_sky(const glm::mat4& view, const glm::mat4& projection);
-  void set_material(const ShaderProgram& p, const pack::MaterialRecord& m);
-  void set_scene_uniforms(const ShaderProgram& p, const glm::mat4& view_projection, const glm::vec3& eye);
+  void set_material(const ShadingUniforms& u, const pack::MaterialRecord& m);
 
   const GladGLContext& gl_;
   const pack::PackView& pack_;
   GpuScene scene_;
   std::vector<ShaderProgram> shading_;  // indexed by pack::Shading
+  std::vector<ShadingUniforms> shading_uniforms_;  // likewise
   ShaderProgram sky_;
+  GLint sky_inverse_view_projection_ = -1;
+  pack::MaterialRecord default_material_ = pack::default_material();
+  std::vector<Draw> draws_;
   GLuint empty_vertex_array_ = 0;  // core profile needs one bound to draw the sky triangle
   std::vector<glm::mat4> world_;   // per entity, reused each frame
   double upload_seconds_ = 0.0;
