@@ -179,6 +179,8 @@ pack::MaterialRecord material_record(const MaterialDesc& m, std::uint32_t textur
   r.specular = arr(m.specular);
   r.shininess = m.shininess;
   r.reflectivity = m.reflectivity;
+  r.emissive = {0.0f, 0.0f, 0.0f};
+  r.uv_transform = pack::kIdentityUvTransform;
   return r;
 }
 

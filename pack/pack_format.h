@@ -1,4 +1,4 @@
-// The Diorama pack format, version 1: the one contract between the compiler
+// The Diorama pack format, version 2: the one contract between the compiler
 // and the player. Every record is defined here and nowhere else.
 //
 // Layout (all integers and floats little-endian, IEEE-754 binary32 floats):
@@ -27,7 +27,7 @@
 namespace diorama::pack {
 
 inline constexpr std::array<char, 8> kMagic = {'D', 'I', 'O', 'R', 'P', 'A', 'C', 'K'};
-inline constexpr std::uint16_t kVersionMajor = 1;  // bumped on any incompatible change
+inline constexpr std::uint16_t kVersionMajor = 2;  // bumped on any incompatible change
 inline constexpr std::uint16_t kVersionMinor = 0;  // bumped on additions old readers may ignore
 inline constexpr std::uint32_t kSectionAlignment = 16;
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -96,8 +96,9 @@ enum class Shading : std::uint32_t {
   Phong = 1,
   PhongHemisphereTexture = 2,
   PhongEnvironment = 3,
+  Unlit = 4,  // diffuse (times its texture) plus emissive; no lights, no ambient
 };
-inline constexpr std::uint32_t kShadingCount = 4;
+inline constexpr std::uint32_t kShadingCount = 5;
 enum class ColorSpace : std::uint32_t { Linear = 0, Srgb = 1 };
 enum class Wrap : std::uint32_t { Repeat = 0, ClampToEdge = 1, MirroredRepeat = 2 };
 enum class Filter : std::uint32_t { Nearest = 0, Linear = 1 };
@@ -176,7 +177,14 @@ struct MaterialRecord {
   float shininess;                  // Phong exponent s
   std::array<float, 3> specular;    // rho_s
   float reflectivity;               // rho_r, scalar
+  std::array<float, 3> emissive;    // linear RGB radiance added to the shaded colour, >= 0
+  std::uint32_t pad0;
+  // Texture coordinates seen by diffuse_texture: (u', v') = (m[0] u + m[1] v + m[2],
+  // m[3] u + m[4] v + m[5]), row-major 2x3. Identity when the scene sets no uv transform.
+  std::array<float, 6> uv_transform;
 };
+
+inline constexpr std::array<float, 6> kIdentityUvTransform = {1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
 
 // What a part whose material is kNone, on an entity without an override, is drawn with: the
 // scene format's defaults for a material (Lambertian, diffuse 0.8 grey, no texture).
@@ -188,6 +196,8 @@ constexpr MaterialRecord default_material() {
   m.shininess = 32.0f;
   m.specular = {0.0f, 0.0f, 0.0f};
   m.reflectivity = 0.0f;
+  m.emissive = {0.0f, 0.0f, 0.0f};
+  m.uv_transform = kIdentityUvTransform;
   return m;
 }
 
@@ -227,7 +237,7 @@ struct PartRecord {
 struct EntityRecord {
   StringRef name;
   std::uint32_t parent;          // index into Entities, < this entity's index, or kNone
-  std::uint32_t model;           // index into Models
+  std::uint32_t model;           // index into Models, or kNone: a pivot or group, drawn as nothing
   std::uint32_t material;        // overrides every part's material, or kNone
   std::uint32_t rotation_mode;   // RotationMode: which of euler/quaternion is authoritative
   std::array<float, 3> translate;
@@ -312,7 +322,8 @@ template <class F> constexpr void visit_fields(TextureRecord& r, F&& f) {
 template <class F> constexpr void visit_fields(MaterialRecord& r, F&& f) {
   f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.shading, "shading");
   f(r.diffuse_texture, "diffuse_texture"); f(r.diffuse, "diffuse"); f(r.shininess, "shininess");
-  f(r.specular, "specular"); f(r.reflectivity, "reflectivity");
+  f(r.specular, "specular"); f(r.reflectivity, "reflectivity"); f(r.emissive, "emissive");
+  f(r.pad0, "pad0"); f(r.uv_transform, "uv_transform");
 }
 template <class F> constexpr void visit_fields(Vertex& r, F&& f) {
   f(r.position, "position"); f(r.normal, "normal"); f(r.uv, "uv");
@@ -419,7 +430,7 @@ DIORAMA_PACK_SIZE(SceneRecord, 104);
 DIORAMA_PACK_SIZE(CameraRecord, 56);
 DIORAMA_PACK_SIZE(LightRecord, 80);
 DIORAMA_PACK_SIZE(TextureRecord, 64);
-DIORAMA_PACK_SIZE(MaterialRecord, 48);
+DIORAMA_PACK_SIZE(MaterialRecord, 88);
 DIORAMA_PACK_SIZE(Vertex, 32);
 DIORAMA_PACK_SIZE(MeshRecord, 56);
 DIORAMA_PACK_SIZE(ModelRecord, 48);

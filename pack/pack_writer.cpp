@@ -48,7 +48,7 @@ void clear_padding(SceneRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = 0; }
 void clear_padding(CameraRecord& r) { r.pad = {}; }
 void clear_padding(LightRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = 0; }
 void clear_padding(TextureRecord&) {}
-void clear_padding(MaterialRecord&) {}
+void clear_padding(MaterialRecord& r) { r.pad0 = 0; }
 void clear_padding(MeshRecord& r) { r.pad0 = r.pad1 = 0; }
 void clear_padding(ModelRecord& r) { r.pad0 = r.pad1 = 0; }
 void clear_padding(PartRecord&) {}
