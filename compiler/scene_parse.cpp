@@ -25,6 +25,7 @@ constexpr std::pair<std::string_view, pack::Shading> kShadings[] = {
     {"phong", pack::Shading::Phong},
     {"phong_hemisphere_texture", pack::Shading::PhongHemisphereTexture},
     {"phong_environment", pack::Shading::PhongEnvironment},
+    {"unlit", pack::Shading::Unlit},
 };
 static_assert(std::size(kShadings) == pack::kShadingCount, "every pack::Shading needs a scene name");
 
