@@ -4,6 +4,8 @@
 #include <zlib.h>  // the strategy constant; PNG::PNG brings zlib's headers with libpng's
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <new>
 
 #include "common/atomic_write.h"
@@ -167,6 +169,16 @@ Status write_png(const std::string& path, const Frame& frame) {
   if (png.empty()) return PlayError{PlayCode::Output, path, "PNG encoding failed (out of memory)"};
   if (auto failure = write_file_atomically(path, png)) return PlayError{PlayCode::Output, path, *failure};
   return Ok{};
+}
+
+Status check_png_path(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::string lower = ext;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (lower == ".png") return Ok{};
+  return PlayError{PlayCode::Usage, path,
+                   "expected an image file ending in .png (the player writes PNG only), got " +
+                       (ext.empty() ? std::string("no extension") : "'" + ext + "'") + " in '" + path + "'"};
 }
 
 Status check_sequence_pattern(const std::string& pattern) {

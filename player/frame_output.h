@@ -19,6 +19,10 @@ std::vector<std::uint8_t> encode_png(const Frame& frame);
 // Encodes and writes atomically; an error names `path`.
 Status write_png(const std::string& path, const Frame& frame);
 
+// Checks that `path` ends in ".png" (in any case), the only image format the player writes;
+// else a PlayCode::Usage error naming `path` and the extension it has.
+Status check_png_path(const std::string& path);
+
 // Checks that `pattern` has exactly one printf-style integer field (%d, %4d, %04d; %% is a
 // literal percent) and nothing else printf would interpret.
 Status check_sequence_pattern(const std::string& pattern);

@@ -4,12 +4,17 @@
 #include <string>
 #include <vector>
 
+#include "common/interrupt.h"
 #include "pack/pack_format.h"
 #include "player/options.h"
 #include "player/run.h"
 
 int main(int argc, char** argv) {
   using namespace diorama::play;
+  // SIGINT, SIGTERM and SIGHUP stop the player at once: a child ffmpeg is killed and reaped,
+  // temporary files are removed, finished frames stay, and the process dies of the signal
+  // (common/interrupt.h says why the handler cleans up rather than a flag being polled).
+  diorama::interrupt::install();
   const std::vector<std::string> args(argv, argv + argc);
   auto options = parse_options(args);
   if (!options) {

@@ -115,6 +115,7 @@ constexpr FlagSpec kFlags[] = {
     {"--camera", "", Arg::Value, "a camera name"},
     {"--time", "", Arg::Value, "a time in seconds >= 0"},
     {"--frames", "", Arg::Value, "A:B or A:B:STEP"},
+    {"--duration", "", Arg::Value, "a duration in seconds > 0"},
     {"--output", "-o", Arg::Value, "an output file"},
     {"--video", "", Arg::Value, "a video file such as out.mp4"},
     {"--quit-after", "", Arg::Value, "a time in seconds > 0"},
@@ -156,6 +157,10 @@ Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::str
     if (!t) return usage(typed, "expected a time in seconds >= 0 such as 2.5, got " + quoted(value));
     o.time = *t;
     time_given = true;
+  } else if (n == "--duration") {
+    const auto d = parse_seconds(value);
+    if (!d || *d <= 0.0) return usage(typed, "expected a duration in seconds > 0 such as 4, got " + quoted(value));
+    o.duration = *d;
   } else if (n == "--frames") {
     auto f = parse_frames(typed, value);
     if (!f) return f.error();
@@ -186,6 +191,13 @@ Status choose_mode(PlayOptions& o, bool time_given) {
     return usage("--time", "--time cannot be combined with --frames: --time picks one still frame, "
                            "--frames a range of frames");
   }
+  if (o.duration && o.frames) {
+    return usage("--duration", "--duration cannot be combined with --frames: --frames says which frames to "
+                               "encode, --time and --duration the same as a span of time");
+  }
+  if (o.duration && o.video.empty()) {
+    return usage("--duration", "--duration needs --video PATH: it says how much of the scene to encode");
+  }
   if (!o.video.empty()) {
     o.mode = Mode::Video;
   } else if (!o.output.empty()) {
@@ -195,10 +207,14 @@ Status choose_mode(PlayOptions& o, bool time_given) {
     } else {
       o.mode = Mode::StillFrame;
     }
+    // The name the first image gets: a pattern's extension could hold the frame field.
+    const std::string first = o.mode == Mode::Sequence ? sequence_path(o.output, o.frames->first) : o.output;
+    if (auto s = check_png_path(first); !s) return usage("-o", s.error().message);
   } else {
     o.mode = Mode::Window;
     if (o.frames) return usage("--frames", "--frames needs -o PATTERN (numbered images) or --video PATH");
-    if (time_given) return usage("--time", "--time needs -o PATH: it picks the moment of a still frame");
+    if (time_given) return usage("--time", "--time needs -o PATH or --video PATH: it picks the moment of a "
+                                           "still frame or where a video starts");
   }
   if (o.mode != Mode::Window) {
     if (o.fullscreen) return usage("--fullscreen", "--fullscreen applies to the window only, not to -o or --video");
@@ -276,6 +292,7 @@ std::string usage_text() {
          "       diorama-play PACK -o FRAME.png [--time T]                    render one frame\n"
          "       diorama-play PACK -o 'frame_%04d.png' --frames A:B[:STEP]    render numbered frames\n"
          "       diorama-play PACK --video OUT.mp4 [--frames A:B[:STEP]]      encode a video (needs ffmpeg)\n"
+         "       diorama-play PACK --video OUT.mp4 --time T [--duration D]    encode from T, for D seconds\n"
          "       diorama-play --help | --version\n"
          "\n"
          "Plays a pack written by diorama-compile. Every flag that takes a value also accepts\n"
@@ -292,27 +309,34 @@ std::string usage_text() {
          "  --msaa N            multisampling with N samples: 0 (off, the default), 2, 4, 8 or 16\n"
          "  --camera NAME       look through the camera called NAME (default: the scene's default\n"
          "                      camera)\n"
-         "  --time T            with -o alone: the moment of the still frame, in seconds >= 0\n"
-         "                      (default 0)\n"
+         "  --time T            the moment of the still frame (-o), or where the video starts\n"
+         "                      (--video), in seconds >= 0 (default 0)\n"
+         "  --duration D        with --video: encode D seconds (D > 0) from --time; without it,\n"
+         "                      the video runs from --time to the scene's last frame\n"
          "  --frames A:B[:STEP] scene frames A, A+STEP, ... up to B (STEP defaults to 1; at most\n"
          "                      1000000 frames). With -o, the path is a pattern with one field:\n"
          "                      %d, %4d or %04d (%% for a literal %). With --video, the default is\n"
          "                      the whole scene\n"
-         "  -o, --output PATH   write a PNG image (or numbered PNGs with --frames)\n"
+         "  -o, --output PATH   write a PNG image (or numbered PNGs with --frames); the name must\n"
+         "                      end in .png\n"
          "  --video PATH        write a video through ffmpeg: .mp4 or .mkv (H.264) or .webm (VP9)\n"
          "  --quit-after S      window only: close after S seconds of scene time (S > 0)\n"
          "  --verbose           print details of the run to stderr\n"
          "  -h, --help          print this help\n"
          "  --version           print the version\n"
          "\n"
-         "Outputs are written to a temporary file and renamed, so a failed run never leaves a\n"
-         "half-written file. Errors are printed as  WHERE: error[CODE]: message  (codes in\n"
+         "Output folders are checked before anything is drawn, and an output that is the pack\n"
+         "itself (by any name) is refused. Outputs are written to an unnamed temporary file and\n"
+         "named when complete, so a failed or interrupted run never leaves a half-written or\n"
+         "temporary file. Errors are printed as  WHERE: error[CODE]: message  (codes in\n"
          "docs/diagnostics.md).\n"
          "\n"
          "exit status:\n"
          "  0  success\n"
          "  1  failure: bad pack, no OpenGL context, output or video failure, unknown camera\n"
-         "  2  bad command line\n";
+         "  2  bad command line, or an output that is the pack\n"
+         "  SIGINT, SIGTERM or SIGHUP stop the player at once, removing its temporary files and\n"
+         "  ffmpeg; it then dies of that signal (a shell shows 128 + N)\n";
 }
 
 }  // namespace diorama::play

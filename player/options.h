@@ -25,7 +25,7 @@ enum class Mode {
   Window,       // no output flag: show the scene in a GLFW window
   StillFrame,   // --time T -o frame.png (or -o alone: time 0)
   Sequence,     // --frames A:B[:STEP] -o 'out/frame_%04d.png'
-  Video,        // --video out.mp4 [--frames A:B[:STEP]]
+  Video,        // --video out.mp4 [--frames A:B[:STEP] | --time T [--duration D]]
 };
 
 struct PlayOptions {
@@ -39,7 +39,8 @@ struct PlayOptions {
   bool vsync = true;                  // --no-vsync turns it off
   int msaa = 0;                       // --msaa N: 0 (off, the default), 2, 4, 8 or 16
   std::optional<std::string> camera;  // --camera NAME
-  double time = 0.0;                  // --time T, seconds >= 0 (StillFrame only)
+  double time = 0.0;                  // --time T, seconds >= 0: the still frame, or where a video starts
+  std::optional<double> duration;     // --duration D, seconds > 0 of video from --time (Video only)
   std::optional<FrameRange> frames;   // --frames A:B[:STEP]
   std::string output;                 // -o/--output PATH (a pattern with one %d-style field for sequences)
   std::string video;                  // --video PATH
@@ -56,11 +57,14 @@ struct PlayOptions {
 //  - each flag may appear once; exactly one PACK;
 //  - --help / -h and --version return Mode::Help / Mode::Version as soon as they are read
 //    (an error earlier on the line is still reported);
-//  - the mode: --video gives Video (frames empty: the whole scene), -o with --frames gives
-//    Sequence (the path must pass check_sequence_pattern), -o alone StillFrame, else Window;
-//  - -o with --video, --time with --frames, --time or --frames without an output,
-//    --fullscreen or --quit-after outside Window mode are errors;
-//  - the --video extension must pass check_video_path.
+//  - the mode: --video gives Video (frames empty: from --time, default 0, for --duration or to
+//    the scene's end), -o with --frames gives Sequence (the path must pass
+//    check_sequence_pattern), -o alone StillFrame, else Window;
+//  - -o with --video, --time or --duration with --frames, --time or --frames without an
+//    output, --duration without --video, --fullscreen or --quit-after outside Window mode are
+//    errors;
+//  - the --video extension must pass check_video_path; the -o path (for a sequence, its name
+//    for the first frame) must end in .png, in any case.
 Result<PlayOptions> parse_options(const std::vector<std::string>& args);
 
 // The text --help prints: every flag, its default, and the exit statuses.

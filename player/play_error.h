@@ -19,7 +19,8 @@ namespace diorama::play {
   X(Output, "E0705", 1, "an output file cannot be written")                              \
   X(Video, "E0706", 1, "ffmpeg is missing or failed while encoding")                     \
   X(UnknownCamera, "E0707", 1, "--camera names no camera in the pack")                   \
-  X(Unsupported, "E0708", 1, "the pack needs more than this player supports")
+  X(Unsupported, "E0708", 1, "the pack needs more than this player supports")            \
+  X(OutputIsPack, "E0709", 2, "an output names the pack being played")
 
 enum class PlayCode {
 #define DIORAMA_X(name, code, status, summary) name,
@@ -28,7 +29,7 @@ enum class PlayCode {
 };
 
 const char* code_id(PlayCode c);      // "E0702"
-int exit_status(PlayCode c);          // 1 for failures of input or environment, 2 for usage
+int exit_status(PlayCode c);          // 1 for failures of input or environment, 2 for the command line
 const char* code_summary(PlayCode c);
 
 struct PlayError {

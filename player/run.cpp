@@ -1,8 +1,14 @@
 #include "player/run.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include "player/camera.h"
@@ -33,11 +39,55 @@ std::int64_t frames_in_scene(const pack::SceneRecord& s) {
   return std::max<std::int64_t>(1, std::llround(double(s.duration) * double(s.frame_rate)));
 }
 
+constexpr std::int64_t kMaxFrames = 1'000'000;  // as for --frames
+
+PlayError usage(std::string where, std::string message) {
+  return PlayError{PlayCode::Usage, std::move(where), std::move(message)};
+}
+
+std::string seconds_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The folder `output` goes into exists, is a folder and can be written into.
+Status check_folder(const std::string& output) {
+  std::filesystem::path dir = std::filesystem::path(output).parent_path();
+  if (dir.empty()) dir = ".";
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0) {
+    const int err = errno;
+    return PlayError{PlayCode::Output, output,
+                     "the folder '" + dir.string() + "' " +
+                         (err == ENOENT ? std::string("does not exist") : "cannot be examined: " + std::string(std::strerror(err)))};
+  }
+  if (!S_ISDIR(st.st_mode)) return PlayError{PlayCode::Output, output, "'" + dir.string() + "' is not a folder"};
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    return PlayError{PlayCode::Output, output,
+                     "cannot write into the folder '" + dir.string() + "': " + std::strerror(errno)};
+  }
+  return Ok{};
+}
+
+// `output` is not the pack (`pack`, when it could be examined) and not a folder.
+Status check_target(const std::string& output, const PlayOptions& o, const struct stat* pack) {
+  struct stat st {};
+  if (::stat(output.c_str(), &st) != 0) return Ok{};  // a file that does not exist is not the pack
+  if (pack && st.st_dev == pack->st_dev && st.st_ino == pack->st_ino) {
+    return PlayError{PlayCode::OutputIsPack, output,
+                     "this output is the pack being played ('" + o.pack_path + "'); writing it would destroy the pack"};
+  }
+  if (S_ISDIR(st.st_mode)) return PlayError{PlayCode::Output, output, "the output is a folder, not a file"};
+  return Ok{};
+}
+
 struct Session {
   std::unique_ptr<LoadedPack> pack;
   std::unique_ptr<GlContext> context;
   std::unique_ptr<Renderer> renderer;
   std::uint32_t camera = 0;
+  FrameSchedule schedule;  // headless modes
   Clock::time_point start;
 };
 
@@ -79,6 +129,11 @@ Result<Session> start(const PlayOptions& o, std::ostream& log) {
   auto camera = pick_camera(o, view);
   if (!camera) return camera.error();
   s.camera = *camera;
+  if (o.mode != Mode::Window) {
+    auto schedule = schedule_frames(o, view.scene);
+    if (!schedule) return schedule.error();
+    s.schedule = std::move(*schedule);
+  }
 
   const auto context_start = Clock::now();
   auto context = open_for(o);
@@ -187,36 +242,111 @@ Status run_window(const PlayOptions& o, Session& s, std::ostream& log) {
 
 }  // namespace
 
+Result<FrameSchedule> schedule_frames(const PlayOptions& o, const pack::SceneRecord& scene) {
+  FrameSchedule s;
+  const double fps = scene.frame_rate;
+  s.video_fps = fps;
+  if (o.mode == Mode::StillFrame) {
+    s.frames = {0};
+    s.times = {o.time};
+    return s;
+  }
+  if (o.frames) {
+    for (std::int64_t n = o.frames->first; n <= o.frames->last; n += o.frames->step) {
+      s.frames.push_back(n);
+      s.times.push_back(frame_time(n, fps));
+    }
+    // A video plays at the scene's rate divided by the step, so it lasts as long as the scene.
+    s.video_fps = fps / double(o.frames->step);
+    return s;
+  }
+  std::int64_t count = 0;
+  if (o.duration) {
+    const double frames = std::round(*o.duration * fps);
+    if (frames > double(kMaxFrames)) {
+      return usage("--duration", "expected at most " + std::to_string(kMaxFrames) + " frames, got " +
+                                     seconds_text(*o.duration) + " s at " + seconds_text(fps) + " fps");
+    }
+    count = std::max<std::int64_t>(1, static_cast<std::int64_t>(frames));
+  } else {
+    // Up to and including the scene's last frame; the slack keeps a --time on a frame from
+    // losing that frame to rounding (0.1 * 30 is 3.0000000000000004).
+    const std::int64_t last = frames_in_scene(scene) - 1;
+    const double first = o.time * fps;
+    if (first > double(last) + 1e-9) {
+      return usage("--time", "--time " + seconds_text(o.time) + " is after the scene's last frame (frame " +
+                                 std::to_string(last) + " at " + seconds_text(frame_time(last, fps)) +
+                                 " s); add --duration D to encode past the end");
+    }
+    count = static_cast<std::int64_t>(std::floor(double(last) - first + 1e-9)) + 1;
+  }
+  for (std::int64_t k = 0; k < count; ++k) {
+    s.frames.push_back(k);
+    s.times.push_back(o.time + frame_time(k, fps));
+  }
+  return s;
+}
+
+Status check_outputs(const PlayOptions& o) {
+  struct stat pack_stat {};
+  const bool have_pack = ::stat(o.pack_path.c_str(), &pack_stat) == 0;
+  const struct stat* pack = have_pack ? &pack_stat : nullptr;
+  auto check = [&](const std::string& output) -> Status {
+    if (auto st = check_folder(output); !st) return st;
+    return check_target(output, o, pack);
+  };
+  switch (o.mode) {
+    case Mode::StillFrame:
+      return check(o.output);
+    case Mode::Video:
+      return check(o.video);
+    case Mode::Sequence: {
+      // The field may be in a folder's name, so every name is checked; folders only when they
+      // change, names always (one stat each: a million frames cost well under a second).
+      std::string last_folder;
+      bool first = true;
+      for (std::int64_t n = o.frames->first; n <= o.frames->last; n += o.frames->step) {
+        const std::string path = sequence_path(o.output, n);
+        std::string folder = std::filesystem::path(path).parent_path().string();
+        if (first || folder != last_folder) {
+          if (auto st = check_folder(path); !st) return st;
+          last_folder = std::move(folder);
+          first = false;
+        }
+        if (auto st = check_target(path, o, pack); !st) return st;
+      }
+      return Ok{};
+    }
+    case Mode::Window:
+    case Mode::Help:
+    case Mode::Version:
+      break;
+  }
+  return Ok{};
+}
+
 Status run_player(const PlayOptions& o, std::ostream& log) {
+  if (auto st = check_outputs(o); !st) return st;
   auto session = start(o, log);
   if (!session) return session.error();
   Session& s = *session;
-  const pack::SceneRecord& scene = s.pack->view().scene;
+  const FrameSchedule& plan = s.schedule;
 
   switch (o.mode) {
     case Mode::Window:
       return run_window(o, s, log);
     case Mode::StillFrame: {
-      return render_headless(o, s, {0}, {o.time}, [&](std::int64_t, const Frame& f) { return write_png(o.output, f); }, log);
+      return render_headless(o, s, plan.frames, plan.times,
+                             [&](std::int64_t, const Frame& f) { return write_png(o.output, f); }, log);
     }
     case Mode::Sequence:
+      return render_headless(o, s, plan.frames, plan.times,
+                             [&](std::int64_t n, const Frame& f) { return write_png(sequence_path(o.output, n), f); }, log);
     case Mode::Video: {
-      FrameRange range{0, frames_in_scene(scene) - 1, 1};
-      if (o.frames) range = *o.frames;
-      std::vector<std::int64_t> frames;
-      std::vector<double> times;
-      for (std::int64_t n = range.first; n <= range.last; n += range.step) {
-        frames.push_back(n);
-        times.push_back(frame_time(n, scene.frame_rate));
-      }
-      if (o.mode == Mode::Sequence) {
-        return render_headless(o, s, frames, times,
-                               [&](std::int64_t n, const Frame& f) { return write_png(sequence_path(o.output, n), f); }, log);
-      }
-      // A video plays at the scene's rate divided by the step, so it lasts as long as the scene.
-      auto video = VideoWriter::open(o.video, o.width, o.height, double(scene.frame_rate) / double(range.step));
+      auto video = VideoWriter::open(o.video, o.width, o.height, plan.video_fps);
       if (!video) return video.error();
-      Status st = render_headless(o, s, frames, times, [&](std::int64_t, const Frame& f) { return (*video)->write(f); }, log);
+      Status st = render_headless(o, s, plan.frames, plan.times,
+                                  [&](std::int64_t, const Frame& f) { return (*video)->write(f); }, log);
       if (!st) return st;
       return (*video)->finish();
     }

@@ -17,8 +17,10 @@
 #include <cstring>
 #include <filesystem>
 #include <optional>
-#include <random>
 #include <vector>
+
+#include "common/atomic_write.h"
+#include "common/interrupt.h"
 
 namespace diorama::play {
 namespace {
@@ -27,6 +29,8 @@ namespace fs = std::filesystem;
 
 constexpr int kMaxSize = 16384;
 constexpr double kMaxFps = 1000.0;
+// The descriptor ffmpeg has its output file open as.
+constexpr int kChildOutputFd = 3;
 
 struct Container {
   std::string_view extension;  // lower case, with the dot
@@ -138,63 +142,94 @@ std::string describe_exit(int status) {
   return "ffmpeg stopped";
 }
 
-// Creates the temporary file exclusively, so no other writer shares the name; ffmpeg then
-// overwrites it (-y) and keeps its mode.
-std::optional<std::string> create_temporary(const std::string& path, std::string& tmp) {
-  fs::path dir = fs::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  std::random_device rd;
-  int fd = -1;
-  int err = 0;
-  for (int attempt = 0; attempt < 8 && fd < 0; ++attempt) {
-    tmp = (dir / ("." + fs::path(path).filename().string() + ".tmp-" + std::to_string(rd()))).string();
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    err = errno;
-    if (fd < 0 && err != EEXIST) break;
+// What a complete file of each container starts with and holds, checked after ffmpeg exits 0:
+// an exit status alone has been seen to be 0 with a truncated MP4 on a full file system.
+// Returns what is wrong, or an empty string.
+std::string check_container(int fd, std::string_view muxer) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return "cannot read the video back: " + errno_text(errno);
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size == 0) return "the video is empty";
+  auto read_at = [fd](std::uint64_t at, std::uint8_t* out, std::size_t n) {
+    return ::pread(fd, out, n, static_cast<off_t>(at)) == static_cast<ssize_t>(n);
+  };
+  if (muxer == "mp4") {
+    // ISO BMFF: a sequence of boxes (32-bit size, type; size 1: a 64-bit size follows; size 0:
+    // to the end of the file) that must end exactly at the end of the file and hold a moov.
+    bool moov = false;
+    std::uint64_t at = 0;
+    while (at < size) {
+      std::uint8_t h[16];
+      if (size - at < 8 || !read_at(at, h, 8)) return "the video ends inside a box header at byte " + std::to_string(at);
+      std::uint64_t box = (std::uint64_t{h[0]} << 24) | (std::uint64_t{h[1]} << 16) | (std::uint64_t{h[2]} << 8) | h[3];
+      const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+      if (box == 1) {
+        if (size - at < 16 || !read_at(at + 8, h + 8, 8)) return "the video ends inside a box header";
+        box = 0;
+        for (int i = 8; i < 16; ++i) box = (box << 8) | h[i];
+      } else if (box == 0) {
+        box = size - at;
+      }
+      if (box < 8 || box > size - at) return "the video is truncated in its '" + type + "' box";
+      if (type == "moov") moov = true;
+      at += box;
+    }
+    if (!moov) return "the video has no index ('moov' box): it is incomplete";
+    return {};
   }
-  if (fd < 0) return "cannot create a temporary file in " + dir.string() + ": " + errno_text(err);
-  ::close(fd);
-  return std::nullopt;
+  // Matroska and WebM start with an EBML header.
+  std::uint8_t magic[4];
+  if (size < 4 || !read_at(0, magic, 4) || magic[0] != 0x1A || magic[1] != 0x45 || magic[2] != 0xDF || magic[3] != 0xA3) {
+    return "the video does not start with a Matroska header";
+  }
+  return {};
 }
 
 }  // namespace
 
 struct VideoWriter::State {
   std::string path;
-  std::string tmp;  // removed unless renamed into place
+  std::string_view muxer;
+  FileSystemCalls calls;
+  std::unique_ptr<PendingFile> output;  // the video until finish() names it; dropped on failure
   int width = 0;
   int height = 0;
   pid_t pid = -1;   // until reaped
+  interrupt::ChildProcess child_guard;  // a signal kills and reaps ffmpeg while it lives
   int pipe_fd = -1;  // ffmpeg's stdin
   int err_fd = -1;   // ffmpeg's stderr, an anonymous in-memory file
   std::int64_t frames_written = 0;
   bool done = false;  // finish() ran
   std::optional<PlayError> failure;
 
-  // Waits for ffmpeg (after its stdin was closed or it died) and returns its wait status.
+  // Waits for ffmpeg (after its stdin was closed or it died) and returns its wait status. The
+  // child stays a zombie until its guard is released, so a signal in between can never kill a
+  // process that reused its pid. A wait that fails is reported as a failed ffmpeg, never as
+  // success.
   int reap() {
+    siginfo_t info{};
+    while (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
+    }
+    child_guard.release();
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    int rc = 0;
+    while ((rc = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
     }
     pid = -1;
+    if (rc < 0) return W_EXITCODE(255, 0);
     return status;
   }
 
-  // Records a failure: stops ffmpeg if still running and removes the temporary file.
+  // Records a failure: stops ffmpeg if still running and drops the unfinished video.
   PlayError fail(PlayError e) {
     close_fd(pipe_fd);
     if (pid > 0) {
       ::kill(pid, SIGKILL);
       reap();
     }
-    remove_tmp();
+    output.reset();
     failure = e;
     return e;
-  }
-
-  void remove_tmp() {
-    if (!tmp.empty()) ::unlink(tmp.c_str());
-    tmp.clear();
   }
 };
 
@@ -228,7 +263,15 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   s.path = path;
   s.width = width;
   s.height = height;
-  if (auto failure = create_temporary(path, s.tmp)) return PlayError{PlayCode::Output, path, *failure};
+  s.muxer = container.muxer;
+  auto created = PendingFile::create(path, s.calls);
+  if (auto* failure = std::get_if<std::string>(&created)) return PlayError{PlayCode::Output, path, *failure};
+  s.output = std::move(std::get<std::unique_ptr<PendingFile>>(created));
+  // ffmpeg writes the file through its own descriptor kChildOutputFd, opened again by name
+  // (the MP4 muxer seeks back to finish its header). The copy is made above the descriptors
+  // that the spawn rearranges, so none of them can be its source and target at once.
+  const int output_fd = ::fcntl(s.output->fd(), F_DUPFD_CLOEXEC, kChildOutputFd + 1);
+  if (output_fd < 0) return s.fail(video_error("cannot pass the output to ffmpeg: " + errno_text(errno)));
 
   s.err_fd = ::memfd_create("ffmpeg-stderr", MFD_CLOEXEC);
   int pipe_fds[2] = {-1, -1};
@@ -241,7 +284,7 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   const std::string rate = format_fps(fps);
   // "file:" keeps a name with ':' or a leading '-' from being read as a protocol or an option.
-  const std::string target = "file:" + s.tmp;
+  const std::string target = "file:" + s.output->path_for_child(kChildOutputFd);
   std::vector<std::string> args = {
       ffmpeg, "-hide_banner", "-nostats", "-loglevel", "error", "-y",
       // One thread everywhere: x264's output depends on its thread count, so a fixed count
@@ -265,9 +308,10 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   posix_spawn_file_actions_adddup2(&actions, read_end, STDIN_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_adddup2(&actions, s.err_fd, STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, output_fd, kChildOutputFd);
   // Descriptors the rest of the process opened without O_CLOEXEC stay out of ffmpeg, in
   // particular any other pipe end it could keep open.
-  posix_spawn_file_actions_addclosefrom_np(&actions, STDERR_FILENO + 1);
+  posix_spawn_file_actions_addclosefrom_np(&actions, kChildOutputFd + 1);
   // ffmpeg starts with an empty signal mask and default SIGPIPE handling whatever this
   // process (or the thread calling open) has set.
   posix_spawnattr_t attr;
@@ -281,17 +325,28 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   posix_spawnattr_setsigdefault(&attr, &defaults);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = -1;
-  const int rc = ::posix_spawnp(&pid, ffmpeg.c_str(), &actions, &attr, argv.data(), environ);
+  int rc = 0;
+  {
+    // A signal between the spawn and the registration would leave ffmpeg running; blocked,
+    // it is taken as soon as ffmpeg is registered, and then kills it.
+    interrupt::BlockInterrupts block;
+    rc = ::posix_spawnp(&pid, ffmpeg.c_str(), &actions, &attr, argv.data(), environ);
+    if (rc == 0) {
+      s.pid = pid;
+      s.child_guard = interrupt::ChildProcess(pid);
+    }
+  }
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   close_fd(read_end);
+  int output_copy = output_fd;
+  close_fd(output_copy);
   if (rc != 0) {
     if (rc == ENOENT) {
       return s.fail(video_error(ffmpeg + " is not installed (needed for --video); install the Debian package ffmpeg"));
     }
     return s.fail(video_error("cannot start " + ffmpeg + ": " + errno_text(rc)));
   }
-  s.pid = pid;
   return w;
 }
 
@@ -303,7 +358,7 @@ VideoWriter::~VideoWriter() {
     ::kill(s.pid, SIGKILL);
     s.reap();
   }
-  s.remove_tmp();
+  s.output.reset();
   close_fd(s.err_fd);
 }
 
@@ -356,19 +411,19 @@ Status VideoWriter::finish() {
                             "encoding failed after " + std::to_string(s.frames_written) + " frames: " +
                                 describe_exit(status) + "; " + stderr_tail(s.err_fd)});
   }
-  // As in write_file_atomically: the bytes reach the disk before the name does.
-  if (const int fd = ::open(s.tmp.c_str(), O_RDONLY | O_CLOEXEC); fd >= 0) {
-    const int err = ::fsync(fd) == 0 ? 0 : errno;
-    ::close(fd);
-    if (err != 0) {
-      return s.fail(PlayError{PlayCode::Output, s.path, "cannot flush the video to disk: " + errno_text(err)});
-    }
+  // ffmpeg's exit status is not the whole story: on a full file system it has been seen to
+  // exit 0 after a failed write of the MP4 index. The file is checked before it gets a name.
+  if (const std::string problem = check_container(s.output->fd(), s.muxer); !problem.empty()) {
+    return s.fail(PlayError{PlayCode::Video, s.path,
+                            "encoding failed after " + std::to_string(s.frames_written) + " frames: ffmpeg exited 0 but " +
+                                problem + "; " + stderr_tail(s.err_fd)});
   }
-  if (std::rename(s.tmp.c_str(), s.path.c_str()) != 0) {
-    return s.fail(PlayError{PlayCode::Output, s.path,
-                            "cannot rename the temporary file into place: " + errno_text(errno)});
+  // The bytes reach the disk before the name does, as for every output (common/atomic_write.h).
+  if (auto failure = s.output->commit()) {
+    s.output.reset();
+    return s.fail(PlayError{PlayCode::Output, s.path, *failure});
   }
-  s.tmp.clear();
+  s.output.reset();
   return Ok{};
 }
 

@@ -28,9 +28,11 @@ Status check_video_path(const std::string& path);
 class VideoWriter {
  public:
   // Starts `ffmpeg` (found on PATH) writing `path` at `fps` frames per second from frames of
-  // width x height. The file is written under a temporary name in the same folder and renamed
-  // by finish(), so a failed or interrupted encode never leaves a half-written video at
-  // `path`. Errors: PlayCode::Video when ffmpeg is missing or cannot start (or the extension
+  // width x height. ffmpeg writes an unnamed temporary file in the same folder (a hidden
+  // named one where the file system has no O_TMPFILE; common/atomic_write.h) that finish()
+  // names `path`, so a failed or interrupted encode never leaves a half-written video or a
+  // temporary file. While it runs, ffmpeg is registered with common/interrupt.h: a signal
+  // kills and reaps it before the player dies. Errors: PlayCode::Video when ffmpeg is missing or cannot start (or the extension
   // is unsupported, or the size or rate is unusable), PlayCode::Output when the folder is
   // not writable; `where` is `path`.
   //
@@ -46,9 +48,12 @@ class VideoWriter {
   // Sends one frame (bottom-up RGBA, as read back); it must be width x height. Blocks while
   // ffmpeg catches up. After an error the writer is failed: later calls return that error.
   Status write(const Frame& frame);
-  // Closes the pipe, waits for ffmpeg and renames the file into place; on failure nothing is
-  // left at `path` (an existing file there is untouched) and the message ends with ffmpeg's
-  // last lines of stderr. A video without frames is an error. Call at most once.
+  // Closes the pipe, waits for ffmpeg, checks its exit status and the file it wrote (an MP4
+  // must be a complete sequence of boxes with an index, a Matroska file must start with its
+  // header: ffmpeg has exited 0 with a truncated file on a full disk), then flushes it and
+  // gives it its name. On failure nothing is left at `path` (an existing file there is
+  // untouched) and a Video error's message ends with ffmpeg's last lines of stderr; a failed
+  // flush or rename is PlayCode::Output. A video without frames is an error. Call at most once.
   Status finish();
 
  private:
