@@ -2,3 +2,10 @@
 add_library(diorama_common STATIC atomic_write.cpp interrupt.cpp read_file.cpp)
 target_include_directories(diorama_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_common PRIVATE diorama_warnings)
+
+# The strict PNG decoder of the compiler and the diff tool (libpng; see png_decode.h). GLOBAL,
+# so the static library's link dependency resolves in every directory that links it.
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET GLOBAL libpng)
+add_library(diorama_png STATIC png_decode.cpp)
+target_include_directories(diorama_png PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(diorama_png PRIVATE diorama_warnings PkgConfig::LIBPNG)

@@ -36,6 +36,13 @@ target_link_libraries(base_test PRIVATE diorama_base)
 diorama_test(image_test image_test.cpp)
 target_link_libraries(image_test PRIVATE diorama_image PkgConfig::STB)
 
+# The strict PNG decoder through the compiler's image stage and the diff tool; crafted files
+# get their CRCs and zlib streams from zlib.
+find_package(ZLIB REQUIRED)
+diorama_test(png_decode_test png_decode_test.cpp)
+target_link_libraries(png_decode_test PRIVATE diorama_png diorama_image diorama_diff ZLIB::ZLIB)
+add_dependencies(png_decode_test diorama-compile diorama-diff)
+
 diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp primitives_test.cpp)
 target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 
