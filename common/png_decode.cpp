@@ -67,9 +67,14 @@ bool update_info(png_structp png, png_infop info) {
   return true;
 }
 
-bool read_rows_and_end(png_structp png, png_bytepp rows, png_infop end) {
+bool read_rows(png_structp png, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_read_image(png, rows);
+  return true;
+}
+
+bool read_end(png_structp png, png_infop end) {
+  if (setjmp(png_jmpbuf(png))) return false;
   png_read_end(png, end);
   return true;
 }
@@ -188,20 +193,28 @@ Result<Rgba8, DecodeError> decode_rgba8(std::span<const std::uint8_t> bytes, con
   if (depth == 16 && options.sixteen_bit == SixteenBit::Refuse)
     return DecodeError{Failure::Unsupported, "the PNG has 16 bits per channel (" + describe(source) + ")"};
 
-  // Everything becomes RGBA8: expand palettes, low bit depths and tRNS, drop 16-bit low
-  // bytes, replicate grey, add opaque alpha where there is none.
-  if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(s.png);
-  if (colour == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(s.png);
-  if (source.transparency) png_set_tRNS_to_alpha(s.png);
-  if (depth == 16) png_set_strip_16(s.png);
-  if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(s.png);
-  if ((colour & PNG_COLOR_MASK_ALPHA) == 0 && !source.transparency) png_set_add_alpha(s.png, 0xFF, PNG_FILLER_AFTER);
+  // Everything becomes RGBA8: expand low bit depths and tRNS, drop 16-bit low bytes,
+  // replicate grey, add opaque alpha where there is none. Palettes are the exception: libpng
+  // checks indices only on rows still in palette form (png_do_read_transformations runs the
+  // check after its own palette expansion), so a palette image is read as 8-bit indices,
+  // each checked against the palette here, and expanded below.
+  const bool indexed = colour == PNG_COLOR_TYPE_PALETTE;
+  if (indexed) {
+    if (depth < 8) png_set_packing(s.png);
+  } else {
+    if (colour == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(s.png);
+    if (source.transparency) png_set_tRNS_to_alpha(s.png);
+    if (depth == 16) png_set_strip_16(s.png);
+    if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(s.png);
+    if ((colour & PNG_COLOR_MASK_ALPHA) == 0 && !source.transparency) png_set_add_alpha(s.png, 0xFF, PNG_FILLER_AFTER);
+  }
   (void)png_set_interlace_handling(s.png);
   if (!update_info(s.png, s.info) || ctx.warned) return malformed(ctx.message);
   const std::size_t row_bytes = std::size_t(w) * 4;
-  if (png_get_rowbytes(s.png, s.info) != row_bytes || png_get_channels(s.png, s.info) != 4 ||
+  const std::size_t read_bytes_per_row = indexed ? std::size_t(w) : row_bytes;
+  if (png_get_rowbytes(s.png, s.info) != read_bytes_per_row || png_get_channels(s.png, s.info) != (indexed ? 1 : 4) ||
       png_get_bit_depth(s.png, s.info) != 8)
-    return malformed("libpng did not expand the image to 8-bit RGBA (" + describe(source) + ")");
+    return malformed("libpng did not expand the image to 8 bits per sample (" + describe(source) + ")");
 
   Rgba8 out;
   out.width = w;
@@ -214,19 +227,34 @@ Result<Rgba8, DecodeError> decode_rgba8(std::span<const std::uint8_t> bytes, con
   } catch (const std::bad_alloc&) {
     return DecodeError{Failure::OutOfMemory, "the " + dims(w, h) + " image does not fit in memory"};
   }
+  // Palette indices land at the start of each RGBA row and are expanded in place.
   for (png_uint_32 y = 0; y < h; ++y) rows[y] = out.rgba.data() + std::size_t(y) * row_bytes;
 
-  const bool read = read_rows_and_end(s.png, rows.data(), s.end);
-  // libpng 1.6.39 compares its largest index with '>' the palette's length, so an index equal
-  // to the length passes its check; the index itself is compared here. It stays meaningful
-  // after an error: it is the largest index among the rows read so far.
-  if (colour == PNG_COLOR_TYPE_PALETTE) {
-    const int max_index = png_get_palette_max(s.png, s.info);
-    if (max_index >= entries)
-      return malformed("a pixel uses palette index " + std::to_string(max_index) + ", past the end of the " +
-                       std::to_string(entries) + "-entry palette");
+  if (!read_rows(s.png, rows.data()) || ctx.warned) return malformed(ctx.message);
+  if (indexed) {
+    png_bytep trans = nullptr;
+    int trans_count = 0;
+    if (source.transparency) png_get_tRNS(s.png, s.info, &trans, &trans_count, nullptr);
+    for (png_uint_32 y = 0; y < h; ++y) {
+      std::uint8_t* row = rows[y];
+      for (png_uint_32 x = 0; x < w; ++x) {
+        if (row[x] >= entries)
+          return malformed("a pixel uses palette index " + std::to_string(row[x]) + ", past the end of the " +
+                           std::to_string(entries) + "-entry palette (first at x " + std::to_string(x) + ", y " +
+                           std::to_string(y) + ")");
+      }
+      // Right to left: pixel x's four bytes start at 4x >= x, past every index not yet read.
+      for (png_uint_32 x = w; x-- > 0;) {
+        const int index = row[x];
+        std::uint8_t* px = row + std::size_t(x) * 4;
+        px[3] = index < trans_count ? trans[index] : 255;
+        px[2] = palette[index].blue;
+        px[1] = palette[index].green;
+        px[0] = palette[index].red;
+      }
+    }
   }
-  if (!read || ctx.warned) return malformed(ctx.message);
+  if (!read_end(s.png, s.end) || ctx.warned) return malformed(ctx.message);
   if (ctx.pos != ctx.size)
     return malformed(std::to_string(ctx.size - ctx.pos) +
                      " bytes after the IEND chunk, where a PNG ends (a damaged or concatenated file)");

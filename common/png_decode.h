@@ -9,8 +9,10 @@
 //     image, chunks after IEND's place, IDATs that are not consecutive), unknown critical chunks;
 //   - a bit depth not allowed for the colour type, unknown compression, filter or interlace
 //     methods, a bad filter type on a scanline;
-//   - a pixel whose palette index is past the end of the palette (libpng's check, then ours
-//     on libpng's largest index seen, so an index equal to the palette's length is caught too);
+//   - a pixel whose palette index is past the end of the palette. libpng checks indices only
+//     on rows it has not expanded itself (and 1.6.39 lets an index equal to the palette's
+//     length through), so palette images are read as indices, every one is checked here, and
+//     the palette and its tRNS alpha are applied here;
 //   - too little image data (the file or the IDAT data ends before the last row);
 //   - any byte after the IEND chunk: a PNG ends with IEND, and bytes after it are a damaged
 //     or concatenated file, not part of the picture;

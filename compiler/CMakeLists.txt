@@ -14,7 +14,7 @@ target_include_directories(diorama_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_base PUBLIC diorama_common PRIVATE diorama_warnings)
 
 add_library(diorama_image STATIC image.cpp)
-target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings PkgConfig::STB)
+target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png PkgConfig::STB)
 
 add_library(diorama_import STATIC
   import.cpp import_gltf.cpp gltf_validate.cpp gltf_validate_mesh.cpp gltf_validate_nodes.cpp

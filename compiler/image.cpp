@@ -1,5 +1,7 @@
-// Image decoding (through stb_image) and the baking steps the packer needs: mip chains and
-// equirectangular-to-cube resampling.
+// Image decoding and the baking steps the packer needs: mip chains and equirectangular-to-cube
+// resampling. PNG goes through the strict libpng decoder of common/png_decode.h (stb checks
+// neither CRCs nor palette indices, and fills pixels past a short palette from uninitialised
+// memory); JPEG still goes through stb_image, behind our own checks of its Huffman tables.
 //
 // Determinism: everything here is single-threaded, uses float/double arithmetic in a fixed
 // order and rounds to 8 bits explicitly (never through the FPU's rounding mode), so a pack's
@@ -21,6 +23,7 @@
 #include <numbers>
 #include <string>
 
+#include "common/png_decode.h"
 #include "pack/pack_format.h"
 
 namespace diorama {
@@ -219,6 +222,39 @@ std::uint8_t encode(float linear, bool srgb) {
   return to_unorm8(srgb ? double(linear_to_srgb(linear)) : double(linear));
 }
 
+// PNG through the strict decoder; its size limits are the same as ours, checked on the header
+// before any pixel memory exists.
+std::optional<Image> decode_png(std::span<const std::uint8_t> bytes, const ImageLimits& limits,
+                                const SourceLoc& at, const std::string& name, Diagnostics& diags) {
+  png::DecodeOptions options;
+  options.limits.max_edge = limits.max_edge;
+  options.limits.max_pixels = limits.max_pixels;
+  options.sixteen_bit = png::SixteenBit::KeepHighByte;  // textures are 8-bit; as stb did
+  auto decoded = png::decode_rgba8(bytes, options);
+  if (!decoded) {
+    const png::DecodeError& e = decoded.error();
+    switch (e.failure) {
+      case png::Failure::Limit:
+        diags.error(Code::ImageLimit, at, name + " " + e.reason);
+        break;
+      case png::Failure::OutOfMemory:
+        diags.error(Code::ImageLimit, at, name + " needs more memory to decode than is available (" + e.reason + ")");
+        break;
+      case png::Failure::NotPng:
+      case png::Failure::Unsupported:
+      case png::Failure::Malformed:
+        diags.error(Code::ImageMalformed, at, name + " is a damaged or invalid PNG file: " + e.reason);
+        break;
+    }
+    return std::nullopt;
+  }
+  Image image;
+  image.width = decoded->width;
+  image.height = decoded->height;
+  image.rgba = std::move(decoded->rgba);
+  return image;
+}
+
 bool well_formed(const Image& img) {
   return img.width > 0 && img.height > 0 &&
          img.rgba.size() == std::size_t(img.width) * img.height * 4;
@@ -260,6 +296,7 @@ std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const Ima
         return std::nullopt;
       }
     }
+    if (format == ImageFormat::Png) return decode_png(bytes, limits, at, name, diags);
     if (format == ImageFormat::Jpeg) {
       if (const std::string why = jpeg_huffman_damage(bytes); !why.empty()) {
         diags.error(Code::ImageMalformed, at, name + " is a damaged JPEG file: " + why);

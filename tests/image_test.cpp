@@ -417,6 +417,7 @@ void cap_address_space(std::uint64_t headroom) {
 // A valid 16384 x 16384 PNG of 7 MB whose pixels would take 1 GiB, decoded in a child process
 // whose address space can grow by only 256 MiB: refusing it by its header works there, and
 // trying to decode it (limits lifted) runs out of memory, which is what the refusal spares.
+// Running out of memory is E0402 (a limit of this machine), not E0401: the file is valid.
 TEST(DecodeImageDeathTest, RefusalNeedsNoPixelMemory) {
   if (kSanitized) GTEST_SKIP() << "sanitizers reserve address space; RLIMIT_AS would break them";
   const std::uint32_t edge = 16384;
@@ -431,7 +432,7 @@ TEST(DecodeImageDeathTest, RefusalNeedsNoPixelMemory) {
     std::_Exit(ok ? 0 : 1);
   };
   EXPECT_EXIT(run(ImageLimits{}, Code::ImageLimit), ::testing::ExitedWithCode(0), "");
-  EXPECT_EXIT(run(ImageLimits{.max_pixels = 1ull << 30, .max_edge = edge}, Code::ImageMalformed),
+  EXPECT_EXIT(run(ImageLimits{.max_pixels = 1ull << 30, .max_edge = edge}, Code::ImageLimit),
               ::testing::ExitedWithCode(0), "");
 }
 
