@@ -67,6 +67,15 @@ target_link_libraries(gl_context_test PRIVATE diorama_gl_context)
 diorama_test(player_options_test player_options_test.cpp tool_codes_test.cpp)
 target_link_libraries(player_options_test PRIVATE diorama_player diorama_diff PkgConfig::STB)
 
+# Atomic writes through the FileSystemCalls seam; clean stops on real signals (the real player,
+# so labelled gl, and the real compiler).
+diorama_test(atomic_write_test atomic_write_test.cpp)
+target_link_libraries(atomic_write_test PRIVATE diorama_common)
+
+diorama_test(interrupt_test interrupt_test.cpp LABELS gl)
+target_link_libraries(interrupt_test PRIVATE diorama_common diorama_diff)
+add_dependencies(interrupt_test diorama-play diorama-compile)
+
 diorama_test(golden_test golden_test.cpp LABELS gl)
 target_link_libraries(golden_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
 add_dependencies(golden_test diorama-play diorama-compile)

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <chrono>
+#include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -20,8 +22,14 @@
 
 #include "player/frame_output.h"
 #include "player/options.h"
+#include "player/run.h"
 #include "player/video.h"
 #include "test_util.h"
+
+#include <sys/mount.h>
+#include <sys/stat.h>
+
+#include <cstring>
 
 namespace {
 
@@ -168,12 +176,42 @@ TEST(PlayOptions, Video) {
   expect_usage({"s.pack", "--video", "out"}, "--video", "no extension");
 }
 
+TEST(PlayOptions, VideoFromATime) {
+  // --time with --video is where the video starts, not ignored; --duration says how long.
+  auto o = parse_ok({"s.pack", "--video", "v.mp4", "--time", "2"});
+  EXPECT_EQ(o.mode, Mode::Video);
+  EXPECT_EQ(o.time, 2.0);
+  EXPECT_FALSE(o.duration);
+  o = parse_ok({"s.pack", "--video", "v.mp4", "--time=2.5", "--duration", "0.5"});
+  EXPECT_EQ(o.time, 2.5);
+  EXPECT_EQ(o.duration, 0.5);
+  EXPECT_EQ(parse_ok({"s.pack", "--video", "v.mp4", "--duration=3"}).duration, 3.0);
+  for (const char* bad : {"0", "-1", "nan", "inf", "", "2s"}) {
+    expect_usage({"s.pack", "--video", "v.mp4", "--duration", bad}, "--duration", "> 0");
+  }
+  expect_usage({"s.pack", "--video", "v.mp4", "--frames", "0:3", "--duration", "1"}, "--duration", "--frames");
+  expect_usage({"s.pack", "-o", "a.png", "--duration", "1"}, "--duration", "needs --video");
+  expect_usage({"s.pack", "--duration", "1"}, "--duration", "needs --video");
+}
+
+TEST(PlayOptions, OutputsMustBePngFiles) {
+  // -o x.jpg used to write PNG bytes under a .jpg name.
+  expect_usage({"s.pack", "-o", "x.jpg"}, "-o", "expected an image file ending in .png (the player writes PNG only), got '.jpg'");
+  expect_usage({"s.pack", "-o", "x"}, "-o", "got no extension");
+  expect_usage({"s.pack", "-o", "x.png.bak"}, "-o", "got '.bak'");
+  expect_usage({"s.pack", "-o", "f_%04d.jpeg", "--frames", "0:3"}, "-o", "got '.jpeg'");
+  // The extension of the names a pattern gives, not of the pattern: here "f.png0".
+  expect_usage({"s.pack", "-o", "f.png%d", "--frames", "0:3"}, "-o", "'.png0'");
+  EXPECT_EQ(parse_ok({"s.pack", "-o", "X.PNG"}).output, "X.PNG");
+  EXPECT_EQ(parse_ok({"s.pack", "-o", "out/f_%04d.Png", "--frames", "0:3"}).mode, Mode::Sequence);
+}
+
 TEST(PlayOptions, ModeConflicts) {
   expect_usage({"s.pack", "-o", "a.png", "--video", "a.mp4"}, "--video", "cannot be combined");
   expect_usage({"s.pack", "-o", "f%d.png", "--frames", "0:3", "--time", "1"}, "--time", "--frames");
   expect_usage({"s.pack", "--video", "a.mp4", "--frames", "0:3", "--time", "1"}, "--time", "--frames");
   expect_usage({"s.pack", "--frames", "0:3"}, "--frames", "needs -o");
-  expect_usage({"s.pack", "--time", "1"}, "--time", "needs -o");
+  expect_usage({"s.pack", "--time", "1"}, "--time", "needs -o PATH or --video PATH");
   expect_usage({"s.pack", "-o", "a.png", "--fullscreen"}, "--fullscreen", "window only");
   expect_usage({"s.pack", "--video", "a.mp4", "--fullscreen"}, "--fullscreen", "window only");
   expect_usage({"s.pack", "-o", "a.png", "--quit-after", "3"}, "--quit-after", "window only");
@@ -273,10 +311,139 @@ TEST(PlayOptions, ValuesMayLookLikeFlags) {
 TEST(PlayOptions, UsageTextListsEveryFlagAndTheExitCodes) {
   const std::string text = usage_text();
   for (const char* flag : {"--backend", "--size", "--fullscreen", "--no-vsync", "--msaa", "--camera", "--time",
-                           "--frames", "-o, --output", "--video", "--quit-after", "--verbose", "-h, --help",
+                           "--frames", "--duration", "-o, --output", "--video", "--quit-after", "--verbose", "-h, --help",
                            "--version", "1280x720", "0  success", "1  failure", "2  bad command line"}) {
     EXPECT_NE(text.find(flag), std::string::npos) << flag;
   }
+}
+
+// --- the frames a run draws -----------------------------------------------------------------
+
+diorama::pack::SceneRecord scene_of(float duration, float fps) {
+  diorama::pack::SceneRecord s{};
+  s.duration = duration;
+  s.frame_rate = fps;
+  return s;
+}
+
+FrameSchedule schedule_ok(std::vector<std::string> args, const diorama::pack::SceneRecord& scene) {
+  auto r = schedule_frames(parse_ok(std::move(args)), scene);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : format_error(r.error()));
+  return r.ok() ? r.value() : FrameSchedule{};
+}
+
+TEST(Schedule, VideoWithoutATimeIsTheWholeScene) {
+  const auto s = schedule_ok({"s.pack", "--video", "v.mp4"}, scene_of(10, 30));
+  ASSERT_EQ(s.times.size(), 300u);
+  EXPECT_EQ(s.times.front(), 0.0);
+  EXPECT_DOUBLE_EQ(s.times.back(), 299.0 / 30.0);
+  EXPECT_EQ(s.video_fps, 30.0);
+}
+
+TEST(Schedule, VideoFromATimeRunsToTheLastFrame) {
+  // The same pictures as --frames 60:299.
+  const auto s = schedule_ok({"s.pack", "--video", "v.mp4", "--time", "2"}, scene_of(10, 30));
+  ASSERT_EQ(s.times.size(), 240u);
+  EXPECT_EQ(s.times.front(), 2.0);
+  EXPECT_DOUBLE_EQ(s.times[1], 2.0 + 1.0 / 30.0);
+  EXPECT_DOUBLE_EQ(s.times.back(), 299.0 / 30.0);
+  EXPECT_EQ(s.video_fps, 30.0);
+  // A time between frames starts there: 9.98 s is after frame 299 (9.9667 s).
+  auto r = schedule_frames(parse_ok({"s.pack", "--video", "v.mp4", "--time", "9.98"}), scene_of(10, 30));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, PlayCode::Usage);
+  EXPECT_EQ(r.error().where, "--time");
+  EXPECT_NE(r.error().message.find("after the scene's last frame"), std::string::npos) << r.error().message;
+  // On the last frame exactly: one frame; 0.1 * 30 rounds above 3 and still gets frame 3.
+  EXPECT_EQ(schedule_ok({"s.pack", "--video", "v.mp4", "--time", "9.966666666666667"}, scene_of(10, 30)).times.size(), 1u);
+  EXPECT_EQ(schedule_ok({"s.pack", "--video", "v.mp4", "--time", "0.1"}, scene_of(10, 30)).times.size(), 297u);
+}
+
+TEST(Schedule, VideoWithADuration) {
+  const auto s = schedule_ok({"s.pack", "--video", "v.mp4", "--time", "2", "--duration", "0.5"}, scene_of(10, 30));
+  ASSERT_EQ(s.times.size(), 15u);
+  EXPECT_EQ(s.times.front(), 2.0);
+  // Past the scene's end is allowed with a duration (the animators say what happens there).
+  EXPECT_EQ(schedule_ok({"s.pack", "--video", "v.mp4", "--time", "20", "--duration", "1"}, scene_of(10, 30)).times.size(),
+            30u);
+  // At least one frame however short.
+  EXPECT_EQ(schedule_ok({"s.pack", "--video", "v.mp4", "--duration", "0.001"}, scene_of(10, 30)).times.size(), 1u);
+  auto r = schedule_frames(parse_ok({"s.pack", "--video", "v.mp4", "--duration", "100000"}), scene_of(10, 30));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().where, "--duration");
+  EXPECT_NE(r.error().message.find("at most 1000000 frames"), std::string::npos) << r.error().message;
+}
+
+TEST(Schedule, FramesAndStillFrames) {
+  auto s = schedule_ok({"s.pack", "--video", "v.mp4", "--frames", "3:9:3"}, scene_of(10, 30));
+  EXPECT_EQ(s.frames, (std::vector<std::int64_t>{3, 6, 9}));
+  EXPECT_DOUBLE_EQ(s.times[1], 6.0 / 30.0);
+  EXPECT_EQ(s.video_fps, 10.0);
+  s = schedule_ok({"s.pack", "-o", "a.png", "--time", "1.5"}, scene_of(10, 30));
+  EXPECT_EQ(s.times, std::vector<double>{1.5});
+}
+
+// --- outputs checked before anything is drawn --------------------------------------------
+
+Status outputs(std::vector<std::string> args) { return check_outputs(parse_ok(std::move(args))); }
+
+void expect_output_error(const Status& s, PlayCode code, const std::string& where, const std::string& fragment) {
+  ASSERT_FALSE(s.ok()) << "accepted " << where;
+  EXPECT_EQ(s.error().code, code) << format_error(s.error());
+  EXPECT_EQ(s.error().where, where) << format_error(s.error());
+  EXPECT_NE(s.error().message.find(fragment), std::string::npos) << format_error(s.error());
+}
+
+TEST(CheckOutputs, FoldersMustExistAndBeFolders) {
+  TempDir tmp;
+  const std::string pack = tmp.write("s.pack", "pack bytes").string();
+  EXPECT_TRUE(outputs({pack, "-o", (tmp / "a.png").string()}).ok());
+  const std::string missing = (tmp / "no" / "a.png").string();
+  expect_output_error(outputs({pack, "-o", missing}), PlayCode::Output, missing,
+                      "the folder '" + (tmp / "no").string() + "' does not exist");
+  const std::string under_file = (tmp / "s.pack" / "a.png").string();
+  expect_output_error(outputs({pack, "-o", under_file}), PlayCode::Output, under_file, "is not a folder");
+  fs::create_directory(tmp / "taken.png");
+  expect_output_error(outputs({pack, "-o", (tmp / "taken.png").string()}), PlayCode::Output,
+                      (tmp / "taken.png").string(), "is a folder");
+  const std::string video = (tmp / "nodir" / "v.mp4").string();
+  expect_output_error(outputs({pack, "--video", video}), PlayCode::Output, video, "does not exist");
+  // A pattern whose field is in a folder's name: each frame's folder is checked.
+  fs::create_directory(tmp / "d1");
+  const std::string pattern = (tmp / "d%d" / "f.png").string();
+  EXPECT_TRUE(outputs({pack, "-o", pattern, "--frames", "1:1"}).ok());
+  expect_output_error(outputs({pack, "-o", pattern, "--frames", "1:2"}), PlayCode::Output,
+                      (tmp / "d2" / "f.png").string(), "does not exist");
+}
+
+TEST(CheckOutputs, AnOutputThatIsThePackIsRefusedByAnyName) {
+  TempDir tmp;
+  const fs::path pack = tmp.write("scene.pack", "pack bytes");
+  // Not by name: the same file reached through a symbolic link and a hard link, both ending
+  // in .png, and the pack's own name through another spelling of its folder.
+  fs::create_symlink(pack, tmp / "link.png");
+  fs::create_hard_link(pack, tmp / "hard.png");
+  fs::create_symlink(pack, tmp / "v.mp4");
+  for (const fs::path& out : {tmp / "link.png", tmp / "hard.png", tmp / "." / "hard.png"}) {
+    expect_output_error(outputs({pack.string(), "-o", out.string()}), PlayCode::OutputIsPack, out.string(),
+                        "is the pack being played");
+  }
+  expect_output_error(outputs({pack.string(), "--video", (tmp / "v.mp4").string()}), PlayCode::OutputIsPack,
+                      (tmp / "v.mp4").string(), "writing it would destroy the pack");
+  // Frame 7 of a sequence is the pack.
+  fs::create_hard_link(pack, tmp / "f_0007.png");
+  const std::string pattern = (tmp / "f_%04d.png").string();
+  EXPECT_TRUE(outputs({pack.string(), "-o", pattern, "--frames", "0:6"}).ok());
+  expect_output_error(outputs({pack.string(), "-o", pattern, "--frames", "0:9"}), PlayCode::OutputIsPack,
+                      (tmp / "f_0007.png").string(), "is the pack");
+  // Another file, and one that does not exist yet, are fine; so is a missing pack (its error
+  // comes when it is read).
+  tmp.write("other.png", "x");
+  EXPECT_TRUE(outputs({pack.string(), "-o", (tmp / "other.png").string()}).ok());
+  EXPECT_TRUE(outputs({pack.string(), "-o", (tmp / "new.png").string()}).ok());
+  EXPECT_TRUE(outputs({(tmp / "missing.pack").string(), "-o", (tmp / "new.png").string()}).ok());
+  EXPECT_EQ(exit_status(PlayCode::OutputIsPack), 2);
+  EXPECT_EQ(diorama::testing::read_bytes(pack), std::vector<std::uint8_t>({'p', 'a', 'c', 'k', ' ', 'b', 'y', 't', 'e', 's'}));
 }
 
 // --- PNG output ----------------------------------------------------------------------------
@@ -665,6 +832,96 @@ TEST(Video, DyingFfmpegDoesNotRaiseSigpipe) {
   EXPECT_EQ(sigismember(&pending, SIGPIPE), 0);
   w.value().reset();
   expect_only(tmp.path(), {"fake-ffmpeg"});
+}
+
+// A fake ffmpeg that reads its input, writes `bytes` (printf escapes) to its output (the last
+// argument, after "file:") and exits with `status`.
+fs::path fake_writer(const TempDir& tmp, const std::string& bytes, int status) {
+  const auto fake = tmp.write("fake-ffmpeg", "#!/bin/sh\ncat >/dev/null\nfor last; do :; done\nprintf '" + bytes +
+                                                 "' > \"${last#file:}\"\necho 'wrote some' >&2\nexit " +
+                                                 std::to_string(status) + "\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  return fake;
+}
+
+TEST(Video, ATruncatedMp4IsAnErrorEvenWhenFfmpegExits0) {
+  // An ftyp box and the start of an mdat box that claims more bytes than there are: what a
+  // full disk leaves. ffmpeg's exit status alone is not trusted.
+  TempDir tmp;
+  const auto fake = fake_writer(tmp, "\\0\\0\\0\\020ftypisom\\0\\0\\2\\0\\0\\1\\0\\0mdatxxxx", 0);
+  const auto path = tmp.write("out.mp4", "old video");
+  auto s = encode(path.string(), 8, 8, 2, fake.string());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, PlayCode::Video);
+  EXPECT_NE(s.error().message.find("ffmpeg exited 0 but the video is truncated in its 'mdat' box"), std::string::npos)
+      << s.error().message;
+  EXPECT_EQ(diorama::testing::read_bytes(path), std::vector<std::uint8_t>({'o', 'l', 'd', ' ', 'v', 'i', 'd', 'e', 'o'}));
+  expect_only(tmp.path(), {"fake-ffmpeg", "out.mp4"});
+  // Complete boxes but no index.
+  const auto no_moov = fake_writer(tmp, "\\0\\0\\0\\020ftypisom\\0\\0\\2\\0\\0\\0\\0\\010mdat", 0);
+  s = encode((tmp / "b.mp4").string(), 8, 8, 2, no_moov.string());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("no index ('moov' box)"), std::string::npos) << s.error().message;
+  // Half a file and status 1.
+  const auto half = fake_writer(tmp, "\\0\\0\\0\\020ftyp", 1);
+  s = encode((tmp / "c.mp4").string(), 8, 8, 2, half.string());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("ffmpeg exited with status 1"), std::string::npos) << s.error().message;
+  expect_only(tmp.path(), {"fake-ffmpeg", "out.mp4"});
+}
+
+TEST(Video, AWellFormedFileFromAFakeFfmpegIsAccepted) {
+  // The check is of the container's framing, not of ffmpeg: the smallest framing that passes.
+  TempDir tmp;
+  const auto fake = fake_writer(tmp, "\\0\\0\\0\\010ftyp\\0\\0\\0\\010moov", 0);
+  const auto path = tmp / "ok.mp4";
+  auto s = encode(path.string(), 8, 8, 2, fake.string());
+  ASSERT_TRUE(s.ok()) << format_error(s.error());
+  EXPECT_EQ(fs::file_size(path), 16u);
+  const auto mkv = fake_writer(tmp, "\\032\\105\\337\\243rest", 0);
+  ASSERT_TRUE(encode((tmp / "ok.mkv").string(), 8, 8, 2, mkv.string()).ok());
+  const auto not_mkv = fake_writer(tmp, "RIFFrest", 0);
+  s = encode((tmp / "bad.webm").string(), 8, 8, 2, not_mkv.string());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("Matroska header"), std::string::npos) << s.error().message;
+  expect_only(tmp.path(), {"fake-ffmpeg", "ok.mkv", "ok.mp4"});
+}
+
+TEST(Video, AFullFileSystemIsAnErrorAndLeavesNothing) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  TempDir tmp;
+  const auto mnt = tmp / "tiny";
+  fs::create_directory(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0) {
+    GTEST_SKIP() << "cannot mount a 64 KiB tmpfs to fill (" << std::strerror(errno)
+                 << "); ATruncatedMp4IsAnErrorEvenWhenFfmpegExits0 covers the check";
+  }
+  // Noise does not compress: 20 frames of 256x256 are far more than 64 KiB of H.264.
+  auto writer = VideoWriter::open((mnt / "v.mp4").string(), 256, 256, 24.0);
+  Status s = writer.ok() ? Status(Ok{}) : Status(writer.error());
+  for (int n = 0; n < 20 && s.ok(); ++n) s = (*writer)->write(noisy_frame(256, 256, static_cast<std::uint32_t>(n)));
+  if (s.ok()) s = (*writer)->finish();
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(mnt)) names.push_back(e.path().filename().string());
+  if (writer.ok()) writer.value().reset();
+  ::umount2(mnt.c_str(), MNT_DETACH);
+  ASSERT_FALSE(s.ok());
+  EXPECT_TRUE(s.error().code == PlayCode::Video || s.error().code == PlayCode::Output) << format_error(s.error());
+  EXPECT_NE(s.error().message.find("No space left on device"), std::string::npos) << s.error().message;
+  EXPECT_EQ(names, std::vector<std::string>{});
+}
+
+TEST(Video, NothingIsNamedWhileEncoding) {
+  // The video is an unnamed file until finish(): a kill at any moment leaves nothing.
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  TempDir tmp;
+  auto w = VideoWriter::open((tmp / "v.mp4").string(), 16, 16, 30.0);
+  ASSERT_TRUE(w.ok()) << format_error(w.error());
+  for (int n = 0; n < 5; ++n) ASSERT_TRUE((*w)->write(video_frame(16, 16, n)).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // ffmpeg has opened its output by now
+  expect_only(tmp.path(), {});
+  ASSERT_TRUE((*w)->finish().ok());
+  expect_only(tmp.path(), {"v.mp4"});
 }
 
 TEST(Video, AbandonedWriterRemovesItsTemporaryFile) {
