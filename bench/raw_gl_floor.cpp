@@ -191,13 +191,15 @@ Error compile_program(const GladGLContext& gl, std::string_view vertex, std::str
 // The uniforms that change between draws.
 struct DrawLocations {
   GLint model, normal_matrix, diffuse, specular, shininess, reflectivity, has_diffuse_texture;
+  GLint emissive, uv_row0, uv_row1;
 };
 
 DrawLocations draw_locations(const GladGLContext& gl, GLuint p) {
   return {gl.GetUniformLocation(p, "u_model"),    gl.GetUniformLocation(p, "u_normal_matrix"),
           gl.GetUniformLocation(p, "u_diffuse"),  gl.GetUniformLocation(p, "u_specular"),
           gl.GetUniformLocation(p, "u_shininess"), gl.GetUniformLocation(p, "u_reflectivity"),
-          gl.GetUniformLocation(p, "u_has_diffuse_texture")};
+          gl.GetUniformLocation(p, "u_has_diffuse_texture"), gl.GetUniformLocation(p, "u_emissive"),
+          gl.GetUniformLocation(p, "u_uv_row0"), gl.GetUniformLocation(p, "u_uv_row1")};
 }
 
 // The uniforms that are the same for every draw of a shading program; `p` must be in use.
@@ -354,6 +356,7 @@ int main(int argc, char** argv) {
   std::array<bool, pack::kShadingCount> used{};
   for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
     for (std::uint32_t e = 0; e < v.entities.size(); ++e) {
+      if (v.entities[e].model == pack::kNone) continue;  // a pivot, as in the player
       const pack::ModelRecord& model = v.models[v.entities[e].model];
       for (std::uint32_t k = 0; k < model.part_count; ++k) {
         const pack::PartRecord& part = v.parts[model.first_part + k];
@@ -455,6 +458,9 @@ int main(int argc, char** argv) {
       gl.Uniform1f(loc.shininess, m.shininess);
       gl.Uniform1f(loc.reflectivity, m.reflectivity);
       gl.Uniform1i(loc.has_diffuse_texture, textured ? 1 : 0);
+      gl.Uniform3fv(loc.emissive, 1, m.emissive.data());
+      gl.Uniform3fv(loc.uv_row0, 1, m.uv_transform.data());
+      gl.Uniform3fv(loc.uv_row1, 1, m.uv_transform.data() + 3);
       const GLuint texture = textured ? textures[m.diffuse_texture] : 0;
       if (texture != bound_texture) {
         gl.BindTexture(GL_TEXTURE_2D, texture);

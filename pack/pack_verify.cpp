@@ -275,6 +275,13 @@ class Verifier {
         !index<R>(i, tex, "diffuse_texture", m.diffuse_texture, v_.textures.size(), "textures", true)) {
       return false;
     }
+    // Emission adds light; a negative one would subtract it, which no scene can ask for.
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (!(m.emissive[k] >= 0)) {
+        return fail<R>(i, offsetof(R, emissive) + 4 * k, "emissive[", k, "] is ", m.emissive[k],
+                       "; expected 0 or more (linear radiance)");
+      }
+    }
     if (m.diffuse_texture == kNone ||
         v_.textures[m.diffuse_texture].kind == static_cast<std::uint32_t>(TextureKind::Texture2D)) {
       return true;
@@ -401,7 +408,8 @@ class Verifier {
       return fail<R>(i, offsetof(R, parent), "parent is ", e.parent,
                      "; expected an entity before this one (below ", i, ") or none (", hex(kNone), ")");
     }
-    return index<R>(i, offsetof(R, model), "model", e.model, v_.models.size(), "models") &&
+    // A model of none is a pivot or group: posed, parent to others, drawn as nothing.
+    return index<R>(i, offsetof(R, model), "model", e.model, v_.models.size(), "models", true) &&
            index<R>(i, offsetof(R, material), "material", e.material, v_.materials.size(),
                     "materials", true) &&
            known<R>(i, offsetof(R, rotation_mode), "rotation_mode", e.rotation_mode, 2, "RotationMode") &&

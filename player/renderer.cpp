@@ -73,7 +73,8 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
     shading_uniforms_.push_back(ShadingUniforms{
         p.uniform("u_view_projection"), p.uniform("u_eye"), p.uniform("u_model"), p.uniform("u_normal_matrix"),
         p.uniform("u_diffuse"), p.uniform("u_specular"), p.uniform("u_shininess"), p.uniform("u_reflectivity"),
-        p.uniform("u_has_diffuse_texture")});
+        p.uniform("u_has_diffuse_texture"), p.uniform("u_emissive"), p.uniform("u_uv_row0"),
+        p.uniform("u_uv_row1")});
   }
   sky_inverse_view_projection_ = sky_.uniform("u_inverse_view_projection");
   set_constant_uniforms();
@@ -81,6 +82,7 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
   for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
     for (std::uint32_t e = 0; e < pack_.entities.size(); ++e) {
       const pack::EntityRecord& entity = pack_.entities[e];
+      if (entity.model == pack::kNone) continue;  // a pivot: posed for its children, not drawn
       const pack::ModelRecord& model = pack_.models[entity.model];
       for (std::uint32_t k = 0; k < model.part_count; ++k) {
         const pack::PartRecord& part = pack_.parts[model.first_part + k];
@@ -125,6 +127,9 @@ void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord
   gl_.Uniform3fv(u.specular, 1, m.specular.data());
   gl_.Uniform1f(u.shininess, m.shininess);
   gl_.Uniform1f(u.reflectivity, m.reflectivity);
+  gl_.Uniform3fv(u.emissive, 1, m.emissive.data());
+  gl_.Uniform3fv(u.uv_row0, 1, m.uv_transform.data());
+  gl_.Uniform3fv(u.uv_row1, 1, m.uv_transform.data() + 3);
   const bool textured = m.diffuse_texture != pack::kNone;
   gl_.Uniform1i(u.has_diffuse_texture, textured ? 1 : 0);
   gl_.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);

@@ -1,5 +1,6 @@
 // Draws a verified pack at a scene time: sky, then every entity's parts with its material's
-// shading model. The renderer sees only the GL function table and the pack; it does not know
+// shading model. An entity without a model (a pivot or group) is posed, so its children follow
+// it, and draws nothing. The renderer sees only the GL function table and the pack; it does not know
 // which context backend it runs on, or whether the image goes to a window or a file.
 #pragma once
 
@@ -51,6 +52,7 @@ class Renderer {
   struct ShadingUniforms {
     GLint view_projection, eye, model, normal_matrix;
     GLint diffuse, specular, shininess, reflectivity, has_diffuse_texture;
+    GLint emissive, uv_row0, uv_row1;
   };
   // One part of one entity, with what the pack says it is drawn with. The list is fixed by the
   // pack, so it is built once, sorted by shading model (few program switches) and in pack order

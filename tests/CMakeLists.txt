@@ -81,7 +81,7 @@ target_link_libraries(golden_test PRIVATE diorama_diff nlohmann_json::nlohmann_j
 add_dependencies(golden_test diorama-play diorama-compile)
 
 diorama_test(player_render_test player_render_test.cpp shading_test.cpp LABELS gl)
-target_link_libraries(player_render_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
+target_link_libraries(player_render_test PRIVATE diorama_diff diorama_pack nlohmann_json::nlohmann_json)
 add_dependencies(player_render_test diorama-play diorama-compile)
 
 # The GLFW backend needs a display: run its tests once more under a virtual X server when

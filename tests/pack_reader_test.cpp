@@ -99,11 +99,16 @@ TEST(PackReader, RejectsWrongMagic) {
 
 TEST(PackReader, RejectsUnknownMajorVersion) {
   Bytes b = write_pack(make_contents());
-  put_le(b, 8, 2, 2);
+  put_le(b, 8, 3, 2);
   refix_checksum(b);
   const ReadFailure f = expect_refused(b, ReadError::UnsupportedVersion);
-  EXPECT_EQ(f.message, "pack version 2.0 is not supported by this reader (reads version 1.x)");
+  EXPECT_EQ(f.message, "pack version 3.0 is not supported by this reader (reads version 2.x)");
   EXPECT_EQ(f.offset, 8u);
+  // A version 1 pack's materials are 40 bytes shorter: read as version 2 they would be garbage.
+  put_le(b, 8, 1, 2);
+  refix_checksum(b);
+  EXPECT_EQ(expect_refused(b, ReadError::UnsupportedVersion).message,
+            "pack version 1.0 is not supported by this reader (reads version 2.x)");
   put_le(b, 8, 0, 2);
   put_le(b, 10, 7, 2);
   refix_checksum(b);
@@ -254,10 +259,12 @@ TEST(PackReader, RejectsInvalidRecords) {
   };
   const Case cases[] = {
       // references
-      {"entity 2 \"hand\": model is 2; expected an index below 2 (the pack has 2 models)",
+      {"entity 2 \"hand\": model is 2; expected an index below 2 or none (0xffffffff) (the pack has 2 models)",
        [](auto& c) { c.entities[2].model = 2; }},
-      {"model is none", [](auto& c) { c.entities[0].model = kNone; }},
-      {"material is 3", [](auto& c) { c.entities[1].material = 3; }},
+      {"entity 3 \"ground\": model is 4294967294; expected an index below 2 or none (0xffffffff) (the pack has 2 models)",
+       [](auto& c) { c.entities[3].model = kNone - 1; }},  // only kNone itself means no model
+      {"entity 1 \"arm\": material is 4; expected an index below 4 or none (0xffffffff) (the pack has 4 materials)",
+       [](auto& c) { c.entities[1].material = 4; }},
       {"parent is 2; expected an entity before this one", [](auto& c) { c.entities[1].parent = 2; }},
       {"entity 2 \"hand\": parent is 2", [](auto& c) { c.entities[2].parent = 2; }},  // itself
       {"entity 0 \"root\": parent is 2", [](auto& c) { c.entities[0].parent = 2; }},  // a cycle
@@ -265,7 +272,7 @@ TEST(PackReader, RejectsInvalidRecords) {
       {"animators [4294967294, 4294967298)",
        [](auto& c) { c.entities[2].first_animator = 0xFFFFFFFE; c.entities[2].animator_count = 4; }},
       {"part 1: mesh is 5", [](auto& c) { c.parts[1].mesh = 5; }},
-      {"part 1: material is 3", [](auto& c) { c.parts[1].material = 3; }},
+      {"part 1: material is 4", [](auto& c) { c.parts[1].material = 4; }},
       {"parts [1, 4)", [](auto& c) { c.models[1].part_count = 3; }},
       {"diffuse_texture is 2", [](auto& c) { c.materials[1].diffuse_texture = 2; }},
       {"not a 2D texture", [](auto& c) { c.materials[1].diffuse_texture = 1; }},
@@ -309,6 +316,16 @@ TEST(PackReader, RejectsInvalidRecords) {
       {"near_plane is 0", [](auto& c) { c.cameras[0].near_plane = 0; }},
       {"far_plane is 0.1", [](auto& c) { c.cameras[0].far_plane = 0.1f; }},
       {"yfov_degrees is 180", [](auto& c) { c.cameras[0].yfov_degrees = 180; }},
+      {"material 1 \"checkered\": emissive[1] is -0.5; expected 0 or more",
+       [](auto& c) { c.materials[1].emissive[1] = -0.5f; }},
+      {"material 0 \"matte\": emissive[2] is -1e-30",
+       [](auto& c) { c.materials[0].emissive[2] = -1e-30f; }},  // no tolerance below zero
+      {"material 3 \"lamp\": emissive[0] is nan; expected a finite number",
+       [](auto& c) { c.materials[3].emissive[0] = kNaN; }},
+      {"material 2 \"mirror\": emissive[1] is inf", [](auto& c) { c.materials[2].emissive[1] = kInf; }},
+      {"material 1 \"checkered\": uv_transform[5] is nan; expected a finite number",
+       [](auto& c) { c.materials[1].uv_transform[5] = kNaN; }},
+      {"material 0 \"matte\": uv_transform[0] is -inf", [](auto& c) { c.materials[0].uv_transform[0] = -kInf; }},
       // textures
       {"faces is 1; expected 6", [](auto& c) { c.textures[1].faces = 1; }},
       {"mip_count is 4; expected 1 to 3", [](auto& c) { c.textures[0].mip_count = 4; }},
@@ -333,6 +350,17 @@ TEST(PackReader, ReportsTheOffsetOfTheBadField) {
   Bytes b = write_pack(c);
   EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset,
             section_offset(b, SectionKind::Entities) + 3 * sizeof(EntityRecord) + offsetof(EntityRecord, model));
+
+  // The material fields of version 2, at the element that is wrong (offsets 48 and 64 as
+  // documented, written here as numbers so a layout change cannot move both sides at once).
+  c = make_contents();
+  c.materials[2].emissive[2] = -2;
+  b = write_pack(c);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 2 * 88 + 48 + 8);
+  c = make_contents();
+  c.materials[1].uv_transform[4] = std::numeric_limits<float>::infinity();
+  b = write_pack(c);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 1 * 88 + 64 + 16);
 
   // The same kind of damage made to the file's bytes, checksum re-fixed.
   b = write_pack(make_contents());
@@ -364,6 +392,26 @@ TEST(PackReader, ChecksIndicesSharedBetweenMeshesAgainstEachMesh) {
   const Bytes b = write_pack(c);  // the view refers into it
   const ReadResult r = read_pack(b);
   EXPECT_FALSE(failure_of(r)) << describe(r);
+}
+
+// What version 2 added, at values other than the neutral ones: glowing and unlit materials, a
+// transformed texture, entities without a model at the root and under a parent.
+TEST(PackReader, AcceptsVersion2MaterialsAndModelLessEntities) {
+  PackContents c = make_contents();
+  c.materials[0].emissive = {0, 0, 0};  // zero is allowed, also as -0
+  c.materials[0].emissive[1] = -0.0f;
+  c.materials[2].shading = u(Shading::Unlit);
+  c.materials[2].uv_transform = {0, -1, 1, 1, 0, 0};  // a quarter turn: any finite values
+  c.entities[2].model = kNone;  // a model-less child of a model-less root's child
+  c.entities[3].model = kNone;
+  const Bytes b = write_pack(c);
+  const ReadResult r = read_pack(b);
+  ASSERT_FALSE(failure_of(r)) << describe(r);
+  const PackView& v = std::get<PackView>(r);
+  expect_drawable(v);
+  EXPECT_EQ(v.entities[0].model, kNone);
+  EXPECT_EQ(v.entities[2].model, kNone);
+  EXPECT_EQ(v.materials[3].shading, u(Shading::Unlit));
 }
 
 TEST(PackReader, AcceptsEmptyRangesAndUnusedFields) {

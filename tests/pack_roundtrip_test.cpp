@@ -1,5 +1,5 @@
 // The pack writer and the reader's acceptance: byte layout, determinism, round trip of every
-// record and blob, the version 1.0 golden file, and newer minor versions.
+// record and blob, the version 2.0 golden file, and newer minor versions.
 #include <gtest/gtest.h>
 
 #include <xxhash.h>
@@ -60,7 +60,7 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get64(b, kChecksumAt), compute_checksum(b.data(), b.size()));
 
   const std::array<std::pair<const char*, std::uint32_t>, 15> order = {{
-      {"STRS", 1}, {"SCNE", 104}, {"CAMS", 56}, {"LGHT", 80}, {"TEXR", 64}, {"MATL", 48},
+      {"STRS", 1}, {"SCNE", 104}, {"CAMS", 56}, {"LGHT", 80}, {"TEXR", 64}, {"MATL", 88},
       {"MESH", 56}, {"MODL", 48}, {"PART", 72}, {"ENTS", 88}, {"ANIM", 72}, {"KEYS", 20},
       {"VTXS", 1}, {"IDXS", 1}, {"TEXD", 1}}};
   std::uint64_t end = kHeaderSize + 15 * kEntrySize;
@@ -89,6 +89,13 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   const std::uint64_t ents = section_offset(b, SectionKind::Entities);
   EXPECT_EQ(get32(b, ents + 2 * 88 + 8), 1u);  // entities[2].parent
   EXPECT_EQ(get32(b, ents + 0 * 88 + 56 + 12), std::bit_cast<std::uint32_t>(0.9238795f));  // rotation.w
+  EXPECT_EQ(get32(b, ents + 0 * 88 + 12), kNone);  // entities[0].model: a pivot
+  const std::uint64_t mats = section_offset(b, SectionKind::Materials);
+  EXPECT_EQ(get32(b, mats + 3 * 88 + 8), 4u);  // materials[3].shading: Unlit
+  EXPECT_EQ(get32(b, mats + 1 * 88 + 48 + 4), std::bit_cast<std::uint32_t>(0.5f));   // emissive.g
+  EXPECT_EQ(get32(b, mats + 1 * 88 + 60), 0u);                                       // pad0
+  EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 8), std::bit_cast<std::uint32_t>(0.25f));  // uv_transform[2]
+  EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 20), std::bit_cast<std::uint32_t>(-0.5f)); // uv_transform[5]
   const std::uint64_t anims = section_offset(b, SectionKind::Animators);
   EXPECT_EQ(get32(b, anims + 2 * 72 + 48 + 4), 3u);  // animators[2].track_first[Rotate]
   const std::uint64_t strs = section_offset(b, SectionKind::Strings);
@@ -105,6 +112,7 @@ TEST(PackWriter, OutputIsDeterministicAndPaddingIsZeroed) {
   dirty.cameras[0].pad = {1, 2};
   dirty.meshes[1].pad1 = 7;
   dirty.entities[3].pad0 = 9;
+  dirty.materials[1].pad0 = 0xFFFFFFFF;
   EXPECT_EQ(write_pack(dirty), first);
 }
 
@@ -155,6 +163,12 @@ TEST(PackReader, RoundTripsEveryRecordAndBlob) {
   EXPECT_LE(v.texel_data.data() + v.texel_data.size(), b.data() + b.size());
   EXPECT_EQ(v.str(v.cameras[1].name), "close-up");
   EXPECT_EQ(v.str(v.entities[2].name), "hand");
+  // The version 2 fields at values other than their neutral ones (expect_same_records compares
+  // bytes; these say which values those are).
+  EXPECT_EQ(v.entities[0].model, kNone);
+  EXPECT_EQ(v.materials[3].shading, u(Shading::Unlit));
+  EXPECT_EQ(v.materials[1].emissive, (std::array<float, 3>{0.25f, 0.5f, 1.5f}));
+  EXPECT_EQ(v.materials[1].uv_transform, (std::array<float, 6>{2, 0, 0.25f, 0, 3, -0.5f}));
   ASSERT_EQ(v.sections.size(), 15u);
   EXPECT_EQ(v.sections[0].kind, u(SectionKind::Strings));
   EXPECT_EQ(v.sections[14].kind, u(SectionKind::TexelData));
@@ -170,16 +184,21 @@ TEST(PackReader, ReadsFromAnUnalignedBuffer) {
   EXPECT_TRUE(same(std::get<PackView>(r).meshes[1], make_contents().meshes[1]));
 }
 
-// A version 1.0 pack kept as bytes: the writer's output may change only on purpose, and every
-// later reader of major version 1 must still accept it. On a mismatch the new bytes are left in
-// the working folder for review; copy them over the golden file only with a format change.
-TEST(PackFormat, MatchesTheVersion1GoldenBlob) {
-  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v1.0.pack";
+Bytes read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  EXPECT_TRUE(in.good()) << path;
+  return Bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A version 2.0 pack kept as bytes: the writer's output may change only on purpose, and every
+// later reader of major version 2 must still accept it. On a mismatch the new bytes are left in
+// the working folder for review; copy them over the golden file only with a format change.
+TEST(PackFormat, MatchesTheVersion2GoldenBlob) {
+  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v2.0.pack";
+  const Bytes golden = read_bytes(path);
   const Bytes written = write_pack(make_contents());
   if (golden != written) {
-    std::ofstream("demo-v1.0.actual.pack", std::ios::binary)
+    std::ofstream("demo-v2.0.actual.pack", std::ios::binary)
         .write(reinterpret_cast<const char*>(written.data()), std::streamsize(written.size()));
     const auto diff = std::mismatch(golden.begin(), golden.end(), written.begin(), written.end());
     ADD_FAILURE() << path << " (" << golden.size() << " bytes) differs from the writer's "
@@ -188,6 +207,20 @@ TEST(PackFormat, MatchesTheVersion1GoldenBlob) {
   const ReadResult r = read_pack(golden);
   ASSERT_FALSE(failure_of(r)) << describe(r);
   expect_same_records(std::get<PackView>(r).animators, make_contents().animators, "animator");
+  expect_same_records(std::get<PackView>(r).materials, make_contents().materials, "material");
+}
+
+// The last version 1.0 golden, kept to show that a pack from an older compiler is refused by
+// name and version (recompile it), not misread: its materials are 48 bytes, not 88.
+TEST(PackFormat, RefusesTheVersion1GoldenBlobByVersion) {
+  const Bytes old = read_bytes(DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v1.0.pack");
+  ASSERT_GT(old.size(), 64u);
+  const ReadResult r = read_pack(old);
+  const ReadFailure* f = failure_of(r);
+  ASSERT_NE(f, nullptr) << "a version 1.0 pack was accepted";
+  EXPECT_EQ(f->code, ReadError::UnsupportedVersion);
+  EXPECT_EQ(f->offset, 8u);
+  EXPECT_EQ(f->message, "pack version 1.0 is not supported by this reader (reads version 2.x)");
 }
 
 TEST(PackReader, AcceptsNewerMinorVersionAndSkipsItsUnknownSections) {

@@ -109,13 +109,17 @@ inline PackContents make_contents() {
   };
   c.texel_data.resize(48 + c.textures[1].data_size);
   for (std::size_t i = 0; i < c.texel_data.size(); ++i) c.texel_data[i] = std::uint8_t(i * 7 + 3);
-  // name, shading, diffuse_texture, diffuse, shininess, specular, reflectivity
+  // name, shading, diffuse_texture, diffuse, shininess, specular, reflectivity, emissive, pad,
+  // uv_transform. "checkered" glows and tiles its texture, so neither field is only ever neutral.
   c.materials = {
-      {names.add("matte"), u(Shading::Lambert), kNone, {0.8f, 0.8f, 0.8f}, 1, {0, 0, 0}, 0},
+      {names.add("matte"), u(Shading::Lambert), kNone, {0.8f, 0.8f, 0.8f}, 1, {0, 0, 0}, 0,
+       {0, 0, 0}, 0, kIdentityUvTransform},
       {names.add("checkered"), u(Shading::PhongHemisphereTexture), 0, {1, 1, 1}, 32,
-       {0.5f, 0.5f, 0.5f}, 0},
+       {0.5f, 0.5f, 0.5f}, 0, {0.25f, 0.5f, 1.5f}, 0, {2, 0, 0.25f, 0, 3, -0.5f}},
       {names.add("mirror"), u(Shading::PhongEnvironment), kNone, {0.1f, 0.1f, 0.1f}, 128,
-       {1, 1, 1}, 0.8f},
+       {1, 1, 1}, 0.8f, {0, 0, 0}, 0, kIdentityUvTransform},
+      {names.add("lamp"), u(Shading::Unlit), kNone, {1, 0.9f, 0.6f}, 1, {0, 0, 0}, 0,
+       {2, 1.8f, 1.2f}, 0, kIdentityUvTransform},
   };
 
   // Mesh 0: one triangle; mesh 1: a quad, its indices starting on the next 16-byte boundary.
@@ -141,13 +145,14 @@ inline PackContents make_contents() {
   // mesh, material, transform (column-major)
   c.parts = {{0, kNone, translation(0, 0, 0)}, {1, 0, translation(0, 0, 0)}, {1, 1, translation(2, 0, 0)}};
 
-  // A parent chain root <- arm <- hand, and a second root without animators.
+  // A parent chain root <- arm <- hand whose root is a pivot (no model), and a second root
+  // without animators.
   // name, parent, model, material, rotation_mode, translate, first_animator, euler_degrees,
   // animator_count, rotation, scale, pad
   const std::array<float, 4> turned = {0, 0.3826834f, 0, 0.9238795f};
   const std::array<float, 4> identity = {0, 0, 0, 1};
   c.entities = {
-      {names.add("root"), kNone, 1, kNone, u(RotationMode::EulerXYZ), {0, 0, 0}, 0, {0, 45, 0}, 1,
+      {names.add("root"), kNone, kNone, kNone, u(RotationMode::EulerXYZ), {0, 0, 0}, 0, {0, 45, 0}, 1,
        turned, {1, 1, 1}, 0},
       {names.add("arm"), 0, 0, 2, u(RotationMode::Quaternion), {0, 1, 0}, 1, {0, 0, 0}, 1, identity,
        {1, 1, 1}, 0},
@@ -216,6 +221,7 @@ inline void expect_drawable(const PackView& v) {
   for (const MaterialRecord& m : v.materials) {
     ASSERT_TRUE(name_ok(m.name) && m.shading < kShadingCount);
     ASSERT_TRUE(m.diffuse_texture == kNone || m.diffuse_texture < v.textures.size());
+    for (float e : m.emissive) ASSERT_GE(e, 0.0f);
   }
   for (const MeshRecord& m : v.meshes) {
     ASSERT_TRUE(inside(m.vertex_offset, std::uint64_t(m.vertex_count) * 32, v.vertex_data.size()));
@@ -237,7 +243,7 @@ inline void expect_drawable(const PackView& v) {
     const EntityRecord& e = v.entities[i];
     ASSERT_TRUE(name_ok(e.name));
     ASSERT_TRUE(e.parent == kNone || e.parent < i);
-    ASSERT_LT(e.model, v.models.size());
+    ASSERT_TRUE(e.model == kNone || e.model < v.models.size());
     ASSERT_TRUE(e.material == kNone || e.material < v.materials.size());
     ASSERT_TRUE(e.animator_count == 0 || inside(e.first_animator, e.animator_count, v.animators.size()));
   }

@@ -10,19 +10,25 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <functional>
+#include <numbers>
 #include <optional>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "diff/image.h"
 #include "diff/png_io.h"
+#include "pack/pack_writer.h"
 #include "player_test_util.h"
 
 namespace diorama {
@@ -263,12 +269,8 @@ void write_uniform_png(const fs::path& path, int width, int height, const Srgb8&
   ASSERT_TRUE(written.ok()) << diff::format_error(written.error());
 }
 
-// Compiles `scene` in `tmp` and renders its default camera at the camera's size.
-void render(const TempDir& tmp, const Camera& cam, const std::string& scene, diff::Image& out) {
-  const fs::path src = tmp.write("scene.yaml", scene);
-  const fs::path pack = tmp / "scene.pack";
-  const auto compiled = testing::run_program(DIORAMA_COMPILE_EXE, q(src) + " -o " + q(pack) + " -q", tmp);
-  ASSERT_EQ(compiled.exit_code, 0) << compiled.err << "\n" << scene;
+// Renders the default camera of the pack at `pack` at the camera's size.
+void play(const TempDir& tmp, const Camera& cam, const fs::path& pack, diff::Image& out) {
   const fs::path png = tmp / "frame.png";
   const auto played = testing::run_player(
       q(pack) + " --size " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " -o " + q(png), tmp);
@@ -279,6 +281,15 @@ void render(const TempDir& tmp, const Camera& cam, const std::string& scene, dif
   ASSERT_EQ(img->height, cam.height);
   ASSERT_GE(img->channels, 3);
   out = std::move(*img);
+}
+
+// Compiles `scene` in `tmp` and renders its default camera at the camera's size.
+void render(const TempDir& tmp, const Camera& cam, const std::string& scene, diff::Image& out) {
+  const fs::path src = tmp.write("scene.yaml", scene);
+  const fs::path pack = tmp / "scene.pack";
+  const auto compiled = testing::run_program(DIORAMA_COMPILE_EXE, q(src) + " -o " + q(pack) + " -q", tmp);
+  ASSERT_EQ(compiled.exit_code, 0) << compiled.err << "\n" << scene;
+  ASSERT_NO_FATAL_FAILURE(play(tmp, cam, pack, out));
 }
 
 Srgb8 pixel(const diff::Image& img, int x, int y) {
@@ -659,6 +670,436 @@ TEST(Shading, PointLightFallsOffWithTheSceneAttenuation) {
     return glm::dot(h.N, glm::normalize(light_position - h.N * kRadius)) > 0.02;
   };
   expect_sweep_matches(sweep(img, cam, lit, expected), 3000);
+}
+
+// ---- Pack format 2.0: emission, the unlit model, the uv transform, model-less entities ----
+//
+// These packs are written with the pack library's writer, not compiled from a scene, so they
+// check the player alone against the pack format's definitions (pack/pack_format.h): what a
+// scene key means is the compiler's business and its tests'.
+
+namespace pk = pack;
+
+template <class E> constexpr std::uint32_t u32(E e) { return static_cast<std::uint32_t>(e); }
+
+std::array<float, 3> f3(const glm::dvec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
+
+pk::StringRef name(pk::PackContents& c, const std::string& s) { return pk::StringTable(c.strings).add(s); }
+
+constexpr std::array<float, 16> kIdentity4 = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+
+// A pack with the test camera (identity rotation: it looks down -z, so `cam` must too), one
+// directional light and the ambient hemisphere; a uniform sky of `sky`.
+pk::PackContents base_pack(const Camera& cam, const DirectionalLight& light, const Hemisphere& ambient,
+                           const Rgb& sky = Rgb(0.0)) {
+  EXPECT_EQ(glm::normalize(cam.target - cam.eye), glm::dvec3(0, 0, -1)) << "the camera record is unrotated";
+  pk::PackContents c;
+  c.scene = {name(c, "shading"), 1.0f, 10.0f, 0, u32(pk::SkyKind::Color), f3(sky), pk::kNone, {0, 0, 0}, 0,
+             {0, 0, 0}, 0, f3(ambient.top), 0, f3(ambient.bottom), 0};
+  c.cameras = {{name(c, "front"), f3(cam.eye), float(cam.fov_degrees), {0, 0, 0, 1}, float(cam.near_plane),
+                float(cam.far_plane), {}}};
+  // Half the radiance as colour and an intensity of 2, so both must reach Llight.
+  c.lights = {{name(c, "sun"), u32(pk::LightKind::Directional), 2.0f, f3(light.radiance * 0.5), 0, {0, 0, 0}, 0,
+               f3(-light.wi), 0, {1, 0, 0}, 0}};
+  return c;
+}
+
+// Appends a mesh and a one-part model of it; returns the model's index.
+std::uint32_t add_model(pk::PackContents& c, const std::string& model_name, const std::vector<pk::Vertex>& vertices,
+                        const std::vector<std::uint32_t>& indices) {
+  static_assert(std::endian::native == std::endian::little, "the blobs are copied as they are in memory");
+  pk::MeshRecord m{};
+  m.vertex_offset = c.vertex_data.size();  // Vertex is 32 bytes: every mesh starts on 16
+  m.vertex_count = std::uint32_t(vertices.size());
+  m.index_offset = c.index_data.size();
+  m.index_count = std::uint32_t(indices.size());
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const pk::Vertex& v : vertices) {
+    lo = glm::min(lo, glm::vec3(v.position[0], v.position[1], v.position[2]));
+    hi = glm::max(hi, glm::vec3(v.position[0], v.position[1], v.position[2]));
+  }
+  m.bounds_min = {lo.x, lo.y, lo.z};
+  m.bounds_max = {hi.x, hi.y, hi.z};
+  const auto append = [](std::vector<std::uint8_t>& blob, const void* p, std::size_t n) {
+    blob.resize(blob.size() + n);
+    std::memcpy(blob.data() + blob.size() - n, p, n);
+  };
+  append(c.vertex_data, vertices.data(), vertices.size() * sizeof(pk::Vertex));
+  append(c.index_data, indices.data(), indices.size() * 4);
+  c.index_data.resize((c.index_data.size() + 15) / 16 * 16, 0);
+  const auto mesh = std::uint32_t(c.meshes.size());
+  c.meshes.push_back(m);
+  c.parts.push_back({mesh, pk::kNone, kIdentity4});
+  c.models.push_back({name(c, model_name), std::uint32_t(c.parts.size() - 1), 1, m.bounds_min, 0, m.bounds_max, 0});
+  return std::uint32_t(c.models.size() - 1);
+}
+
+// A unit UV sphere as finely tessellated as the compiled one of the tests above.
+std::uint32_t add_sphere(pk::PackContents& c) {
+  constexpr int kSegments = 256;
+  constexpr int kRings = 128;
+  std::vector<pk::Vertex> v;
+  for (int r = 0; r <= kRings; ++r) {
+    const double theta = std::numbers::pi * r / kRings;  // from +y
+    for (int s = 0; s <= kSegments; ++s) {
+      const double phi = 2.0 * std::numbers::pi * s / kSegments;
+      const glm::dvec3 n(std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi));
+      v.push_back({f3(n * kRadius), f3(n), {float(s) / kSegments, float(r) / kRings}});
+    }
+  }
+  std::vector<std::uint32_t> idx;
+  for (int r = 0; r < kRings; ++r) {
+    for (int s = 0; s < kSegments; ++s) {
+      const auto a = std::uint32_t(r * (kSegments + 1) + s);
+      const auto b = a + kSegments + 1;
+      idx.insert(idx.end(), {a, b, a + 1, a + 1, b, b + 1});
+    }
+  }
+  return add_model(c, "sphere", v, idx);
+}
+
+// The square [-kQuad, kQuad]^2 in the plane z = 0, facing +z, uv (0, 0) at its top left.
+constexpr double kQuad = 1.0;
+std::uint32_t add_quad(pk::PackContents& c) {
+  const float h = float(kQuad);
+  const std::vector<pk::Vertex> v = {{{-h, h, 0}, {0, 0, 1}, {0, 0}},
+                                     {{h, h, 0}, {0, 0, 1}, {1, 0}},
+                                     {{-h, -h, 0}, {0, 0, 1}, {0, 1}},
+                                     {{h, -h, 0}, {0, 0, 1}, {1, 1}}};
+  return add_model(c, "quad", v, {0, 2, 1, 1, 2, 3});
+}
+
+pk::MaterialRecord material_record(pk::PackContents& c, pk::Shading shading, const Material& m, const Rgb& emissive) {
+  return {name(c, "surface"), u32(shading), pk::kNone, f3(m.diffuse), float(m.shininess), f3(m.specular),
+          float(m.reflectivity), f3(emissive), 0, pk::kIdentityUvTransform};
+}
+
+pk::EntityRecord entity_record(pk::PackContents& c, const std::string& entity_name, std::uint32_t parent,
+                               std::uint32_t model, std::uint32_t material, const glm::dvec3& translate = {},
+                               const glm::dquat& rotation = {1, 0, 0, 0}, double scale = 1.0) {
+  return {name(c, entity_name), parent, model, material, u32(pk::RotationMode::Quaternion), f3(translate), 0,
+          {0, 0, 0}, 0, {float(rotation.x), float(rotation.y), float(rotation.z), float(rotation.w)},
+          {float(scale), float(scale), float(scale)}, 0};
+}
+
+// One sphere at the origin drawn with `shading`, `m` and emission `E`.
+pk::PackContents sphere_pack(const Camera& cam, const DirectionalLight& light, const Hemisphere& ambient,
+                             pk::Shading shading, const Material& m, const Rgb& E) {
+  pk::PackContents c = base_pack(cam, light, ambient);
+  c.materials.push_back(material_record(c, shading, m, E));
+  c.entities.push_back(entity_record(c, "ball", pk::kNone, add_sphere(c), 0));
+  return c;
+}
+
+void render_pack(const TempDir& tmp, const Camera& cam, const pk::PackContents& contents, diff::Image& out) {
+  const std::vector<std::uint8_t> bytes = pk::write_pack(contents);
+  const fs::path pack = tmp / "scene.pack";
+  std::ofstream(pack, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  ASSERT_EQ(fs::file_size(pack), bytes.size());
+  ASSERT_NO_FATAL_FAILURE(play(tmp, cam, pack, out));
+}
+
+// Emission is added to what every lit model computes, in linear light before the framebuffer's
+// sRGB encoding, not scaled by the diffuse colour and not in place of the shading.
+TEST(Shading, EmissionIsAddedInLinearLightToEveryLitModel) {
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.6, 0.45, 0.6)), {0.9, 0.8, 0.7}};
+  const Hemisphere ambient{{0.3, 0.3, 0.35}, {0.1, 0.1, 0.1}};
+  const Rgb E{0.05, 0.12, 0.03};
+  const Material m{{0.5, 0.35, 0.25}, {0.3, 0.3, 0.3}, 8, 0.4};
+  const Srgb8 env_colour{90, 120, 160};
+  const CubeColours env{env_colour, env_colour, env_colour, env_colour, env_colour, env_colour};
+  struct Case {
+    pk::Shading shading;
+    std::function<Rgb(const Hit&)> shaded;  // the model's own colour, without emission
+  };
+  const Case cases[] = {
+      {pk::Shading::Lambert, [&](const Hit& h) { return lambert(h.N, m, light); }},
+      {pk::Shading::Phong, [&](const Hit& h) { return phong(h.N, h.wo, m, light, ambient); }},
+      {pk::Shading::PhongHemisphereTexture, [&](const Hit& h) { return phong_hemisphere(h.N, h.wo, m, light, ambient); }},
+      {pk::Shading::PhongEnvironment,
+       [&](const Hit& h) { return phong_environment(h.N, h.wo, m, light, ambient, env); }},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE("shading " + std::to_string(u32(k.shading)));
+    TempDir tmp;
+    pk::PackContents c = sphere_pack(cam, light, ambient, k.shading, m, E);
+    if (k.shading == pk::Shading::PhongEnvironment) {  // a 1x1 cube of one colour
+      c.scene.sky_kind = u32(pk::SkyKind::Environment);
+      c.scene.environment = 0;
+      c.textures.push_back({name(c, "env"), u32(pk::TextureKind::Cube), 1, 1, 6, 1, u32(pk::ColorSpace::Srgb),
+                            u32(pk::Wrap::ClampToEdge), u32(pk::Wrap::ClampToEdge), u32(pk::Filter::Linear),
+                            u32(pk::Filter::Linear), 0, 24});
+      for (int f = 0; f < 6; ++f)
+        for (int ch = 0; ch < 4; ++ch) c.texel_data.push_back(std::uint8_t(ch < 3 ? env_colour[std::size_t(ch)] : 255));
+    }
+    diff::Image img;
+    ASSERT_NO_FATAL_FAILURE(render_pack(tmp, cam, c, img));
+    const auto expected = [&](const Hit& h) { return k.shaded(h) + E; };
+
+    // The unlit side, where the light adds nothing: for Lambert the emission is all there is.
+    const auto xy = pixel_facing(cam, {-0.7, -0.4, 0.6});
+    const Hit h = hit_at(cam, xy);
+    ASSERT_LT(glm::dot(h.N, light.wi), -0.05);
+    EXPECT_TRUE(pixel_is(img, xy, expected(h))) << "unlit side, N " << str(h.N);
+    if (k.shading == pk::Shading::Lambert) {
+      EXPECT_TRUE(informative(E));
+      EXPECT_TRUE(pixel_is(img, xy, E)) << "an unlit Lambert surface shows its emission alone";
+    }
+    ASSERT_TRUE(distinguishes(expected(h), k.shaded(h))) << "no emission";
+    ASSERT_TRUE(distinguishes(expected(h), k.shaded(h) + E * m.diffuse)) << "emission times the diffuse colour";
+    Rgb after_encode;  // emission added to the sRGB-encoded value
+    for (int ch = 0; ch < 3; ++ch) after_encode[ch] = srgb_decode(srgb_encode(k.shaded(h)[ch]) + E[ch]);
+    ASSERT_TRUE(distinguishes(expected(h), after_encode)) << "emission added after the sRGB encoding";
+
+    // A lit point: emission is added to the shading, it does not replace it.
+    const auto lit = pixel_facing(cam, light.wi);
+    const Hit l = hit_at(cam, lit);
+    EXPECT_TRUE(pixel_is(img, lit, expected(l))) << "lit side";
+    ASSERT_TRUE(distinguishes(expected(l), E)) << "emission instead of the shading";
+
+    const auto away_from_terminator = [&](const Hit& x) {
+      return std::abs(glm::dot(x.N, light.wi)) > 0.02 &&
+             (k.shading != pk::Shading::PhongEnvironment || edge_closeness(view_reflection(x.N, x.wo)) < 0.9);
+    };
+    expect_sweep_matches(sweep(img, cam, away_from_terminator, expected), 8000);
+  }
+}
+
+// Unlit: the diffuse colour plus emission wherever the surface is seen, whatever the lights,
+// the ambient and the normal.
+TEST(Shading, UnlitIsTheDiffuseColourPlusEmissionWithoutLightsOrAmbient) {
+  TempDir tmp;
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.6, 0.45, 0.6)), {1.5, 1.4, 1.3}};
+  const Hemisphere ambient{{0.4, 0.4, 0.45}, {0.2, 0.15, 0.1}};
+  const Material m{{0.45, 0.25, 0.12}, {0.5, 0.5, 0.5}, 8, 0.5};  // specular and reflectivity unused
+  const Rgb E{0.1, 0.04, 0.15};
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(
+      render_pack(tmp, cam, sphere_pack(cam, light, ambient, pk::Shading::Unlit, m, E), img));
+  const Rgb want = m.diffuse + E;
+  EXPECT_TRUE(informative(want));
+
+  const auto lit = pixel_facing(cam, light.wi);
+  const Hit l = hit_at(cam, lit);
+  EXPECT_TRUE(pixel_is(img, lit, want)) << "facing the light";
+  ASSERT_TRUE(distinguishes(want, want + lambert(l.N, m, light))) << "lit by the light";
+  ASSERT_TRUE(distinguishes(want, lambert(l.N, m, light) + E)) << "shaded as Lambert";
+  const auto dark = pixel_facing(cam, {-0.7, -0.4, 0.6});
+  const Hit d = hit_at(cam, dark);
+  ASSERT_LT(glm::dot(d.N, light.wi), -0.05);
+  EXPECT_TRUE(pixel_is(img, dark, want)) << "facing away from the light";
+  ASSERT_TRUE(distinguishes(want, want + m.diffuse * ambient_hemisphere(ambient, d.N))) << "ambient added";
+  ASSERT_TRUE(distinguishes(want, m.diffuse)) << "no emission";
+
+  expect_sweep_matches(sweep(img, cam, [](const Hit&) { return true; }, [&](const Hit&) { return want; }), 15000);
+}
+
+// ---- The texture on a quad facing the camera, through the material's uv transform ----
+
+// A 4x4 sRGB texture whose texels all differ by far more than the tolerance, sampled nearest
+// with repeat, so the pixel tells which texel, and so which texture coordinate, it shows.
+constexpr int kTexels = 4;
+Srgb8 texel_colour(int s, int t) { return {40 + 60 * s, 40 + 60 * t, 220 - 12 * (t * kTexels + s)}; }
+
+using UvTransform = std::array<double, 6>;  // as pack::MaterialRecord::uv_transform, row-major 2x3
+
+glm::dvec2 apply(const UvTransform& m, const glm::dvec2& uv) {
+  return {m[0] * uv.x + m[1] * uv.y + m[2], m[3] * uv.x + m[4] * uv.y + m[5]};
+}
+
+// Where the ray through a pixel centre meets the quad, as texture coordinates before the
+// transform; nothing near the quad's edges.
+std::optional<glm::dvec2> quad_uv(const Camera& cam, int x, int y) {
+  const glm::dvec3 d = cam.ray(x, y);
+  const glm::dvec3 p = cam.eye + d * (-cam.eye.z / d.z);
+  if (std::abs(p.x) > 0.97 * kQuad || std::abs(p.y) > 0.97 * kQuad) return std::nullopt;
+  return glm::dvec2((p.x + kQuad) / (2 * kQuad), (kQuad - p.y) / (2 * kQuad));
+}
+
+// The texel nearest sampling with repeat picks at `uv`, or nothing within `margin` texels of
+// a texel edge, where rounding may pick either neighbour.
+std::optional<std::array<int, 2>> texel_at(const glm::dvec2& uv, double margin) {
+  std::array<int, 2> st{};
+  for (int k = 0; k < 2; ++k) {
+    const double x = uv[k] * kTexels;
+    const double f = x - std::floor(x);
+    if (margin > 0 && (f < margin || f > 1.0 - margin)) return std::nullopt;
+    st[std::size_t(k)] = ((int(std::floor(x)) % kTexels) + kTexels) % kTexels;
+  }
+  return st;
+}
+
+struct UvCase {
+  const char* what;
+  UvTransform transform;
+  // Mistakes a player could make with this transform, as the uv it would sample instead.
+  std::vector<std::pair<const char*, std::function<glm::dvec2(const glm::dvec2&)>>> mistakes;
+};
+
+// Renders the quad with an unlit, textured material of `transform` and checks every pixel
+// clear of texel edges against the texel the transform selects, times the diffuse factor,
+// plus emission. Each mistake must change at least a quarter of those pixels beyond the
+// tolerance, so the check could not pass with it.
+void expect_uv_case(const UvCase& k) {
+  SCOPED_TRACE(k.what);
+  TempDir tmp;
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.3, 0.4, 0.87)), {1.0, 1.0, 1.0}};  // must not matter
+  const Hemisphere ambient{{0.3, 0.3, 0.3}, {0.1, 0.1, 0.1}};
+  const Rgb sky{0.01, 0.01, 0.01};
+  pk::PackContents c = base_pack(cam, light, ambient, sky);
+  const Rgb factor{0.9, 1.0, 0.8};
+  const Rgb E{0.02, 0.0, 0.03};
+  pk::MaterialRecord mat = material_record(c, pk::Shading::Unlit, {factor, {0, 0, 0}, 1, 0}, E);
+  mat.diffuse_texture = 0;
+  for (std::size_t i = 0; i < 6; ++i) mat.uv_transform[i] = float(k.transform[i]);
+  c.materials.push_back(mat);
+  c.textures.push_back({name(c, "texels"), u32(pk::TextureKind::Texture2D), kTexels, kTexels, 1, 1,
+                        u32(pk::ColorSpace::Srgb), u32(pk::Wrap::Repeat), u32(pk::Wrap::Repeat),
+                        u32(pk::Filter::Nearest), u32(pk::Filter::Nearest), 0, kTexels * kTexels * 4});
+  for (int t = 0; t < kTexels; ++t)  // rows top to bottom: row t is at v in [t/4, (t+1)/4)
+    for (int s = 0; s < kTexels; ++s)
+      for (int ch = 0; ch < 4; ++ch) c.texel_data.push_back(std::uint8_t(ch < 3 ? texel_colour(s, t)[std::size_t(ch)] : 255));
+  c.entities.push_back(entity_record(c, "quad", pk::kNone, add_quad(c), 0));
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render_pack(tmp, cam, c, img));
+
+  const auto colour = [&](const std::array<int, 2>& st) { return from_srgb8(texel_colour(st[0], st[1])) * factor + E; };
+  int checked = 0;
+  int failed = 0;
+  std::string first_failure;
+  std::vector<int> caught(k.mistakes.size(), 0);
+  int caught_untextured = 0;  // the mistake of drawing the factor alone
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const auto uv = quad_uv(cam, x, y);
+      if (!uv) continue;
+      const auto st = texel_at(apply(k.transform, *uv), 0.12);
+      if (!st) continue;
+      ++checked;
+      const Rgb want = colour(*st);
+      const auto result = pixel_is(img, {x, y}, want);
+      if (!result && failed++ == 0) {
+        first_failure = std::string(result.message()) + " at uv (" + std::to_string(uv->x) + ", " +
+                        std::to_string(uv->y) + "), texel (" + std::to_string((*st)[0]) + ", " +
+                        std::to_string((*st)[1]) + ")";
+      }
+      if (distinguishes(want, factor + E)) ++caught_untextured;
+      for (std::size_t i = 0; i < k.mistakes.size(); ++i) {
+        if (distinguishes(want, colour(*texel_at(k.mistakes[i].second(*uv), 0)))) ++caught[i];
+      }
+    }
+  }
+  EXPECT_GT(checked, 4000);
+  EXPECT_EQ(failed, 0) << failed << " of " << checked << " pixels differ; first: " << first_failure;
+  EXPECT_GT(caught_untextured, checked / 4) << "the texture ignored";
+  for (std::size_t i = 0; i < k.mistakes.size(); ++i) {
+    EXPECT_GT(caught[i], checked / 4) << "the mistake \"" << k.mistakes[i].first << "\" changes only " << caught[i]
+                                      << " of " << checked << " pixels";
+  }
+  // Outside the quad: the sky, so the quad is where the geometry says.
+  EXPECT_TRUE(pixel_is(img, {3, 3}, sky));
+}
+
+const auto kUntransformed = [](const glm::dvec2& uv) { return uv; };
+
+// A column-major reading of the six floats: columns (m0, m1), (m2, m3), (m4, m5).
+std::function<glm::dvec2(const glm::dvec2&)> column_major(const UvTransform& m) {
+  return [m](const glm::dvec2& uv) { return glm::dvec2(m[0] * uv.x + m[2] * uv.y + m[4], m[1] * uv.x + m[3] * uv.y + m[5]); };
+}
+
+TEST(Shading, UnlitTextureShowsEachTexelAtItsUvWithTheIdentityTransform) {
+  expect_uv_case({"identity",
+                  {1, 0, 0, 0, 1, 0},
+                  {{"v flipped (uv (0, 0) at the bottom)", [](const glm::dvec2& uv) { return glm::dvec2(uv.x, 1.0 - uv.y); }},
+                   {"u and v swapped", [](const glm::dvec2& uv) { return glm::dvec2(uv.y, uv.x); }}}});
+}
+
+TEST(Shading, UvScaleTwoTilesTheTextureTwice) {
+  const UvTransform m{2, 0, 0, 0, 2, 0};
+  expect_uv_case({"scale 2",
+                  m,
+                  {{"no transform", kUntransformed},
+                   {"the inverse scale", [](const glm::dvec2& uv) { return uv * 0.5; }}}});
+}
+
+TEST(Shading, UvOffsetShiftsTheTexture) {
+  const UvTransform m{1, 0, 0.25, 0, 1, 0.75};
+  expect_uv_case({"offset (0.25, 0.75)",
+                  m,
+                  {{"no transform", kUntransformed},
+                   {"the offset subtracted", [](const glm::dvec2& uv) { return uv - glm::dvec2(0.25, 0.75); }},
+                   {"column-major", column_major(m)}}});
+}
+
+TEST(Shading, UvRotationTurnsTheTexture) {
+  // A quarter turn about the texture's centre: u' = 1 - v, v' = u.
+  const UvTransform m{0, -1, 1, 1, 0, 0};
+  expect_uv_case({"rotation 90",
+                  m,
+                  {{"no transform", kUntransformed},
+                   {"the other way round (transposed)", [](const glm::dvec2& uv) { return glm::dvec2(uv.y, 1.0 - uv.x); }},
+                   {"column-major", column_major(m)}}});
+}
+
+TEST(Shading, UvTransformIsAGeneralAffineMap) {
+  // Scale, shear, rotation and offset at once, each element distinct.
+  const UvTransform m{1.3, -0.45, 0.2, 0.35, 0.9, -0.15};
+  expect_uv_case({"general affine",
+                  m,
+                  {{"no transform", kUntransformed},
+                   {"column-major", column_major(m)},
+                   {"offset ignored", [m](const glm::dvec2& uv) { return apply({m[0], m[1], 0, m[3], m[4], 0}, uv); }},
+                   {"rows swapped", [m](const glm::dvec2& uv) { return apply({m[3], m[4], m[5], m[0], m[1], m[2]}, uv); }}}});
+}
+
+// ---- Entities without a model ----
+
+// A pivot (no model) turned and moved, with a small unlit sphere as its child: the child is
+// drawn where the pivot's transform puts it, and the pivot itself draws nothing.
+TEST(Shading, ModelLessParentPlacesItsChildAndDrawsNothing) {
+  TempDir tmp;
+  const Camera cam;
+  const DirectionalLight light{glm::normalize(glm::dvec3(0.3, 0.4, 0.87)), {1.0, 1.0, 1.0}};
+  const Hemisphere ambient{{0.3, 0.3, 0.3}, {0.1, 0.1, 0.1}};
+  const Rgb sky{0.02, 0.03, 0.05};
+  pk::PackContents c = base_pack(cam, light, ambient, sky);
+  const Rgb moon_colour{0.7, 0.5, 0.2};
+  c.materials.push_back(material_record(c, pk::Shading::Unlit, {moon_colour, {0, 0, 0}, 1, 0}, Rgb(0.0)));
+  const std::uint32_t sphere = add_sphere(c);
+  const glm::dvec3 pivot_at(0.6, -0.2, 0.0);
+  const glm::dquat quarter_turn_z = glm::angleAxis(std::numbers::pi / 2, glm::dvec3(0, 0, 1));
+  const glm::dvec3 moon_local(0.7, 0.0, 0.0);
+  const double moon_radius = 0.15;
+  c.entities.push_back(entity_record(c, "pivot", pk::kNone, pk::kNone, pk::kNone, pivot_at, quarter_turn_z));
+  c.entities.push_back(entity_record(c, "moon", 0, sphere, 0, moon_local, {1, 0, 0, 0}, moon_radius));
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render_pack(tmp, cam, c, img));
+
+  const glm::dvec3 moon_world = pivot_at + quarter_turn_z * moon_local;  // (0.6, 0.5, 0)
+  EXPECT_TRUE(pixel_is(img, cam.pixel_of(moon_world), moon_colour)) << "where the pivot puts the child";
+  ASSERT_TRUE(distinguishes(moon_colour, sky));
+  // Where a player that ignored a part of the pivot's transform would draw it.
+  for (const glm::dvec3& wrong : {moon_local, pivot_at + moon_local, quarter_turn_z * moon_local}) {
+    ASSERT_GT(glm::length(wrong - moon_world), 3 * moon_radius);
+    EXPECT_TRUE(pixel_is(img, cam.pixel_of(wrong), sky)) << "no child at " << str(wrong);
+  }
+  // Nothing else: every pixel clear of the child's outline is the sky, exactly as in a corner.
+  EXPECT_TRUE(pixel_is(img, {0, 0}, sky));
+  const Srgb8 sky_pixel = pixel(img, 0, 0);
+  const auto centre = cam.pixel_of(moon_world);
+  const double pixels_per_unit = cam.height / (2.0 * cam.eye.z * std::tan(glm::radians(cam.fov_degrees) / 2));
+  const double outline = moon_radius * pixels_per_unit + 3;
+  int not_sky = 0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      if (std::hypot(x - centre[0], y - centre[1]) < outline) continue;
+      if (pixel(img, x, y) != sky_pixel) ++not_sky;
+    }
+  }
+  EXPECT_EQ(not_sky, 0) << "pixels outside the child that are not sky";
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
-// The four seed shading models of ../shared/seed/NOTES.md, one program per model: the player
-// prepends `#define SHADING n` (0 Lambert, 1 Phong, 2 Phong with hemisphere ambient and a
-// diffuse texture, 3 the same plus an environment reflection), matching pack::Shading.
+// The four seed shading models of ../shared/seed/NOTES.md and an unlit one, one program per
+// model: the player prepends `#define SHADING n` (0 Lambert, 1 Phong, 2 Phong with hemisphere
+// ambient and a diffuse texture, 3 the same plus an environment reflection, 4 unlit: the diffuse
+// colour as it is, no lights, no ambient), matching pack::Shading. Every model then adds the
+// material's emissive radiance.
 //
-// Everything is linear RGB; the framebuffer is sRGB, so the hardware encodes on write.
+// Everything is linear RGB; the framebuffer is sRGB, so the hardware encodes on write, after
+// the emission is added.
 // Vectors: N the unit normal, wi towards the light, wo towards the eye, all in world space.
 
 #define MAX_LIGHTS 16
@@ -32,6 +35,7 @@ uniform vec3 u_specular;         // rho_s
 uniform float u_shininess;       // s
 uniform float u_reflectivity;    // rho_r
 uniform samplerCube u_environment;
+uniform vec3 u_emissive;         // linear radiance the surface gives off, >= 0
 
 out vec4 o_color;
 
@@ -61,6 +65,9 @@ void main() {
   vec3 rho_d = u_diffuse;
   if (u_has_diffuse_texture) rho_d *= texture(u_diffuse_texture, v_uv).rgb;
 
+#if SHADING == 4
+  vec3 L = rho_d;
+#else
   vec3 L = vec3(0.0);
 #if SHADING == 1
   L += rho_d * 0.5 * (u_ambient_top + u_ambient_bottom);  // the hemisphere's average
@@ -89,6 +96,8 @@ void main() {
   vec3 Rv = reflect(-wo, N);
   L += texture(u_environment, Rv).rgb * u_reflectivity;
 #endif
+#endif  // SHADING == 4
 
+  L += u_emissive;
   o_color = vec4(L, 1.0);
 }
