@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -179,9 +180,59 @@ pack::MaterialRecord material_record(const MaterialDesc& m, std::uint32_t textur
   r.specular = arr(m.specular);
   r.shininess = m.shininess;
   r.reflectivity = m.reflectivity;
-  r.emissive = {0.0f, 0.0f, 0.0f};
-  r.uv_transform = pack::kIdentityUvTransform;
+  r.emissive = arr(m.emissive);
+  r.uv_transform = m.uv_transform;
   return r;
+}
+
+// A texture on a mesh without texture coordinates shows one texel (every uv is (0, 0)), which
+// is never what was meant: until the compiler can generate coordinates, it is refused.
+void check_uvs(const SceneDesc& scene, const std::vector<ImportedModel>& models, Diagnostics& diags) {
+  std::map<std::string, std::size_t> model_index;
+  for (std::size_t i = 0; i < scene.models.size(); ++i) model_index.emplace(scene.models[i].name, i);
+  std::map<std::string, const MaterialDesc*> materials;
+  for (const MaterialDesc& m : scene.materials) materials.emplace(m.name, &m);
+  auto without_uvs = [](const ImportedModel& model, auto&& counts) -> std::optional<std::size_t> {
+    for (const ImportedPart& part : model.parts)
+      if (counts(part) && part.mesh < model.meshes.size() && !model.meshes[part.mesh].has_uvs) return part.mesh;
+    return std::nullopt;
+  };
+  std::vector<bool> own_drawn(scene.models.size(), false);
+  for (const EntityDesc& e : scene.entities) {
+    if (e.model.empty()) continue;
+    const std::size_t mi = model_index.at(e.model);
+    if (e.material.empty()) {
+      own_drawn[mi] = true;
+      continue;
+    }
+    const MaterialDesc& m = *materials.at(e.material);
+    if (m.diffuse_texture.empty()) continue;
+    if (const auto mesh = without_uvs(models[mi], [](const ImportedPart&) { return true; })) {
+      diags.error(Code::MissingUvs, e.material_loc,
+                  "entity '" + e.name + "': material '" + m.name + "' has diffuse_texture '" + m.diffuse_texture +
+                      "', but model '" + e.model + "' has no texture coordinates (mesh " + std::to_string(*mesh) +
+                      "), so the texture cannot be laid on it; use a material without a texture, or give the model "
+                      "texture coordinates (glTF TEXCOORD_0, OBJ vt)");
+    }
+  }
+  for (std::size_t mi = 0; mi < scene.models.size(); ++mi) {
+    if (!own_drawn[mi]) continue;
+    const ImportedModel& model = models[mi];
+    int textured = -1;
+    const auto mesh = without_uvs(model, [&](const ImportedPart& part) {
+      const bool t = part.material >= 0 && static_cast<std::size_t>(part.material) < model.materials.size() &&
+                     model.materials[static_cast<std::size_t>(part.material)].texture >= 0;
+      if (t) textured = part.material;
+      return t;
+    });
+    if (!mesh) continue;
+    const ModelDesc& desc = scene.models[mi];
+    diags.error(Code::MissingUvs, desc.file_loc,
+                "model '" + desc.name + "': its material '" +
+                    model.materials[static_cast<std::size_t>(textured)].name + "' has a texture, but mesh " +
+                    std::to_string(*mesh) + " that uses it has no texture coordinates; give the file texture "
+                    "coordinates, or override the material on every entity that uses the model");
+  }
 }
 
 }  // namespace
@@ -192,6 +243,8 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     pack::PackContents out;
     ContentStore store(out);
     const std::size_t errors_before = diags.error_count();
+    check_uvs(scene, models, diags);
+    if (diags.error_count() != errors_before) return std::nullopt;
 
     // Scene textures, in file order.
     std::map<std::string, std::uint32_t> texture_index;
@@ -228,15 +281,21 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
                                                 img.wrap_s, img.wrap_t, img.min_filter, img.mag_filter));
       }
       // A model's own materials keep the look the file gives them under the seed shading
-      // models: textured ones take the textured Phong model, the rest plain Phong, both
-      // without a highlight since glTF's metallic-roughness has no Phong specular to map.
+      // models: textured ones take the textured Phong model, the rest plain Phong, without a
+      // highlight where the format has no Phong specular to map (glTF's metallic-roughness),
+      // with the file's where it has one (OBJ's Ks and Ns); a constant colour is unlit.
       std::vector<std::uint32_t> own_material;
       for (const ImportedMaterial& m : model.materials) {
         MaterialDesc d;
         d.name = desc.name + "/" + m.name;
         d.diffuse = m.base_color;
-        d.specular = glm::vec3(0.0f);
-        d.shading = m.texture >= 0 ? pack::Shading::PhongHemisphereTexture : pack::Shading::Phong;
+        d.specular = m.specular.value_or(glm::vec3(0.0f));
+        d.shininess = m.specular ? m.shininess : d.shininess;
+        d.emissive = m.emissive;
+        d.uv_transform = m.uv_transform;
+        d.shading = m.unlit            ? pack::Shading::Unlit
+                    : m.texture >= 0   ? pack::Shading::PhongHemisphereTexture
+                                       : pack::Shading::Phong;
         const std::uint32_t tex = m.texture >= 0 ? image_index.at(static_cast<std::size_t>(m.texture)) : pack::kNone;
         own_material.push_back(static_cast<std::uint32_t>(out.materials.size()));
         out.materials.push_back(material_record(d, tex, store.strings()));

@@ -36,19 +36,21 @@ glm::quat look_rotation(const glm::vec3& eye, const glm::vec3& target, const glm
   return glm::normalize(glm::quat_cast(basis));
 }
 
-// Places `c` to look at the whole of `b` from the front and slightly above. Done in double:
+// Places `c` to look along `f.view_direction` at the centre of `b`, far enough back that the
+// box's bounding sphere fills the vertical field of view `f.margin` times over. Done in double:
 // a model may legally span most of float's range, where the float distance would overflow to
 // infinity and the camera to NaN; the result is clamped to what a float camera can hold.
-void frame_bounds(const Bounds& b, CameraDesc& c) {
+void frame_bounds(const Bounds& b, const CameraFraming& f, CameraDesc& c) {
   const glm::dvec3 lo = b.empty ? glm::dvec3(-1.0) : glm::dvec3(b.min);
   const glm::dvec3 hi = b.empty ? glm::dvec3(1.0) : glm::dvec3(b.max);
   const glm::dvec3 centre = (lo + hi) * 0.5;
   const double radius = std::max(0.5 * glm::length(hi - lo), 1e-3);
   const double half_fov = glm::radians(static_cast<double>(c.yfov_degrees)) * 0.5;
   constexpr double kLimit = 1e37;  // well inside float range, with room for near/far sums
-  const double distance = std::min(radius / std::sin(half_fov) * 1.1, kLimit);
-  const glm::dvec3 eye = glm::clamp(centre + glm::normalize(glm::dvec3(0.0, 0.35, 1.0)) * distance,
-                                    glm::dvec3(-kLimit), glm::dvec3(kLimit));
+  const double distance = std::min(radius / std::sin(half_fov) * static_cast<double>(f.margin), kLimit);
+  const glm::dvec3 view = glm::dvec3(f.view_direction);
+  const glm::dvec3 back = glm::dot(view, view) > 0.0 ? -glm::normalize(view) : glm::dvec3(0.0, 0.0, 1.0);
+  const glm::dvec3 eye = glm::clamp(centre + back * distance, glm::dvec3(-kLimit), glm::dvec3(kLimit));
   c.position = glm::vec3(eye);
   c.look_at = glm::vec3(centre);
   c.rotation.reset();
@@ -164,8 +166,9 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
       r.parent = entity_record.at(e.parent);
       parent_world = world[r.parent];
     }
-    const std::size_t m = model_index.at(e.model);
-    r.model = static_cast<std::uint32_t>(m);
+    // A pivot (no model) is drawn as nothing and adds nothing to the bounds.
+    const std::size_t m = e.model.empty() ? scene.models.size() : model_index.at(e.model);
+    r.model = e.model.empty() ? pack::kNone : static_cast<std::uint32_t>(m);
     r.material = e.material.empty() ? pack::kNone : material_index.at(e.material);
     r.rotation_mode = static_cast<std::uint32_t>(e.rotate.mode);
     r.translate = arr(e.translate);
@@ -181,6 +184,7 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     world[record] = parent_world * local_matrix(e);
     out.entities.push_back(r);
 
+    if (e.model.empty()) continue;
     const Bounds& b = model_bounds[m];
     if (!b.empty) scene_bounds.add_transformed(world[record], b.min, b.max);
   }
@@ -197,7 +201,7 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
   out.scene.default_camera = 0;
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     CameraDesc c = cameras[i];
-    if (c.frame_bounds) frame_bounds(scene_bounds, c);
+    if (c.frame_bounds) frame_bounds(scene_bounds, scene.framing, c);
     pack::CameraRecord r{};
     r.name = strings.add(c.name);
     r.position = arr(c.position);

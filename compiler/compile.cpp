@@ -26,6 +26,8 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
     if (!scene || diags.has_errors()) return std::nullopt;
   }
 
+  scene->framing = options.framing;
+
   // import: every model, reporting every failure before giving up.
   PathPolicy policy = policy_for_scene(scene->file);
   policy.max_file_bytes = options.max_file_bytes;
@@ -51,6 +53,11 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
                 "the baked pack fails verification (" + std::string(pack::read_error_name(failure->code)) + " at byte " +
                     std::to_string(failure->offset) + ": " + failure->message + ")");
     return std::nullopt;
+  }
+  if (options.warnings_are_errors &&
+      std::any_of(diags.items().begin(), diags.items().end(),
+                  [](const Diagnostic& d) { return d.severity == Severity::Warning; })) {
+    return std::nullopt;  // main says why; nothing is written
   }
   if (!write_file_atomically(options.output, bytes, diags)) return std::nullopt;
   return bytes;

@@ -23,6 +23,12 @@ struct CompileOptions {
   ImageLimits image_limits;
   std::uint64_t max_file_bytes = 256ull << 20;  // any one referenced file
   std::size_t max_json_depth = 64;              // glTF JSON nesting
+  // --werror: a compile that reports any warning (one the scene does not ignore) fails and
+  // writes nothing, so CI can insist on a clean scene.
+  bool warnings_are_errors = false;
+  // --frame-margin, --view-direction: how the automatic camera (a model file's, or a scene's
+  // without cameras) frames the scene; cameras the scene defines are not affected.
+  CameraFraming framing;
 };
 
 // True when `path` names a scene file (.yaml, .yml, .json). Anything else is taken for a

@@ -25,6 +25,8 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(KeyframeOrder, "E0107", Input, "keyframe times do not strictly increase")                    \
   X(NonFinite, "E0108", Input, "a number is NaN or infinite")                                    \
   X(InvalidValue, "E0109", Input, "a value is out of its meaningful range")                      \
+  X(ColorRange, "W0120", Input, "a colour component looks like a 0-255 value")                   \
+  X(ZeroScale, "W0121", Input, "a scale component is zero, so the entity vanishes")              \
   X(FileNotFound, "E0200", Input, "a referenced file does not exist")                            \
   X(PathEscape, "E0201", Input, "a path is absolute or leaves the scene's folder")               \
   X(UriScheme, "E0202", Input, "a URI uses a scheme other than data:")                           \
@@ -38,6 +40,7 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(ModelEmpty, "E0304", Input, "a model has no triangles")                                      \
   X(ModelDropped, "E0305", Input, "the importer dropped faces or counts disagree with the file") \
   X(ModelIgnored, "W0306", Input, "a model feature is ignored")                                  \
+  X(MissingUvs, "E0307", Input, "a texture is used on a mesh without texture coordinates")       \
   X(ImageFormat, "E0400", Input, "an image is neither PNG nor JPEG")                             \
   X(ImageMalformed, "E0401", Input, "an image cannot be decoded")                                \
   X(ImageLimit, "E0402", Input, "an image has too many pixels")                                  \

@@ -109,6 +109,11 @@ class Extractor {
   bool triangles(int indices, int mode, const std::string& place, std::size_t vertices,
                  std::vector<std::uint32_t>& out);
   int material_for(int index);
+  // Warnings about the file's materials wait in the model: report_material_warnings() gives
+  // them only if an entity draws the model with its own materials.
+  void material_warning(const std::string& key, const std::string& place, const std::string& message) {
+    out_.material_warnings.emplace_back(key, r_.label() + ": " + (place.empty() ? "" : place + ": ") + message);
+  }
   int image_for(int texture, const std::string& place);
   bool place_node(std::size_t node, const glm::mat4& world);
 
@@ -358,6 +363,7 @@ std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p,
   if (!positions || (key.normal >= 0 && !normals) || (key.uv >= 0 && !uvs)) return result;
   const std::size_t count = positions->size() / 3;
   MeshData mesh;
+  mesh.has_uvs = uvs != nullptr;
   if (!triangles(key.indices, key.mode, place, count, mesh.indices)) return result;
   if (mesh.indices.empty()) {
     r_.warning(place, "has no triangles and is skipped");
@@ -412,8 +418,8 @@ int Extractor::image_for(int texture, const std::string& place) {
   int& result = textures_[key];
   result = -1;
   if (t.source < 0 || static_cast<std::size_t>(t.source) >= images_.size()) {
-    r_.warning(place, "textures[" + std::to_string(texture) +
-                          "] has no PNG or JPEG source (an extension's image format?); ignored");
+    material_warning("source" + std::to_string(texture), place, "textures[" + std::to_string(texture) +
+                                          "] has no PNG or JPEG source (an extension's image format?); ignored");
     return result;
   }
   const auto source = static_cast<std::size_t>(t.source);
@@ -462,13 +468,12 @@ int Extractor::material_for(int index) {
     out.texture = image_for(base.index, member(place, "pbrMetallicRoughness.baseColorTexture"));
   }
   if (!mat.alphaMode.empty() && mat.alphaMode != "OPAQUE") {
-    r_.warning_once("alpha", place,
-                    "alphaMode " + mat.alphaMode + " is ignored; materials are opaque");
+    material_warning("alpha", place, "alphaMode " + mat.alphaMode + " is ignored; materials are opaque");
   }
   if (mat.normalTexture.index >= 0 || mat.occlusionTexture.index >= 0 ||
       mat.emissiveTexture.index >= 0 ||
       mat.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0) {
-    r_.warning_once("textures", place, "only the base colour texture is imported");
+    material_warning("textures", place, "only the base colour texture is imported");
   }
   const int result = static_cast<int>(out_.materials.size());
   out_.materials.push_back(std::move(out));
@@ -524,9 +529,9 @@ bool Extractor::place_node(std::size_t root, const glm::mat4& parent) {
           uv_set = std::max(0, m_.materials[static_cast<std::size_t>(p.material)]
                                    .pbrMetallicRoughness.baseColorTexture.texCoord);
           if (uv_set != 0) {
-            r_.warning_once("texcoord", prim,
-                            "the base colour texture reads TEXCOORD_" + std::to_string(uv_set) +
-                                "; it becomes the vertices' only uv set");
+            material_warning("texcoord", prim,
+                             "the base colour texture reads TEXCOORD_" + std::to_string(uv_set) +
+                                 "; it becomes the vertices' only uv set");
           }
         }
         int indices = p.indices;

@@ -68,9 +68,57 @@ void apply_options(ImportedModel& model, const ImportOptions& options) {
   }
 }
 
+// Copies what an importer reported, leaving out the warnings the scene silences (and the
+// notes that explain them).
+void forward(const Diagnostics& from, const SceneDesc& scene, Diagnostics& to) {
+  bool dropped = false;
+  for (const Diagnostic& d : from.items()) {
+    switch (d.severity) {
+      case Severity::Error: to.error(d.code, d.loc, d.message); dropped = false; break;
+      case Severity::Warning:
+        dropped = ignores_warning(scene, d.code);
+        if (!dropped) to.warning(d.code, d.loc, d.message);
+        break;
+      case Severity::Note:
+        if (!dropped) to.note(d.loc, d.message);
+        break;
+    }
+  }
+}
+
+std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc& scene, ImportContext& ctx);
+
 }  // namespace
 
 std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDesc& scene, ImportContext& ctx) {
+  // The model's own materials are drawn only by entities without a material override; when
+  // entities use the model and every one overrides them, the file's materials and what is
+  // wrong with them do not matter. (A model no entity uses is still imported in full.)
+  const auto uses = [&](const EntityDesc& e) { return e.model == model.name; };
+  ctx.materials_unused = std::any_of(scene.entities.begin(), scene.entities.end(), uses) &&
+                         std::none_of(scene.entities.begin(), scene.entities.end(), [&](const EntityDesc& e) {
+                           return uses(e) && e.material.empty();
+                         });
+  Diagnostics local;
+  ImportContext inner{ctx.policy, ctx.image_limits, ctx.max_json_depth, ctx.at, local, ctx.materials_unused};
+  std::optional<ImportedModel> result = import_impl(model, scene, inner);
+  forward(local, scene, ctx.diags);
+  return result;
+}
+
+void report_material_warnings(ImportedModel& model, const ImportContext& ctx) {
+  std::vector<std::string> said;
+  for (const auto& [key, message] : model.material_warnings) {
+    if (ctx.materials_unused || std::find(said.begin(), said.end(), key) != said.end()) continue;
+    said.push_back(key);
+    ctx.diags.warning(Code::ModelIgnored, ctx.at, message);
+  }
+  model.material_warnings.clear();
+}
+
+namespace {
+
+std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc& scene, ImportContext& ctx) {
   std::optional<ImportedModel> result;
   try {
     if (model.primitive) {
@@ -121,4 +169,5 @@ std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDes
   return result;
 }
 
+}  // namespace
 }  // namespace diorama

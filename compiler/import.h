@@ -3,6 +3,7 @@
 // catches allocation failures and library exceptions at its boundary and reports them.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -22,6 +23,10 @@ namespace diorama {
 struct MeshData {
   std::vector<pack::Vertex> vertices;
   std::vector<std::uint32_t> indices;  // triangle list, every index < vertices.size()
+  // Whether the file gave texture coordinates for every vertex (glTF TEXCOORD_n, OBJ vt,
+  // PLY/OFF texture properties; primitives always have them). Without them every uv is
+  // (0, 0) and a texture on the mesh would show one texel, so using one is an error (E0307).
+  bool has_uvs = false;
 };
 
 struct ImportedImage {
@@ -37,6 +42,13 @@ struct ImportedMaterial {
   std::string name;
   glm::vec3 base_color{1.0f};  // linear RGB
   int texture = -1;            // index into ImportedModel::images, colour (sRGB) data
+  // Formats with a Phong model of their own (OBJ's .mtl) set these; glTF's metallic-roughness
+  // has no Phong highlight to map, so it leaves them unset.
+  std::optional<glm::vec3> specular;
+  float shininess = 32.0f;
+  glm::vec3 emissive{0.0f};
+  bool unlit = false;  // a constant colour (OBJ illum 0)
+  std::array<float, 6> uv_transform = pack::kIdentityUvTransform;  // as pack::MaterialRecord's
 };
 
 struct ImportedPart {
@@ -50,6 +62,9 @@ struct ImportedModel {
   std::vector<ImportedMaterial> materials;
   std::vector<ImportedImage> images;
   std::vector<ImportedPart> parts;
+  // Warnings (W0306) about the file's own materials, gathered while importing: they matter
+  // only where an entity draws the model with them (see report_material_warnings).
+  std::vector<std::pair<std::string, std::string>> material_warnings;  // key, full message
 };
 
 // Everything an importer needs to know besides the file: where errors go and what it may
@@ -60,7 +75,14 @@ struct ImportContext {
   std::size_t max_json_depth = 64;
   SourceLoc at;
   Diagnostics& diags;
+  // Every entity that uses the model overrides its material: importers need not read the
+  // file's materials (an OBJ's .mtl files are then not opened).
+  bool materials_unused = false;
 };
+
+// Reports `model.material_warnings` (W0306, each key once) at ctx.at unless
+// ctx.materials_unused, and clears them. Every importer calls it before returning a model.
+void report_material_warnings(ImportedModel& model, const ImportContext& ctx);
 
 // glTF 2.0, .gltf or .glb (compiler/import_gltf.cpp).
 std::optional<ImportedModel> import_gltf(const ResolvedFile& file, ImportContext& ctx);

@@ -464,7 +464,9 @@ std::optional<ImportedModel> import_impl(const ResolvedFile& file, ImportContext
 std::optional<ImportedModel> import_gltf(const ResolvedFile& file, ImportContext& ctx) {
   Reporter r(file.path.filename().string(), ctx.at, ctx.diags);
   try {
-    return import_impl(file, ctx, r);
+    std::optional<ImportedModel> model = import_impl(file, ctx, r);
+    if (model) report_material_warnings(*model, ctx);
+    return model;
   } catch (const std::bad_alloc&) {
     r.error(Code::FileTooLarge, "", "ran out of memory importing it");
   } catch (const nlohmann::json::exception& e) {

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <locale>
+#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -142,7 +143,10 @@ glm::vec2 file_uv(const FileMesh& fm, std::size_t corner) {
 // Matches OpenMesh's faces to the file's, corner by corner, then triangulates and shares
 // vertices whose position, normal and uv all agree. One face at a time: the output is the
 // same as triangulating every face first and sharing afterwards, without holding every corner.
-bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, const Reporter& r) {
+// `face_first[f]` is set to where face f's triangles start in out.indices (one more entry ends
+// the last face), for splitting the mesh by material afterwards.
+bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, std::vector<std::uint32_t>& face_first,
+             const Reporter& r) {
   const std::size_t file_vertices = fm.positions.size();
   auto point = [&](OpenMesh::VertexHandle v) {
     const auto& p = mesh.point(v);
@@ -176,7 +180,10 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, co
                              glm::vec2(v.uv[0], v.uv[1])});
   };
   out.indices.reserve(3 * (fm.corners.size() - 2 * fm.face_count()));  // n - 2 triangles per face of n >= 3
+  face_first.clear();
+  face_first.reserve(fm.face_count() + 1);
   for (std::size_t f = 0; f < fm.face_count(); ++f) {
+    face_first.push_back(static_cast<std::uint32_t>(out.indices.size()));
     const std::size_t begin = fm.face_start[f], n = fm.face_start[f + 1] - begin;
     ring.clear();
     for (const auto v : mesh.fv_range(OpenMesh::FaceHandle(static_cast<int>(f)))) ring.push_back(v);
@@ -244,6 +251,7 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, co
     }
   }
 
+  face_first.push_back(static_cast<std::uint32_t>(out.indices.size()));
   if (flipped)
     r.warn(std::to_string(flipped) +
            " facet normals disagree with their triangle's winding; normals are computed instead");
@@ -285,7 +293,58 @@ Format format_of(const std::filesystem::path& path, const std::vector<std::uint8
   return Format::Unknown;
 }
 
-std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes, Format format, const Reporter& r) {
+// Whether every corner of face f has a texture coordinate from the file.
+bool face_has_uvs(const FileMesh& fm, std::size_t f) {
+  if (fm.uv_binding == Binding::None) return false;
+  if (fm.uv_binding != Binding::PerCorner) return true;
+  for (std::size_t c = fm.face_start[f]; c < fm.face_start[f + 1]; ++c)
+    if (fm.corner_uv[c] == kNone) return false;
+  return true;
+}
+
+// One mesh and part per material, in the order the file first uses them. Each keeps its
+// triangles in file order and its vertices in first-use order, so a file with one material
+// gives exactly the mesh it gave before materials were read.
+void split_by_material(const MeshData& whole, const FileMesh& fm, const std::vector<std::uint32_t>& face_first,
+                       const std::vector<int>& material_of_name, ImportedModel& model) {
+  std::vector<int> group_material;
+  std::vector<std::vector<std::uint32_t>> group_faces;
+  std::map<int, std::size_t> group_of;
+  for (std::size_t f = 0; f < fm.face_count(); ++f) {
+    const std::uint32_t name = f < fm.face_material.size() ? fm.face_material[f] : kNone;
+    const int material = name == kNone ? -1 : material_of_name[name];
+    const auto [it, added] = group_of.try_emplace(material, group_material.size());
+    if (added) {
+      group_material.push_back(material);
+      group_faces.emplace_back();
+    }
+    group_faces[it->second].push_back(static_cast<std::uint32_t>(f));
+  }
+  std::vector<std::uint32_t> remap(whole.vertices.size(), kNone);
+  for (std::size_t g = 0; g < group_faces.size(); ++g) {
+    MeshData mesh;
+    mesh.has_uvs = true;
+    std::vector<std::uint32_t> touched;
+    for (const std::uint32_t f : group_faces[g]) {
+      mesh.has_uvs = mesh.has_uvs && face_has_uvs(fm, f);
+      for (std::uint32_t i = face_first[f]; i < face_first[f + 1]; ++i) {
+        const std::uint32_t v = whole.indices[i];
+        if (remap[v] == kNone) {
+          remap[v] = static_cast<std::uint32_t>(mesh.vertices.size());
+          mesh.vertices.push_back(whole.vertices[v]);
+          touched.push_back(v);
+        }
+        mesh.indices.push_back(remap[v]);
+      }
+    }
+    for (const std::uint32_t v : touched) remap[v] = kNone;
+    model.parts.push_back(ImportedPart{static_cast<std::uint32_t>(model.meshes.size()), group_material[g], glm::mat4(1.0f)});
+    model.meshes.push_back(std::move(mesh));
+  }
+}
+
+std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes, Format format, const Reporter& r,
+                                          ImportContext& ctx, const std::filesystem::path& dir) {
   static constexpr const char* kExt[] = {".obj", ".off", ".ply", ".stl"};
   if (bytes.empty()) {
     r.fail(Code::ModelEmpty, "the file is empty");
@@ -325,8 +384,22 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes
   const std::size_t vertices = format == Format::Stl ? 0 : fm.positions.size();
   if (!read_with_openmesh(fm, kExt[static_cast<int>(format)], vertices, mesh, r)) return std::nullopt;
   ImportedModel model;
-  model.meshes.emplace_back();
-  if (!convert(mesh, fm, format == Format::Stl, model.meshes.back(), r)) return std::nullopt;
+  MeshData whole;
+  std::vector<std::uint32_t> face_first;
+  if (!convert(mesh, fm, format == Format::Stl, whole, face_first, r)) return std::nullopt;
+  whole.has_uvs = true;
+  for (std::size_t f = 0; f < fm.face_count() && whole.has_uvs; ++f) whole.has_uvs = face_has_uvs(fm, f);
+  // An OBJ's materials, unless no entity draws the model with them (then its .mtl files are
+  // not even opened).
+  if (format == Format::Obj && !ctx.materials_unused && (!fm.material_names.empty() || !fm.material_libs.empty())) {
+    std::vector<int> material_of_name;
+    if (!load_obj_materials(fm, dir, ctx, r, model, material_of_name)) return std::nullopt;
+    if (!fm.face_material.empty()) {
+      split_by_material(whole, fm, face_first, material_of_name, model);
+      return model;
+    }
+  }
+  model.meshes.push_back(std::move(whole));
   model.parts.push_back(ImportedPart{0, -1, glm::mat4(1.0f)});
   return model;
 }
@@ -344,7 +417,9 @@ std::optional<ImportedModel> import_openmesh(const ResolvedFile& file, ImportCon
              "neither the name nor the content says which format this is (supported: .obj .off .ply .stl)");
       return std::nullopt;
     }
-    return import_bytes(*bytes, format, r);
+    std::optional<ImportedModel> model = import_bytes(*bytes, format, r, ctx, file.path.parent_path());
+    if (model) report_material_warnings(*model, ctx);
+    return model;
   } catch (const std::bad_alloc&) {
     r.fail(Code::FileTooLarge, "not enough memory to import the file");
   } catch (const std::exception& e) {

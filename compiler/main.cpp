@@ -1,6 +1,9 @@
 // diorama-compile: parses the command line, runs the pipeline, prints diagnostics and the
 // summary, and picks the exit code. Nothing else happens here.
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -22,8 +25,8 @@ constexpr int kExitUsage = 2;
 constexpr int kExitIo = 3;
 
 constexpr const char* kUsage =
-    "usage: diorama-compile SCENE -o PACK [--json] [--quiet]\n"
-    "       diorama-compile MODEL -o PACK [--json] [--quiet]\n"
+    "usage: diorama-compile SCENE -o PACK [--json] [--quiet] [--werror] [FRAMING]\n"
+    "       diorama-compile MODEL -o PACK [--json] [--quiet] [--werror] [FRAMING]\n"
     "       diorama-compile --info PACK [--json]\n"
     "       diorama-compile --help | --version\n";
 
@@ -40,6 +43,14 @@ constexpr const char* kHelp =
     "  --json              print the summary as JSON (keys include meshes, textures,\n"
     "                      materials, entities, bytes)\n"
     "  -q, --quiet         print only diagnostics\n"
+    "  --werror, -Werror   treat warnings as errors: a compile that warns writes nothing and\n"
+    "                      exits 1 (warnings a scene ignores do not count)\n"
+    "  --frame-margin M    FRAMING of the automatic camera (a model file's, or a scene's\n"
+    "                      without cameras): M > 0 times the distance at which the scene's\n"
+    "                      bounding sphere fills the vertical field of view (default 1.1)\n"
+    "  --view-direction X,Y,Z\n"
+    "                      FRAMING: the way the automatic camera looks, non-zero (default\n"
+    "                      0,-0.35,-1: from the front, slightly above)\n"
     "  -h, --help          print this help\n"
     "  --version           print the version and the pack format version\n"
     "\n"
@@ -58,7 +69,33 @@ struct Args {
   std::string info;
   bool json = false;
   bool quiet = false;
+  bool werror = false;
+  diorama::CameraFraming framing;
 };
+
+// "1.5" as a finite float, the whole text.
+bool parse_float(std::string_view text, float& out) {
+  const std::string s(text);
+  char* end = nullptr;
+  errno = 0;
+  const float v = std::strtof(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+bool parse_direction(std::string_view text, glm::vec3& out) {
+  glm::vec3 v(0.0f);
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = text.find(',');
+    if ((i < 2) == (comma == std::string_view::npos)) return false;
+    if (!parse_float(text.substr(0, comma), v[i])) return false;
+    text = i < 2 ? text.substr(comma + 1) : std::string_view();
+  }
+  if (v == glm::vec3(0.0f)) return false;
+  out = v;
+  return true;
+}
 
 int print_diagnostics_and_exit_code(const Diagnostics& diags) {
   for (const auto& d : diags.items()) std::fprintf(stderr, "%s\n", diorama::format(d).c_str());
@@ -94,9 +131,16 @@ int run_compile(const Args& args) {
   diorama::CompileOptions options;
   options.input = args.input;
   options.output = args.output;
+  options.warnings_are_errors = args.werror;
+  options.framing = args.framing;
   Diagnostics diags;
   const auto bytes = diorama::compile(options, diags);
   const int code = print_diagnostics_and_exit_code(diags);
+  if (!bytes && code == kExitOk && args.werror) {
+    std::fprintf(stderr, "diorama-compile: warnings are treated as errors (--werror); %s was not written\n",
+                 args.output.c_str());
+    return kExitInvalid;
+  }
   if (!bytes || code != kExitOk) return code == kExitOk ? kExitIo : code;
   if (args.quiet) return kExitOk;
   const auto result = diorama::pack::read_pack(*bytes);  // verified already by compile()
@@ -140,6 +184,16 @@ int main(int argc, char** argv) {
       args.json = true;
     } else if (a == "-q" || a == "--quiet") {
       args.quiet = true;
+    } else if (a == "--werror" || a == "-Werror") {
+      args.werror = true;
+    } else if (a == "--frame-margin") {
+      std::string v;
+      if (!value(v) || !parse_float(v, args.framing.margin) || !(args.framing.margin > 0.0f))
+        return usage_error("--frame-margin needs a number greater than 0, such as 1.2");
+    } else if (a == "--view-direction") {
+      std::string v;
+      if (!value(v) || !parse_direction(v, args.framing.view_direction))
+        return usage_error("--view-direction needs three numbers X,Y,Z, not all 0, such as -1,-0.5,-1");
     } else if (a.size() > 1 && a[0] == '-') {
       return usage_error("unknown option '" + std::string(a) + "'");
     } else if (args.input.empty()) {

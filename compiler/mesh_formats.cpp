@@ -188,6 +188,7 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
   // The face each vertex was last a corner of, for faces too large to search for repeats.
   std::vector<std::uint64_t> in_face;
   std::size_t v_so_far = 0, vt_so_far = 0, vn_so_far = 0;
+  std::uint32_t material = kNone;  // the latest usemtl's index into fm.material_names
   fm.om_input.reserve(text.size() + 1);  // never longer than the file: lines only shrink or go
   lines = LineReader{text};
   while (lines.next(line)) {
@@ -202,6 +203,20 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
     }
     if (kw == "vt") ++vt_so_far;
     if (kw == "vn") ++vn_so_far;
+    if (kw == "mtllib") {
+      split(content, tok);
+      for (std::size_t t = 1; t < tok.size(); ++t) fm.material_libs.emplace_back(tok[t]);
+      continue;
+    }
+    if (kw == "usemtl") {
+      // A material name is the rest of the line: exporters write names with spaces.
+      const std::string name(trim(content.substr(kw.size())));
+      const auto it = std::find(fm.material_names.begin(), fm.material_names.end(), name);
+      material = static_cast<std::uint32_t>(it - fm.material_names.begin());
+      if (it == fm.material_names.end()) fm.material_names.push_back(name);
+      if (fm.face_material.size() < fm.face_count()) fm.face_material.resize(fm.face_count(), kNone);
+      continue;
+    }
     if (kw != "f") continue;
 
     split(content, tok);
@@ -282,10 +297,12 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
       continue;
     }
     fm.end_face();
+    if (!fm.material_names.empty()) fm.face_material.push_back(material);
   }
   fm.normal_binding = fm.normals.empty() ? Binding::None : Binding::PerCorner;
   fm.uv_binding = fm.uvs.empty() ? Binding::None : Binding::PerCorner;
-  if (materials) r.warn("materials (mtllib/usemtl) are not imported; the default material is used");
+  if (materials && fm.material_names.empty() && fm.material_libs.empty())
+    r.warn("mtllib and usemtl lines name no file or material; the default material is used");
   if (colours) r.warn("vertex colours are ignored");
   if (points_lines && fm.face_count()) r.warn(std::to_string(points_lines) + " point and line elements are ignored");
   if (!unknown.empty()) {

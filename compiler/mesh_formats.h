@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <glm/glm.hpp>
 #include <locale>
 #include <sstream>
@@ -45,6 +46,12 @@ struct FileMesh {
   std::vector<std::uint32_t> corner_uv;  // PerCorner: index into uvs, or kNone
   std::uint64_t declared_faces = 0;
   std::uint64_t degenerate = 0;  // fewer than three distinct corners: skipped, not given to OpenMesh
+  // OBJ materials: the mtllib file names in file order, the usemtl names in order of first
+  // use, and for each face given to OpenMesh its index into material_names (kNone before the
+  // first usemtl). face_material is empty when the file has no usemtl.
+  std::vector<std::string> material_libs;
+  std::vector<std::string> material_names;
+  std::vector<std::uint32_t> face_material;
   std::string om_input;          // what OpenMesh reads
   bool om_binary = false;        // STL: OpenMesh is told the encoding, it does not detect it
   std::size_t face_count() const { return face_start.size() - 1; }
@@ -57,6 +64,22 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r);
 bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r);
 bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r);
 bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, FileMesh& fm, const Reporter& r);
+
+}  // namespace diorama::mesh_io
+
+namespace diorama {
+struct ImportContext;
+struct ImportedModel;
+}  // namespace diorama
+
+namespace diorama::mesh_io {
+
+// compiler/obj_materials.cpp: reads the .mtl files `fm.material_libs` names (relative to
+// `obj_dir`, under ctx.policy), adds a material (and its map_Kd image) to `model` for each of
+// fm.material_names, and sets material_of_name[i] to its index in model.materials, or -1 for a
+// name no file defines (a W0306 in model.material_warnings). False after an error.
+bool load_obj_materials(const FileMesh& fm, const std::filesystem::path& obj_dir, ImportContext& ctx,
+                        const Reporter& r, ImportedModel& model, std::vector<int>& material_of_name);
 
 // Whether two STL corners are one vertex to OpenMesh (within FLT_MIN per coordinate).
 bool same_corner(const glm::vec3& a, const glm::vec3& b);

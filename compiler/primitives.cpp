@@ -181,14 +181,16 @@ MeshData torus(float major, float minor, int segments, int rings) {
 }  // namespace
 
 MeshData make_primitive(const PrimitiveDesc& desc) {
+  MeshData m;
   switch (desc.kind) {
-    case PrimitiveDesc::Kind::Cube: return cube(desc.size);
-    case PrimitiveDesc::Kind::Plane: return plane(desc.size);
-    case PrimitiveDesc::Kind::Sphere: return sphere(desc.radius, desc.segments, desc.rings);
-    case PrimitiveDesc::Kind::Cylinder: return cylinder(desc.radius, desc.height, desc.segments);
-    case PrimitiveDesc::Kind::Torus: return torus(desc.major_radius, desc.minor_radius, desc.segments, desc.rings);
+    case PrimitiveDesc::Kind::Cube: m = cube(desc.size); break;
+    case PrimitiveDesc::Kind::Plane: m = plane(desc.size); break;
+    case PrimitiveDesc::Kind::Sphere: m = sphere(desc.radius, desc.segments, desc.rings); break;
+    case PrimitiveDesc::Kind::Cylinder: m = cylinder(desc.radius, desc.height, desc.segments); break;
+    case PrimitiveDesc::Kind::Torus: m = torus(desc.major_radius, desc.minor_radius, desc.segments, desc.rings); break;
   }
-  return cube(desc.size);
+  m.has_uvs = true;  // every primitive lays out its own texture coordinates
+  return m;
 }
 
 }  // namespace diorama

@@ -35,8 +35,17 @@ struct CameraDesc {
   float near_plane = 0.1f;
   float far_plane = 1000.0f;
   bool is_default = false;
-  // Set only by scene_for_model(): place the camera after import so it frames every entity.
+  // Set only for the automatic camera (scene_for_model(), or a scene without cameras): the
+  // bake stage places it after import so that it frames every entity, as `framing` says.
   bool frame_bounds = false;
+};
+
+// How the automatic camera frames the scene's bounds at t = 0: it looks along
+// `view_direction` at the centre of the bounding box, from where the box's bounding sphere
+// fills the vertical field of view once, times `margin`.
+struct CameraFraming {
+  float margin = 1.1f;                                  // > 0; 1 touches the sphere
+  glm::vec3 view_direction{0.0f, -0.35f, -1.0f};        // the way the camera looks; non-zero
 };
 
 struct LightDesc {
@@ -118,6 +127,10 @@ struct MaterialDesc {
   glm::vec3 specular{0.0f};
   float shininess = 32.0f;
   float reflectivity = 0.0f;
+  glm::vec3 emissive{0.0f};  // linear radiance added to the shaded colour, >= 0
+  // The material's use of diffuse_texture: (u', v') = (m0 u + m1 v + m2, m3 u + m4 v + m5),
+  // from `uv: {scale, offset, rotation}` (see docs/scene-format.md for the order).
+  std::array<float, 6> uv_transform = pack::kIdentityUvTransform;
 };
 
 struct KeyframeDesc {
@@ -126,6 +139,7 @@ struct KeyframeDesc {
   std::optional<glm::vec3> translate;
   std::optional<Rotation> rotate;
   std::optional<glm::vec3> scale;
+  SourceLoc scale_loc;
 };
 
 struct AnimatorDesc {
@@ -149,7 +163,7 @@ struct AnimatorDesc {
 struct EntityDesc {
   std::string name;
   SourceLoc loc;
-  std::string model;
+  std::string model;  // empty: a pivot or group, drawn as nothing
   SourceLoc model_loc;
   std::string material;  // empty: the model's own materials
   SourceLoc material_loc;
@@ -158,6 +172,7 @@ struct EntityDesc {
   glm::vec3 translate{0.0f};
   Rotation rotate;
   glm::vec3 scale{1.0f};
+  SourceLoc scale_loc;
   std::vector<AnimatorDesc> animators;
 };
 
@@ -175,6 +190,16 @@ struct SceneDesc {
   std::vector<TextureDesc> textures;
   std::vector<MaterialDesc> materials;
   std::vector<EntityDesc> entities;
+  // Warning codes the author silenced with `scene: {ignore_warnings: [...]}`: the stages
+  // drop these warnings instead of reporting them (errors can never be silenced).
+  std::vector<Code> ignored_warnings;
+  CameraFraming framing;  // for the automatic camera only
 };
+
+inline bool ignores_warning(const SceneDesc& scene, Code code) {
+  for (const Code c : scene.ignored_warnings)
+    if (c == code) return true;
+  return false;
+}
 
 }  // namespace diorama

@@ -118,8 +118,13 @@ class Checker {
     }
     for (const EntityDesc& e : scene_.entities) {
       const std::string who = "entity '" + e.name + "'";
-      reference(e.model, e.model_loc, who, "model", "models", models);
+      if (!e.model.empty()) reference(e.model, e.model_loc, who, "model", "models", models);
       if (!e.material.empty()) reference(e.material, e.material_loc, who, "material", "materials", materials);
+      // The schema says so too; this holds for a tree that skipped it.
+      if (e.model.empty() && !e.material.empty()) {
+        diags_.error(Code::InvalidValue, e.material_loc,
+                     who + " has a material but no model; a pivot without a model draws nothing to apply it to");
+      }
       // An entity parented to itself is a cycle, reported as one.
       if (!e.parent.empty() && e.parent != e.name) {
         reference(e.parent, e.parent_loc, who, "parent entity", "entities", entities);

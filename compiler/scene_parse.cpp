@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,6 +49,10 @@ constexpr std::pair<std::string_view, pack::Channel> kChannels[] = {
     {"translate", pack::Channel::Translate}, {"rotate", pack::Channel::Rotate}, {"scale", pack::Channel::Scale}};
 
 constexpr int kMaxSegments = 1024;
+
+// A colour component above this is almost certainly a 0-255 value: linear colours are 0 to 1,
+// and brighter light is what a light's intensity is for.
+constexpr float kColorWarnAbove = 1.5f;
 
 std::string join(const std::string& prefix, const std::string& key) {
   const std::string k = key_in_path(key);
@@ -112,6 +117,10 @@ class Parser {
     const bool any_default = std::any_of(scene.cameras.begin(), scene.cameras.end(),
                                          [](const CameraDesc& c) { return c.is_default; });
     if (!any_default && !scene.cameras.empty()) scene.cameras.front().is_default = true;
+    // Warnings wait until here: `scene: {ignore_warnings}` may come after what it silences.
+    for (Diagnostic& w : pending_) {
+      if (!ignores_warning(scene, w.code)) diags_.warning(w.code, std::move(w.loc), std::move(w.message));
+    }
     if (unusable_) return std::nullopt;
     return scene;
   }
@@ -127,6 +136,10 @@ class Parser {
   }
 
   void invalid(const YAML::Node& n, const std::string& message) { diags_.error(Code::InvalidValue, loc(n), message); }
+
+  void warn(Code code, const YAML::Node& n, std::string message) {
+    pending_.push_back(Diagnostic{Severity::Warning, code, loc(n), std::move(message)});
+  }
 
   // ----- walking mappings in file order
 
@@ -238,6 +251,29 @@ class Parser {
   void color(const YAML::Node& n, const std::string& path, glm::vec3& out) {
     if (!vec3(n, path, out)) return;
     if (out.r < 0.0f || out.g < 0.0f || out.b < 0.0f) invalid(n, path + ": colour components must be at least 0");
+    for (int i = 0; i < 3; ++i) {
+      if (!(out[i] > kColorWarnAbove)) continue;
+      // One warning per colour, at its first large component, naming it.
+      const auto k = static_cast<std::size_t>(i);
+      warn(Code::ColorRange, n[k],
+           join(path, k) + " is " + format_number(out[i]) +
+               ", which looks like a 0-255 value; colours are linear, 0 to 1 (" + format_number(out[i]) + "/255 is " +
+               format_number(out[i] / 255.0f) +
+               "; brighter light is a light's intensity). If it is meant, add W0120 to scene.ignore_warnings");
+      break;
+    }
+  }
+
+  void warn_zero_scale(const YAML::Node& n, const std::string& path, const glm::vec3& s, const std::string& what) {
+    for (int i = 0; i < 3; ++i) {
+      if (s[i] != 0.0f) continue;
+      const auto k = static_cast<std::size_t>(i);
+      warn(Code::ZeroScale, n.IsSequence() ? n[k] : n,
+           (n.IsSequence() ? join(path, k) : path) + " is 0, so " + what +
+               " and its children are flattened to nothing; to hide an entity give it no model, or add W0121 to "
+               "scene.ignore_warnings");
+      return;
+    }
   }
 
   // A direction or axis: zero has none; the compiler normalises the rest.
@@ -281,7 +317,34 @@ class Parser {
       if (f == "name") text(v, p, scene.name);
       if (f == "duration") at_least(v, p, scene.duration, 0.0f, true);
       if (f == "frame_rate") at_least(v, p, scene.frame_rate, 0.0f, true);
+      if (f == "ignore_warnings") ignore_warnings(v, p, scene.ignored_warnings);
     });
+  }
+
+  void ignore_warnings(const YAML::Node& n, const std::string& path, std::vector<Code>& out) {
+    if (!n.IsSequence()) return wrong_shape(n, path, "an array of warning codes");
+    std::size_t i = 0;
+    for (const YAML::Node& item : n) {
+      const std::string p = join(path, i++);
+      if (!item.IsScalar()) {
+        wrong_shape(item, p, "a warning code such as W0120");
+        continue;
+      }
+      bool found = false;
+      std::string codes;
+      for (const CodeInfo& c : all_codes()) {
+        if (c.id.front() != 'W') continue;
+        codes += (codes.empty() ? "" : ", ") + std::string(c.id);
+        if (c.id == item.Scalar()) {
+          out.push_back(c.code);
+          found = true;
+        }
+      }
+      if (!found) {
+        invalid(item, p + ": '" + item.Scalar() + "' is not a warning code (errors cannot be ignored); the warnings are " +
+                          codes);
+      }
+    }
   }
 
   CameraDesc parse_camera(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
@@ -472,8 +535,29 @@ class Parser {
       if (f == "reflectivity" && real(v, p, m.reflectivity) && !(m.reflectivity >= 0.0f && m.reflectivity <= 1.0f)) {
         invalid(v, p + ": must be between 0 and 1, found " + format_number(m.reflectivity));
       }
+      if (f == "emissive") color(v, p, m.emissive);
+      if (f == "uv") parse_uv(v, p, m.uv_transform);
     });
     return m;
+  }
+
+  // uv: {scale, offset, rotation} as one affine map on texture coordinates: scale first, then
+  // rotate about the origin, then offset, u' = offset + R(rotation) (scale * u): the order of
+  // glTF's KHR_texture_transform, with the rotation in degrees.
+  void parse_uv(const YAML::Node& n, const std::string& path, std::array<float, 6>& out) {
+    float scale[2] = {1.0f, 1.0f};
+    float offset[2] = {0.0f, 0.0f};
+    float degrees = 0.0f;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "scale" && vec(v, p, scale, 2) && (scale[0] == 0.0f || scale[1] == 0.0f)) {
+        invalid(v, p + ": a uv scale of 0 maps the whole surface to one line of texels; use a non-zero factor");
+      }
+      if (f == "offset") vec(v, p, offset, 2);
+      if (f == "rotation") real(v, p, degrees);
+    });
+    const double rad = static_cast<double>(degrees) * std::numbers::pi / 180.0;
+    const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
+    out = {c * scale[0], -s * scale[1], offset[0], s * scale[0], c * scale[1], offset[1]};
   }
 
   EntityDesc parse_entity(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
@@ -496,7 +580,11 @@ class Parser {
       }
       if (f == "translate") vec3(v, p, e.translate);
       if (f == "rotate") rotation(v, p, e.rotate);
-      if (f == "scale") scale(v, p, e.scale);
+      if (f == "scale") {
+        scale(v, p, e.scale);
+        e.scale_loc = loc(v);
+        warn_zero_scale(v, p, e.scale, "entity '" + e.name + "'");
+      }
       if (f == "animators") animators.reset(v);  // never operator=: it writes through to the tree
     });
     // After the transform: an oscillation's offset defaults to the entity's own value.
@@ -579,7 +667,11 @@ class Parser {
           }
           if (g == "translate") vec3(x, q, key.translate.emplace(0.0f));
           if (g == "rotate") rotation(x, q, key.rotate.emplace());
-          if (g == "scale") scale(x, q, key.scale.emplace(1.0f));
+          if (g == "scale") {
+            scale(x, q, key.scale.emplace(1.0f));
+            key.scale_loc = loc(x);
+            warn_zero_scale(x, q, *key.scale, "at this keyframe the entity");
+          }
         });
         a.keys.push_back(std::move(key));
       }
@@ -589,6 +681,7 @@ class Parser {
   const SceneSource& source_;
   Diagnostics& diags_;
   bool unusable_ = false;  // a value could not be read at all (E0102, E0108)
+  std::vector<Diagnostic> pending_;  // warnings, reported at the end unless ignored
 };
 
 }  // namespace

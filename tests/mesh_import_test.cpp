@@ -95,12 +95,12 @@ const std::map<std::string, std::optional<Code>>& expectations() {
       {"OBJ/box_mat_with_spaces.obj", std::nullopt},
       {"OBJ/box_without_lineending.obj", std::nullopt},
       {"OBJ/concave_polygon.obj", std::nullopt},
-      {"OBJ/cube_mtllib_after_g.obj", std::nullopt},
+      {"OBJ/cube_mtllib_after_g.obj", Code::FileNotFound},  // its mtllib names a .mat file that is not there
       {"OBJ/cube_usemtl.obj", std::nullopt},
       {"OBJ/cube_with_vertexcolors.obj", std::nullopt},
       {"OBJ/cube_with_vertexcolors_uni.obj", std::nullopt},
       {"OBJ/empty_mat.obj", std::nullopt},
-      {"OBJ/mtl_different_folder.obj", std::nullopt},
+      {"OBJ/mtl_different_folder.obj", Code::FileNotFound},  // its .mtl's map_Kd image.jpg is not there
       {"OBJ/multiple_spaces.obj", std::nullopt},
       {"OBJ/number_formats.obj", Code::ModelMalformed},  // "3.1+e2" is not a number
       {"OBJ/only_a_part_of_vertexcolors.obj", std::nullopt},
@@ -163,10 +163,22 @@ TEST_P(SharedMeshAsset, ImportsOrIsRefusedWithItsCode) {
   if (!it->second) {
     ASSERT_TRUE(r.model) << r.messages();
     EXPECT_FALSE(r.diags.has_errors()) << r.messages();
-    ASSERT_EQ(r.model->meshes.size(), 1u);
-    ASSERT_EQ(r.model->parts.size(), 1u);
-    EXPECT_EQ(r.model->parts[0].material, -1);
-    expect_well_formed(r.mesh(), rel.find("regr_3429812") == std::string::npos);  // its faces overlap
+    // One mesh and part per material an OBJ's usemtl lines use; one for every other file.
+    ASSERT_GE(r.model->meshes.size(), 1u);
+    ASSERT_EQ(r.model->parts.size(), r.model->meshes.size());
+    MeshData all;  // the parts together face their normals as the whole file does
+    for (std::size_t i = 0; i < r.model->parts.size(); ++i) {
+      EXPECT_EQ(r.model->parts[i].mesh, i);
+      EXPECT_LT(r.model->parts[i].material, static_cast<int>(r.model->materials.size()));
+      const MeshData& m = r.model->meshes[i];
+      expect_well_formed(m, false);
+      for (const std::uint32_t index : m.indices) all.indices.push_back(index + static_cast<std::uint32_t>(all.vertices.size()));
+      all.vertices.insert(all.vertices.end(), m.vertices.begin(), m.vertices.end());
+    }
+    expect_well_formed(all, rel.find("regr_3429812") == std::string::npos);  // its faces overlap
+    if (rel.starts_with("OBJ/") && std::string_view(rel).find("usemtl") != std::string_view::npos) {
+      EXPECT_FALSE(r.model->materials.empty()) << rel << " names materials";
+    }
   } else {
     EXPECT_FALSE(r.model);
     EXPECT_EQ(r.diags.error_count(), 1u) << r.messages();
@@ -322,12 +334,12 @@ TEST_F(MeshFiles, ObjIndicesOutOfRangeAreRefused) {
   EXPECT_EQ(triangles(rel.mesh()), 1u);
 }
 
-TEST_F(MeshFiles, ObjMaterialsAreNotOpened) {
-  // The material file would escape the scene folder; it is neither read nor an error.
+TEST_F(MeshFiles, ObjMaterialFilesKeepToTheSceneFolder) {
+  // The material file would escape the scene folder: refused like any path, never read.
   const Imported r = run("mat.obj", "mtllib ../../../etc/passwd\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  ASSERT_TRUE(r.model) << r.messages();
-  EXPECT_TRUE(r.diags.contains(Code::ModelIgnored));
-  EXPECT_NE(r.messages().find("mtllib"), std::string::npos);
+  EXPECT_FALSE(r.model);
+  EXPECT_TRUE(r.diags.contains(Code::PathEscape)) << r.messages();
+  EXPECT_NE(r.messages().find("mat.obj: mtllib"), std::string::npos) << r.messages();
 }
 
 TEST_F(MeshFiles, NonFiniteAndMalformedNumbersAreRefused) {
