@@ -72,6 +72,9 @@ target_link_libraries(player_options_test PRIVATE diorama_player diorama_diff Pk
 diorama_test(atomic_write_test atomic_write_test.cpp)
 target_link_libraries(atomic_write_test PRIVATE diorama_common)
 
+diorama_test(player_output_test player_output_test.cpp LABELS gl)
+add_dependencies(player_output_test diorama-play diorama-compile)
+
 diorama_test(interrupt_test interrupt_test.cpp LABELS gl)
 target_link_libraries(interrupt_test PRIVATE diorama_common diorama_diff)
 add_dependencies(interrupt_test diorama-play diorama-compile)

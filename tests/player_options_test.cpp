@@ -689,6 +689,7 @@ TEST(SequencePattern, RefusedPatternsAreNamed) {
 // --- video ---------------------------------------------------------------------------------
 
 bool have_ffmpeg() { return std::system("ffmpeg -hide_banner -version >/dev/null 2>&1") == 0; }
+bool have_ffprobe() { return std::system("ffprobe -hide_banner -version >/dev/null 2>&1") == 0; }
 
 // A moving gradient, so the encoder sees motion between frames.
 Frame video_frame(int w, int h, int n) {
@@ -724,7 +725,8 @@ TEST(Video, EncodesAnMp4) {
   ASSERT_GT(bytes.size(), 8u);
   EXPECT_EQ(std::string(bytes.begin() + 4, bytes.begin() + 8), "ftyp");
   expect_only(tmp.path(), {"out.mp4"});
-  if (std::system("ffprobe -version >/dev/null 2>&1") != 0) return;
+  // The bytes above would also start a truncated file; only decoding it shows it is whole.
+  if (!have_ffprobe()) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the video was not decoded";
   const auto probe = diorama::testing::run_program(
       "ffprobe", "-v error -count_frames -show_entries stream=codec_name,width,height,nb_read_frames,r_frame_rate "
                  "-of default=nw=1 " + diorama::testing::q(path), tmp);
@@ -764,7 +766,7 @@ TEST(Video, OddSizesArePadded) {
   auto s = encode(path.string(), 33, 17, 3);
   ASSERT_TRUE(s.ok()) << format_error(s.error());
   EXPECT_GT(fs::file_size(path), 0u);
-  if (std::system("ffprobe -version >/dev/null 2>&1") != 0) return;
+  if (!have_ffprobe()) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the size was not read back";
   const auto probe = diorama::testing::run_program(
       "ffprobe", "-v error -show_entries stream=width,height -of default=nw=1 " + diorama::testing::q(path), tmp);
   EXPECT_EQ(probe.out, "width=34\nheight=18\n") << probe.err;

@@ -219,6 +219,12 @@ TEST(PlayerVideo, EncodesAnMp4) {
   const auto bytes = testing::read_bytes(tmp / "o.mp4");
   ASSERT_GT(bytes.size(), 12u);
   EXPECT_EQ(std::string(bytes.begin() + 4, bytes.begin() + 8), "ftyp");
+  // A truncated MP4 starts the same way; only decoding every frame shows the file is whole.
+  if (!have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): o.mp4 was not decoded";
+  const CliRun probe = testing::run_program(
+      "ffprobe", "-v error -count_frames -show_entries stream=width,height,nb_read_frames -of default=nw=1 " +
+                     q(tmp / "o.mp4"), tmp);
+  EXPECT_EQ(probe.out, "width=128\nheight=72\nnb_read_frames=15\n") << probe.err;
 }
 
 TEST(PlayerWindow, RunsUnderXvfbAndQuitsOnTime) {
