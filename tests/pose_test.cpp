@@ -5,12 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <initializer_list>
+#include <iomanip>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
@@ -363,6 +366,12 @@ TEST(Path, SlerpsRotationsAtConstantSpeed) {
   // A quarter of the way is 22.5 degrees (normalised lerp would give about 21.6).
   const float a22 = glm::radians(22.5f);
   EXPECT_TRUE(near(b.pose(e, 0.5).rotation * kX, {std::cos(a22), 0, -std::sin(a22)}));
+  // Three quarters: 67.5 degrees. With the two keys swapped, f = 0.25 gives 67.5 and f = 0.75
+  // gives 22.5, so these two (unlike f = 0.5) fail on that mistake.
+  const float a67 = glm::radians(67.5f);
+  EXPECT_TRUE(near(b.pose(e, 1.5).rotation * kX, {std::cos(a67), 0, -std::sin(a67)}));
+  EXPECT_NEAR(glm::degrees(glm::angle(b.pose(e, 0.5).rotation)), 22.5f, 1e-4f);
+  EXPECT_NEAR(glm::degrees(glm::angle(b.pose(e, 1.5).rotation)), 67.5f, 1e-4f);
 }
 
 TEST(Path, SlerpTakesTheShorterArc) {
@@ -374,6 +383,11 @@ TEST(Path, SlerpTakesTheShorterArc) {
   const auto e = b.add(entity(), {a});
   const float s45 = std::sqrt(0.5f);
   EXPECT_TRUE(near(b.pose(e, 1.0).rotation * kX, {s45, 0, -s45}));
+  // Off the midpoint, where swapped keys or a flipped first key instead of the second would show.
+  for (const float f : {0.25f, 0.75f}) {
+    const float angle = glm::radians(90.0f * f);
+    EXPECT_TRUE(near(b.pose(e, 2.0 * f).rotation * kX, {std::cos(angle), 0, -std::sin(angle)})) << "f = " << f;
+  }
 }
 
 TEST(Path, AChannelWithoutATrackIsLeftAsItIs) {
@@ -408,6 +422,34 @@ struct ModeCase {
   float x;
 };
 
+// gtest would otherwise print a ModeCase as its bytes, padding included, so the names ctest
+// records would change from run to run.
+const char* mode_name(PathMode mode) {
+  switch (mode) {
+    case PathMode::Once: return "once";
+    case PathMode::Loop: return "loop";
+    case PathMode::PingPong: return "pingpong";
+  }
+  return "unknown";
+}
+
+void PrintTo(const ModeCase& c, std::ostream* os) {
+  *os << mode_name(c.mode) << " at t = " << std::setprecision(17) << c.t << ", x = " << c.x;
+}
+
+// "t_2_5" for t = 2.5, "t_minus1" for -1: stable, and readable in a failure list.
+std::string mode_case_name(const ::testing::TestParamInfo<ModeCase>& info) {
+  std::ostringstream t;
+  t << std::setprecision(17) << info.param.t;
+  std::string name = "t_";
+  for (const char ch : t.str()) {
+    if (ch == '-') name += "minus";
+    else if (std::isalnum(static_cast<unsigned char>(ch))) name += ch;
+    else name += '_';
+  }
+  return name;
+}
+
 class PathModes : public ::testing::TestWithParam<ModeCase> {};
 
 // Keys at t = 1 (x = 0) and t = 3 (x = 2): x equals the local time minus 1, so each expected
@@ -425,21 +467,24 @@ INSTANTIATE_TEST_SUITE_P(Once, PathModes,
                          ::testing::Values(ModeCase{PathMode::Once, -1.0, 0},
                                            ModeCase{PathMode::Once, 1.0, 0}, ModeCase{PathMode::Once, 2.0, 1},
                                            ModeCase{PathMode::Once, 3.0, 2}, ModeCase{PathMode::Once, 4.5, 2},
-                                           ModeCase{PathMode::Once, 60.0, 2}));
+                                           ModeCase{PathMode::Once, 60.0, 2}),
+                         mode_case_name);
 INSTANTIATE_TEST_SUITE_P(
     Loop, PathModes,
     ::testing::Values(ModeCase{PathMode::Loop, -1.0, 0}, ModeCase{PathMode::Loop, 1.0, 0},
                       ModeCase{PathMode::Loop, 2.0, 1}, ModeCase{PathMode::Loop, 2.5, 1.5f},
                       ModeCase{PathMode::Loop, 3.0, 0},  // at tn the loop has wrapped to the first key
                       ModeCase{PathMode::Loop, 4.5, 1.5f}, ModeCase{PathMode::Loop, 6.0, 1},
-                      ModeCase{PathMode::Loop, 1e9 + 0.5, 1.5f}));
+                      ModeCase{PathMode::Loop, 1e9 + 0.5, 1.5f}),
+    mode_case_name);
 INSTANTIATE_TEST_SUITE_P(
     PingPong, PathModes,
     ::testing::Values(ModeCase{PathMode::PingPong, -1.0, 0}, ModeCase{PathMode::PingPong, 1.0, 0},
                       ModeCase{PathMode::PingPong, 2.0, 1}, ModeCase{PathMode::PingPong, 3.0, 2},
                       ModeCase{PathMode::PingPong, 3.5, 1.5f},  // on the way back
                       ModeCase{PathMode::PingPong, 4.5, 0.5f}, ModeCase{PathMode::PingPong, 5.0, 0},
-                      ModeCase{PathMode::PingPong, 6.0, 1}, ModeCase{PathMode::PingPong, 7.0, 2}));
+                      ModeCase{PathMode::PingPong, 6.0, 1}, ModeCase{PathMode::PingPong, 7.0, 2}),
+    mode_case_name);
 
 TEST(Path, EachTrackUsesItsOwnKeyTimes) {
   Builder b;
