@@ -6,6 +6,10 @@
 // wrong reflection lobes, the text's hemisphere weight, ambient in Lambert); a sweep over the
 // whole disc catches everything else. Every probe also checks that the mistake it targets
 // would change the pixel by more than the tolerance, so no probe passes by construction.
+//
+// What pack format 2.0 added is checked the same way, from packs written with the pack writer
+// (the player alone, whatever the compiler makes of a scene): emission on every model, the
+// unlit model, the uv transform on a textured quad, and an entity without a model as a parent.
 #include <gtest/gtest.h>
 
 #include <algorithm>
