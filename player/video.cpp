@@ -198,6 +198,7 @@ struct VideoWriter::State {
   interrupt::ChildProcess child_guard;  // a signal kills and reaps ffmpeg while it lives
   int pipe_fd = -1;  // ffmpeg's stdin
   int err_fd = -1;   // ffmpeg's stderr, an anonymous in-memory file
+  int output_copy_fd = -1;  // the output's descriptor for the spawn, closed once ffmpeg has it
   std::int64_t frames_written = 0;
   bool done = false;  // finish() ran
   std::optional<PlayError> failure;
@@ -227,6 +228,7 @@ struct VideoWriter::State {
       ::kill(pid, SIGKILL);
       reap();
     }
+    close_fd(output_copy_fd);
     output.reset();
     failure = e;
     return e;
@@ -270,8 +272,9 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   // ffmpeg writes the file through its own descriptor kChildOutputFd, opened again by name
   // (the MP4 muxer seeks back to finish its header). The copy is made above the descriptors
   // that the spawn rearranges, so none of them can be its source and target at once.
-  const int output_fd = ::fcntl(s.output->fd(), F_DUPFD_CLOEXEC, kChildOutputFd + 1);
-  if (output_fd < 0) return s.fail(video_error("cannot pass the output to ffmpeg: " + errno_text(errno)));
+  s.output_copy_fd = ::fcntl(s.output->fd(), F_DUPFD_CLOEXEC, kChildOutputFd + 1);
+  if (s.output_copy_fd < 0) return s.fail(video_error("cannot pass the output to ffmpeg: " + errno_text(errno)));
+  const int output_fd = s.output_copy_fd;
 
   s.err_fd = ::memfd_create("ffmpeg-stderr", MFD_CLOEXEC);
   int pipe_fds[2] = {-1, -1};
@@ -339,8 +342,7 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   close_fd(read_end);
-  int output_copy = output_fd;
-  close_fd(output_copy);
+  close_fd(s.output_copy_fd);
   if (rc != 0) {
     if (rc == ENOENT) {
       return s.fail(video_error(ffmpeg + " is not installed (needed for --video); install the Debian package ffmpeg"));
