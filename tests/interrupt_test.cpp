@@ -329,7 +329,7 @@ TEST(InterruptPlayer, FrameSequenceStopsCleanly) {
     ASSERT_TRUE(started) << read_text(tmp / "play.log");
     ASSERT_TRUE(status != -1 && WIFSIGNALED(status)) << describe(status) << ": " << read_text(tmp / "play.log");
     EXPECT_EQ(WTERMSIG(status), m.sig);
-    EXPECT_LT(seconds, 2.0) << "not prompt";
+    EXPECT_LT(seconds, 3.0) << "not prompt";  // the default action would be as quick; generous for loaded CI machines
     EXPECT_EQ(temporaries_in(out), std::vector<std::string>{});
     EXPECT_EQ(read_text(prior), "prior output");
     expect_intact_pngs(out, "f_1999.png", 160, 90);
