@@ -1,7 +1,9 @@
 #include "compiler/pack_info.h"
 
 #include <cstdio>
+#include <initializer_list>
 #include <map>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -55,6 +57,12 @@ PackSummary summarize(const pack::PackView& v) {
     s.vertices += m.vertex_count;
     s.triangles += m.index_count / 3;
   }
+  for (const auto& m : v.materials) {
+    if (m.shading == static_cast<std::uint32_t>(pack::Shading::Unlit)) ++s.unlit_materials;
+    if (m.emissive[0] > 0 || m.emissive[1] > 0 || m.emissive[2] > 0) ++s.emissive_materials;
+  }
+  for (const auto& e : v.entities)
+    if (e.model == pack::kNone) ++s.entities_without_model;
 
   // Each reference beyond the first to the same stored content is what sharing saved.
   std::map<std::uint32_t, std::uint64_t> mesh_refs, texture_refs;
@@ -75,6 +83,21 @@ PackSummary summarize(const pack::PackView& v) {
   return s;
 }
 
+namespace {
+
+// " (1 unlit, 2 emissive)": the parts that are not zero, or nothing, so packs without them read
+// as before.
+std::string nonzero_counts(std::initializer_list<std::pair<std::uint64_t, const char*>> counts) {
+  std::string s;
+  for (const auto& [n, what] : counts) {
+    if (n == 0) continue;
+    s += (s.empty() ? " (" : ", ") + std::to_string(n) + " " + what;
+  }
+  return s.empty() ? s : s + ")";
+}
+
+}  // namespace
+
 std::string summary_text(const pack::PackView& v, const PackSummary& s) {
   std::string out;
   char line[256];
@@ -87,14 +110,17 @@ std::string summary_text(const pack::PackView& v, const PackSummary& s) {
                 static_cast<unsigned long long>(s.lights));
   out += line;
   std::snprintf(line, sizeof line,
-                "  content: %llu meshes (%llu vertices, %llu triangles), %llu textures, %llu materials\n",
+                "  content: %llu meshes (%llu vertices, %llu triangles), %llu textures, %llu materials%s\n",
                 static_cast<unsigned long long>(s.meshes), static_cast<unsigned long long>(s.vertices),
                 static_cast<unsigned long long>(s.triangles), static_cast<unsigned long long>(s.textures),
-                static_cast<unsigned long long>(s.materials));
+                static_cast<unsigned long long>(s.materials),
+                nonzero_counts({{s.unlit_materials, "unlit"}, {s.emissive_materials, "emissive"}}).c_str());
   out += line;
-  std::snprintf(line, sizeof line, "  scene graph: %llu models, %llu parts, %llu entities, %llu animators, %llu keyframes\n",
+  std::snprintf(line, sizeof line, "  scene graph: %llu models, %llu parts, %llu entities%s, %llu animators, %llu keyframes\n",
                 static_cast<unsigned long long>(s.models), static_cast<unsigned long long>(s.parts),
-                static_cast<unsigned long long>(s.entities), static_cast<unsigned long long>(s.animators),
+                static_cast<unsigned long long>(s.entities),
+                nonzero_counts({{s.entities_without_model, "without a model"}}).c_str(),
+                static_cast<unsigned long long>(s.animators),
                 static_cast<unsigned long long>(s.keyframes));
   out += line;
   std::snprintf(line, sizeof line, "  dedup: %llu shared meshes, %llu shared textures, %s saved\n",
@@ -130,6 +156,9 @@ std::string summary_json(const pack::PackView& v, const PackSummary& s) {
   j["keyframes"] = s.keyframes;
   j["vertices"] = s.vertices;
   j["triangles"] = s.triangles;
+  j["unlit_materials"] = s.unlit_materials;
+  j["emissive_materials"] = s.emissive_materials;
+  j["entities_without_model"] = s.entities_without_model;
   j["dedup"] = {{"shared_meshes", s.shared_meshes},
                 {"shared_textures", s.shared_textures},
                 {"saved_bytes", s.dedup_saved_bytes}};

@@ -20,6 +20,9 @@ struct PackSummary {
   std::uint64_t dedup_saved_bytes = 0;
   std::uint64_t shared_meshes = 0;    // meshes referenced more than once
   std::uint64_t shared_textures = 0;  // textures referenced more than once
+  // What pack format 2.0 added: Unlit materials, materials with any emissive component above
+  // zero, and entities without a model (pivots and groups).
+  std::uint64_t unlit_materials = 0, emissive_materials = 0, entities_without_model = 0;
 };
 
 PackSummary summarize(const pack::PackView& view);

@@ -53,6 +53,9 @@ diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 add_dependencies(compile_test diorama-compile)
 
+diorama_test(pack_info_test pack_info_test.cpp)
+target_link_libraries(pack_info_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
+
 diorama_test(diff_test diff_test.cpp)
 target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json)
 add_dependencies(diff_test diorama-diff)
