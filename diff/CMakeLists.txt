@@ -1,7 +1,8 @@
 # diorama-diff: compares rendered frames with golden images.
 add_library(diorama_diff STATIC image_diff.cpp png_io.cpp)
 target_include_directories(diorama_diff PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(diorama_diff PUBLIC diorama_common PRIVATE diorama_warnings PkgConfig::STB)
+target_link_libraries(diorama_diff PUBLIC diorama_common PRIVATE diorama_warnings diorama_png PkgConfig::STB)
 
 add_executable(diorama-diff main.cpp)
 target_link_libraries(diorama-diff PRIVATE diorama_diff diorama_warnings)
+target_compile_definitions(diorama-diff PRIVATE DIORAMA_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,8 @@
 // An 8-bit image in memory, the unit diorama-diff compares: rows top to bottom, pixels left to
-// right, channels interleaved. The channel count is the PNG's own (1 grey, 2 grey+alpha, 3 RGB,
-// 4 RGBA); nothing is expanded, so a file's layout is never silently changed before comparing.
+// right, channels interleaved, 1 grey, 2 grey+alpha, 3 RGB or 4 RGBA. Images decoded from PNG
+// files are always RGBA (png_io.h expands grey, palette and missing alpha, and remembers the
+// file's own format for the report), so the same picture compares equal however it was saved;
+// images built in memory (the heat map, tests) may use any of the four layouts.
 #pragma once
 
 #include <cstddef>

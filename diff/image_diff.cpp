@@ -14,24 +14,21 @@ ImageShape shape_of(const Image& image) { return {image.width, image.height, ima
 
 std::string size_text(const ImageShape& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
-std::string channels_text(int channels) {
-  return std::to_string(channels) + " (" + channel_layout_name(channels) + ")";
-}
-
 // Why two images cannot be compared pixel for pixel; empty when they can.
 std::string incomparable_reason(const Image& expected, const Image& actual) {
   if (!expected.valid()) return "the expected image is malformed (its sizes and pixel buffer disagree)";
   if (!actual.valid()) return "the actual image is malformed (its sizes and pixel buffer disagree)";
-  std::string reason;
   if (expected.width != actual.width || expected.height != actual.height)
-    reason = "size differs: expected " + size_text(shape_of(expected)) + ", actual " +
-             size_text(shape_of(actual));
-  if (expected.channels != actual.channels) {
-    if (!reason.empty()) reason += "; ";
-    reason += "channel count differs: expected " + channels_text(expected.channels) + ", actual " +
-              channels_text(actual.channels);
-  }
-  return reason;
+    return "size differs: expected " + size_text(shape_of(expected)) + ", actual " + size_text(shape_of(actual));
+  return "";
+}
+
+// The index of the alpha channel in a layout, or -1 when it has none (alpha is then 255).
+int alpha_channel(int channels) { return channels == 2 || channels == 4 ? channels - 1 : -1; }
+
+int alpha_at(const Image& image, std::size_t i) {
+  const int a = alpha_channel(image.channels);
+  return a < 0 ? 255 : image.pixels[i * static_cast<std::size_t>(image.channels) + static_cast<std::size_t>(a)];
 }
 
 // The largest channel delta of pixel `i`.
@@ -126,9 +123,10 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
-std::string json_shape(const ImageShape& s) {
+std::string json_shape(const ImageShape& s, const std::string& format) {
   return "{\"width\": " + std::to_string(s.width) + ", \"height\": " + std::to_string(s.height) +
-         ", \"channels\": " + std::to_string(s.channels) + "}";
+         ", \"channels\": " + std::to_string(s.channels) +
+         ", \"format\": " + (format.empty() ? std::string("null") : json_string(format)) + "}";
 }
 
 bool heat_map_written(const DiffResult& r, const ReportPaths& paths) {
@@ -158,14 +156,37 @@ double DiffResult::failing_fraction() const {
   return total_pixels > 0 ? static_cast<double>(failing_pixels) / static_cast<double>(total_pixels) : 0.0;
 }
 
-DiffResult compare(const Image& expected, const Image& actual, const Tolerance& tolerance) {
+Image to_rgba(const Image& image) {
+  if (!image.valid() || image.channels == 4) return image;
+  Image out{image.width, image.height, 4, std::vector<std::uint8_t>(image.pixel_count() * 4)};
+  const std::size_t c = static_cast<std::size_t>(image.channels);
+  for (std::size_t i = 0; i < image.pixel_count(); ++i) {
+    const std::uint8_t* p = image.pixels.data() + i * c;
+    std::uint8_t* q = out.pixels.data() + i * 4;
+    const bool grey = c < 3;
+    q[0] = p[0];
+    q[1] = grey ? p[0] : p[1];
+    q[2] = grey ? p[0] : p[2];
+    q[3] = static_cast<std::uint8_t>(alpha_at(image, i));
+  }
+  return out;
+}
+
+DiffResult compare(const Image& expected_in, const Image& actual_in, const Tolerance& tolerance) {
   DiffResult r;
-  r.expected = shape_of(expected);
-  r.actual = shape_of(actual);
+  r.expected = shape_of(expected_in);
+  r.actual = shape_of(actual_in);
   r.tolerance = tolerance;
-  r.reason = incomparable_reason(expected, actual);
+  r.reason = incomparable_reason(expected_in, actual_in);
   if (!r.reason.empty()) return r;
   r.comparable = true;
+  // Different layouts are compared as pictures: both in RGBA.
+  const bool expand = expected_in.channels != actual_in.channels;
+  const Image expanded_expected = expand ? to_rgba(expected_in) : Image{};
+  const Image expanded_actual = expand ? to_rgba(actual_in) : Image{};
+  const Image& expected = expand ? expanded_expected : expected_in;
+  const Image& actual = expand ? expanded_actual : actual_in;
+  r.compared_channels = expected.channels;
 
   const std::size_t pixels = expected.pixel_count();
   const std::size_t channels = static_cast<std::size_t>(expected.channels);
@@ -179,6 +200,9 @@ DiffResult compare(const Image& expected, const Image& actual, const Tolerance& 
     }
     r.max_channel_delta = std::max(r.max_channel_delta, worst);
     if (worst > tolerance.max_channel_delta) ++r.failing_pixels;
+    const int alpha_delta = std::abs(alpha_at(expected, i) - alpha_at(actual, i));
+    if (alpha_delta > 0) ++r.alpha_differing_pixels;
+    r.max_alpha_delta = std::max(r.max_alpha_delta, alpha_delta);
   }
   r.total_pixels = static_cast<std::int64_t>(pixels);
   r.mean_channel_delta =
@@ -194,8 +218,13 @@ DiffResult compare(const Image& expected, const Image& actual, const Tolerance& 
   return r;
 }
 
-std::optional<Image> heat_map(const Image& expected, const Image& actual, const Tolerance& tolerance) {
-  if (!incomparable_reason(expected, actual).empty()) return std::nullopt;
+std::optional<Image> heat_map(const Image& expected_in, const Image& actual_in, const Tolerance& tolerance) {
+  if (!incomparable_reason(expected_in, actual_in).empty()) return std::nullopt;
+  const bool expand = expected_in.channels != actual_in.channels;
+  const Image expanded_expected = expand ? to_rgba(expected_in) : Image{};
+  const Image expanded_actual = expand ? to_rgba(actual_in) : Image{};
+  const Image& expected = expand ? expanded_expected : expected_in;
+  const Image& actual = expand ? expanded_actual : actual_in;
   const int n = std::clamp(tolerance.max_channel_delta, 0, 255);
   Image out;
   out.width = expected.width;
@@ -229,13 +258,15 @@ std::optional<Image> heat_map(const Image& expected, const Image& actual, const 
   return out;
 }
 
-std::string result_text(const DiffResult& r, const ReportPaths& paths) {
-  const auto image_line = [](const char* label, const std::string& path, const ImageShape& s) {
-    return std::string(label) + path + " (" + size_text(s) + ", " + channel_layout_name(s.channels) + ")\n";
+std::string result_text(const DiffResult& r, const ReportPaths& paths, const ReportFormats& formats) {
+  const auto image_line = [](const char* label, const std::string& path, const ImageShape& s,
+                             const std::string& format) {
+    return std::string(label) + path + " (" + size_text(s) + ", " +
+           (format.empty() ? channel_layout_name(s.channels) : format) + ")\n";
   };
   std::string out;
-  out += image_line("expected: ", paths.expected, r.expected);
-  out += image_line("actual: ", paths.actual, r.actual);
+  out += image_line("expected: ", paths.expected, r.expected, formats.expected);
+  out += image_line("actual: ", paths.actual, r.actual, formats.actual);
   if (r.comparable) {
     out += "max channel delta: " + std::to_string(r.max_channel_delta) + " (tolerance " +
            std::to_string(r.tolerance.max_channel_delta) + ")\n";
@@ -243,6 +274,10 @@ std::string result_text(const DiffResult& r, const ReportPaths& paths) {
     out += "failing pixels: " + std::to_string(r.failing_pixels) + " of " + std::to_string(r.total_pixels) +
            " (" + fixed(100.0 * r.failing_fraction(), 4) + "%), at most " +
            std::to_string(std::max<std::int64_t>(r.allowed_failing_pixels, 0)) + " allowed\n";
+    out += r.alpha_differing_pixels == 0
+               ? std::string("alpha: equal everywhere\n")
+               : "alpha: differs in " + std::to_string(r.alpha_differing_pixels) + " of " +
+                     std::to_string(r.total_pixels) + " pixels, by up to " + std::to_string(r.max_alpha_delta) + "\n";
   }
   if (!paths.heat_map.empty()) {
     out += heat_map_written(r, paths) ? "heat map: " + paths.heat_map + "\n"
@@ -252,7 +287,7 @@ std::string result_text(const DiffResult& r, const ReportPaths& paths) {
   return out;
 }
 
-std::string result_json(const DiffResult& r, const ReportPaths& paths) {
+std::string result_json(const DiffResult& r, const ReportPaths& paths, const ReportFormats& formats) {
   const auto num = [&](auto value) -> std::string {
     if (!r.comparable) return "null";
     if constexpr (std::is_floating_point_v<decltype(value)>) return json_number(value);
@@ -264,6 +299,7 @@ std::string result_json(const DiffResult& r, const ReportPaths& paths) {
     out += key;
     out += "\": " + value + (last ? "\n" : ",\n");
   };
+  field("result", r.match ? "\"match\"" : "\"differ\"");
   field("match", r.match ? "true" : "false");
   field("comparable", r.comparable ? "true" : "false");
   field("reason", r.match ? "null" : json_string(r.reason));
@@ -272,21 +308,49 @@ std::string result_json(const DiffResult& r, const ReportPaths& paths) {
   field("heat_map", heat_map_written(r, paths) ? json_string(paths.heat_map) : "null");
   field("width", num(r.expected.width));
   field("height", num(r.expected.height));
-  field("channels", num(r.expected.channels));
-  field("expected_image", json_shape(r.expected));
-  field("actual_image", json_shape(r.actual));
+  field("channels", num(r.compared_channels));
+  field("expected_image", json_shape(r.expected, formats.expected));
+  field("actual_image", json_shape(r.actual, formats.actual));
   field("max_channel_delta", num(r.max_channel_delta));
   field("mean_channel_delta", num(r.mean_channel_delta));
   field("failing_pixels", num(r.failing_pixels));
   field("total_pixels", num(r.total_pixels));
   field("failing_fraction", num(r.failing_fraction()));
   field("allowed_failing_pixels", num(r.allowed_failing_pixels));
+  field("alpha_differs", r.comparable ? (r.alpha_differing_pixels > 0 ? "true" : "false") : "null");
+  field("alpha_differing_pixels", num(r.alpha_differing_pixels));
+  field("max_alpha_delta", num(r.max_alpha_delta));
   // A tolerance outside its range is only reachable through the library; NaN has no JSON form.
   const double f = r.tolerance.max_failing_fraction;
   field("tolerance", "{\"max_channel_delta\": " + std::to_string(r.tolerance.max_channel_delta) +
                          ", \"max_failing_fraction\": " + (std::isfinite(f) ? json_number(f) : "null") + "}",
         true);
   return out + "}\n";
+}
+
+std::string json_quote(const std::string& text) { return json_string(text); }
+
+std::string errors_json(const std::vector<DiffError>& errors) {
+  const auto members = [](const DiffError& e) {
+    const bool about_file = e.code != DiffCode::Usage && !e.where.empty();
+    return "\"code\": " + json_string(code_id(e.code)) +
+           ", \"where\": " + (e.where.empty() ? std::string("null") : json_string(e.where)) +
+           ", \"file\": " + (about_file ? json_string(e.where) : std::string("null")) +
+           ", \"message\": " + json_string(e.message);
+  };
+  std::string out = "{\n  \"result\": \"error\",\n";
+  if (!errors.empty()) {
+    const DiffError& first = errors.front();
+    out += "  \"code\": " + json_string(code_id(first.code)) + ",\n";
+    out += "  \"where\": " + (first.where.empty() ? std::string("null") : json_string(first.where)) + ",\n";
+    out += "  \"file\": " +
+           (first.code != DiffCode::Usage && !first.where.empty() ? json_string(first.where) : std::string("null")) +
+           ",\n";
+    out += "  \"message\": " + json_string(first.message) + ",\n";
+  }
+  out += "  \"errors\": [";
+  for (std::size_t i = 0; i < errors.size(); ++i) out += std::string(i ? ", " : "") + "{" + members(errors[i]) + "}";
+  return out + "]\n}\n";
 }
 
 }  // namespace diorama::diff

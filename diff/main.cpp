@@ -25,7 +25,7 @@ constexpr int kExitDiffer = 1;
 constexpr const char* kHelp =
     "usage: diorama-diff EXPECTED ACTUAL [--max-channel-delta N] [--max-failing-fraction F]\n"
     "                    [--diff OUT.png] [--json]\n"
-    "       diorama-diff --help\n"
+    "       diorama-diff --help | --version\n"
     "\n"
     "Compares two PNG images pixel by pixel, typically a golden image (EXPECTED) with a frame\n"
     "rendered by diorama-play (ACTUAL), and prints the largest and mean channel difference, how\n"
@@ -39,15 +39,20 @@ constexpr const char* kHelp =
     "  --diff OUT.png            write a heat map (written atomically): equal pixels as dimmed\n"
     "                            grey, differences within N blue, failing pixels yellow (just\n"
     "                            over N) to red (255 off); not written when the images differ\n"
-    "                            in size or channel count, since they cannot be aligned\n"
-    "  --json                    print the report as one JSON object\n"
+    "                            in size, since they cannot be aligned\n"
+    "  --json                    print the report as one JSON object on stdout, errors\n"
+    "                            included ({\"result\": \"error\", \"code\": ...}, exit 2)\n"
     "  -h, --help                print this help\n"
+    "  --version                 print the version\n"
     "Values may also be given as --flag=VALUE.\n"
     "\n"
-    "Images of different sizes or channel counts (RGB against RGBA) differ, with the reason;\n"
-    "that is a verdict, not an error. Errors go to stderr as  path: error[CODE]: message\n"
+    "Images are compared as pictures: grey, RGB and palette files are expanded to RGBA (alpha\n"
+    "255 where a file has none), so an RGB file and the same picture saved as opaque RGBA\n"
+    "match; the report says when alpha differs. Images of different sizes differ, with the\n"
+    "reason; that is a verdict, not an error. Errors go to stderr as  path: error[CODE]: message\n"
     "  E0800  bad command line\n"
-    "  E0801  an image cannot be read or decoded (missing, not a PNG, truncated, 16-bit, too large)\n"
+    "  E0801  an image cannot be read or decoded (missing, not a PNG, truncated, damaged or\n"
+    "         forbidden by the PNG specification, 16-bit, too large)\n"
     "  E0802  an output file cannot be written\n"
     "\n"
     "exit status:\n"
@@ -57,6 +62,7 @@ constexpr const char* kHelp =
 
 struct Options {
   bool help = false;
+  bool version = false;
   std::string expected;
   std::string actual;
   diorama::diff::Tolerance tolerance;
@@ -122,6 +128,9 @@ Result<Options> parse(const std::vector<std::string>& args) {
     if (flag == "-h" || flag == "--help") {
       if (auto r = no_value(); !r) return r.error();
       o.help = true;
+    } else if (flag == "--version") {
+      if (auto r = no_value(); !r) return r.error();
+      o.version = true;
     } else if (flag == "--json") {
       if (auto r = no_value(); !r) return r.error();
       o.json = true;
@@ -151,7 +160,7 @@ Result<Options> parse(const std::vector<std::string>& args) {
       return usage(arg, "unknown option; see diorama-diff --help");
     }
   }
-  if (o.help) return o;
+  if (o.help || o.version) return o;
   if (positional.size() != 2) {
     std::string got = std::to_string(positional.size());
     for (std::size_t k = 0; k < positional.size(); ++k) got += (k ? ", '" : ": '") + positional[k] + "'";
@@ -168,30 +177,44 @@ Result<Options> parse(const std::vector<std::string>& args) {
   return o;
 }
 
-int fail(const DiffError& e) {
-  std::fprintf(stderr, "%s\n", diorama::diff::format_error(e).c_str());
-  return diorama::diff::exit_status(e.code);
+// --json must hold even when the command line itself is bad, so it is looked for on its own:
+// the flag anywhere before a "--".
+bool wants_json(const std::vector<std::string>& args) {
+  for (const std::string& a : args) {
+    if (a == "--") return false;
+    if (a == "--json") return true;
+  }
+  return false;
+}
+
+// Prints the errors (every one to stderr, and with --json one object on stdout) and returns
+// the exit status.
+int fail(const std::vector<DiffError>& errors, bool json) {
+  for (const DiffError& e : errors) std::fprintf(stderr, "%s\n", diorama::diff::format_error(e).c_str());
+  if (json) std::fputs(diorama::diff::errors_json(errors).c_str(), stdout);
+  return diorama::diff::exit_status(errors.front().code);
 }
 
 int run(const Options& o) {
-  const auto expected = diorama::diff::read_png(o.expected);
-  const auto actual = diorama::diff::read_png(o.actual);
+  const auto expected = diorama::diff::read_png_file(o.expected);
+  const auto actual = diorama::diff::read_png_file(o.actual);
   if (!expected || !actual) {
     // Both are reported, so fixing one file does not just reveal the other's problem.
-    int status = 0;
-    if (!expected) status = fail(expected.error());
-    if (!actual) status = fail(actual.error());
-    return status;
+    std::vector<DiffError> errors;
+    if (!expected) errors.push_back(expected.error());
+    if (!actual) errors.push_back(actual.error());
+    return fail(errors, o.json);
   }
-  const auto result = diorama::diff::compare(*expected, *actual, o.tolerance);
+  const auto result = diorama::diff::compare(expected->image, actual->image, o.tolerance);
   if (o.heat_map && result.comparable) {
-    const auto map = diorama::diff::heat_map(*expected, *actual, o.tolerance);
+    const auto map = diorama::diff::heat_map(expected->image, actual->image, o.tolerance);
     if (const auto written = diorama::diff::write_png(*o.heat_map, *map); !written)
-      return fail(written.error());
+      return fail({written.error()}, o.json);
   }
   const diorama::diff::ReportPaths paths{o.expected, o.actual, o.heat_map.value_or("")};
-  const std::string report =
-      o.json ? diorama::diff::result_json(result, paths) : diorama::diff::result_text(result, paths);
+  const diorama::diff::ReportFormats formats{expected->format, actual->format};
+  const std::string report = o.json ? diorama::diff::result_json(result, paths, formats)
+                                    : diorama::diff::result_text(result, paths, formats);
   std::fputs(report.c_str(), stdout);
   return result.match ? kExitMatch : kExitDiffer;
 }
@@ -199,10 +222,22 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const auto options = parse(std::vector<std::string>(argv + 1, argv + argc));
-  if (!options) return fail(options.error());
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const bool json = wants_json(args);
+  const auto options = parse(args);
+  if (!options) return fail({options.error()}, json);
   if (options->help) {
-    std::fputs(kHelp, stdout);
+    if (json)
+      std::fputs(("{\n  \"result\": \"help\",\n  \"help\": " + diorama::diff::json_quote(kHelp) + "\n}\n").c_str(), stdout);
+    else
+      std::fputs(kHelp, stdout);
+    return kExitMatch;
+  }
+  if (options->version) {
+    if (json)
+      std::fputs("{\n  \"result\": \"version\",\n  \"version\": \"" DIORAMA_VERSION "\"\n}\n", stdout);
+    else
+      std::fputs("diorama-diff " DIORAMA_VERSION "\n", stdout);
     return kExitMatch;
   }
   return run(*options);

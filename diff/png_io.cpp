@@ -1,6 +1,5 @@
 #include "diff/png_io.h"
 
-#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <algorithm>
@@ -10,15 +9,13 @@
 #include <new>
 
 #include "common/atomic_write.h"
+#include "common/png_decode.h"
 #include "common/read_file.h"
 
 namespace diorama::diff {
 namespace {
 
 constexpr std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
-// Every PNG ends with an empty IEND chunk: length 0, type, CRC. stb stops at IEND but tolerates
-// some files that stop short of it, so the trailer is what proves the file arrived whole.
-constexpr std::uint8_t kIendChunk[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
 
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{1} << 30;
 
@@ -58,63 +55,56 @@ DiffError read_error(const std::string& name, std::string message) {
   return {DiffCode::ImageRead, name, std::move(message)};
 }
 
-std::string stb_reason() {
-  const char* r = stbi_failure_reason();
-  return r ? r : "unknown reason";
-}
-
-struct StbFree {
-  void operator()(stbi_uc* p) const { stbi_image_free(p); }
-};
-
 }  // namespace
 
-Result<Image> decode_png(std::span<const std::uint8_t> bytes, const std::string& name,
-                         const DecodeLimits& limits) {
+Result<DecodedPng> decode_png_file(std::span<const std::uint8_t> bytes, const std::string& name,
+                                   const DecodeLimits& limits) {
   if (!has_prefix(bytes, kPngSignature)) return read_error(name, "not a PNG: " + describe_non_png(bytes));
-  if (!has_prefix(bytes.last(std::min(bytes.size(), sizeof kIendChunk)), kIendChunk))
-    return read_error(name, "the PNG is truncated: it does not end with the IEND chunk");
-  if (bytes.size() > static_cast<std::size_t>(INT_MAX))
-    return read_error(name, "the file is too large to decode (" + std::to_string(bytes.size()) + " bytes)");
-  const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
-  const int len = static_cast<int>(bytes.size());
-
-  int w = 0, h = 0, comp = 0;
-  if (!stbi_info_from_memory(data, len, &w, &h, &comp))
-    return read_error(name, "the PNG header cannot be read (" + stb_reason() + ")");
-  if (w <= 0 || h <= 0) return read_error(name, "the PNG header gives an empty image");
-  if (w > limits.max_side || h > limits.max_side)
-    return read_error(name, "the image is " + std::to_string(w) + "x" + std::to_string(h) +
-                                ", larger than the limit of " + std::to_string(limits.max_side) +
-                                " pixels per side");
-  if (static_cast<std::int64_t>(w) * h > limits.max_pixels)
-    return read_error(name, "the image is " + std::to_string(w) + "x" + std::to_string(h) + ", more than " +
-                                std::to_string(limits.max_pixels) + " pixels");
-  if (stbi_is_16_bit_from_memory(data, len))
-    return read_error(name, "the PNG has 16 bits per channel; only 8-bit PNGs are compared");
-
-  int dw = 0, dh = 0, dcomp = 0;
-  const std::unique_ptr<stbi_uc, StbFree> pixels(stbi_load_from_memory(data, len, &dw, &dh, &dcomp, 0));
-  if (!pixels) return read_error(name, "the PNG data cannot be decoded (" + stb_reason() + ")");
-  // stb reports the same header twice; checking keeps a disagreement from becoming an overrun.
-  if (dw != w || dh != h || dcomp != comp || comp < 1 || comp > 4)
-    return read_error(name, "the PNG decoded to an unexpected shape");
-
-  Image image;
-  image.width = w;
-  image.height = h;
-  image.channels = comp;
-  const std::size_t size = image.pixel_count() * static_cast<std::size_t>(comp);
-  image.pixels.assign(pixels.get(), pixels.get() + size);
-  return image;
+  png::DecodeOptions options;
+  options.limits.max_edge = static_cast<std::uint32_t>(std::max(limits.max_side, 0));
+  options.limits.max_pixels = static_cast<std::uint64_t>(std::max<std::int64_t>(limits.max_pixels, 0));
+  options.sixteen_bit = png::SixteenBit::Refuse;
+  auto decoded = png::decode_rgba8(bytes, options);
+  if (!decoded) {
+    const png::DecodeError& e = decoded.error();
+    switch (e.failure) {
+      case png::Failure::NotPng: return read_error(name, "not a PNG: " + e.reason);
+      case png::Failure::Limit: return read_error(name, e.reason);
+      case png::Failure::Unsupported: return read_error(name, e.reason + "; only 8-bit PNGs are compared");
+      case png::Failure::OutOfMemory: return read_error(name, "not enough memory to decode: " + e.reason);
+      case png::Failure::Malformed: break;
+    }
+    return read_error(name, "the PNG is damaged or invalid: " + e.reason);
+  }
+  // Image::valid() needs a row an int can index; the limits keep far below that.
+  DecodedPng out;
+  out.image.width = static_cast<int>(decoded->width);
+  out.image.height = static_cast<int>(decoded->height);
+  out.image.channels = 4;
+  out.image.pixels = std::move(decoded->rgba);
+  out.format = png::describe(decoded->source);
+  if (!out.image.valid()) return read_error(name, "the PNG decoded to an unexpected shape");
+  return out;
 }
 
-Result<Image> read_png(const std::filesystem::path& path, const DecodeLimits& limits) {
+Result<Image> decode_png(std::span<const std::uint8_t> bytes, const std::string& name, const DecodeLimits& limits) {
+  auto r = decode_png_file(bytes, name, limits);
+  if (!r) return r.error();
+  return std::move(r->image);
+}
+
+Result<DecodedPng> read_png_file(const std::filesystem::path& path, const DecodeLimits& limits) {
   const std::string name = path.string();
   auto read = read_whole_file(path, kMaxFileBytes);
   if (auto* f = std::get_if<ReadFileFailure>(&read)) return read_error(name, describe(*f, kMaxFileBytes));
   const auto& bytes = std::get<std::vector<std::uint8_t>>(read);
-  return decode_png(bytes, name, limits);
+  return decode_png_file(bytes, name, limits);
+}
+
+Result<Image> read_png(const std::filesystem::path& path, const DecodeLimits& limits) {
+  auto r = read_png_file(path, limits);
+  if (!r) return r.error();
+  return std::move(r->image);
 }
 
 std::vector<std::uint8_t> encode_png(const Image& image) {

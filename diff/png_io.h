@@ -1,8 +1,12 @@
-// Reading and writing the PNG files diorama-diff compares and produces, through stb_image and
-// stb_image_write (Debian's libstb provides both implementations; none is compiled here).
+// Reading and writing the PNG files diorama-diff compares and produces. Reading goes through
+// the strict libpng decoder shared with the compiler (common/png_decode.h): every file the PNG
+// specification forbids is refused, CRCs, zlib checksums and palette indices included.
+// Writing goes through stb_image_write (Debian's libstb; none of it is compiled here).
 //
-// Decoding keeps the file's channel count and accepts 8-bit PNGs only: 16-bit files are refused
-// rather than quietly rounded to 8 bits, which could hide the very differences being looked for.
+// Every decoded image is RGBA8: grey, grey+alpha, RGB and palette files are expanded (alpha
+// 255 where the file has none), so the same picture saved in two layouts compares equal; the
+// file's own format is kept for the report. 16-bit PNGs are refused rather than quietly
+// rounded to 8 bits, which could hide the very differences being looked for.
 #pragma once
 
 #include <cstdint>
@@ -23,18 +27,32 @@ struct DecodeLimits {
   std::int64_t max_pixels = std::int64_t{1} << 28;  // width * height
 };
 
+// A decoded file: its pixels as RGBA8 and what the file held, e.g. "8-bit RGB" or
+// "4-bit palette (3 entries) with tRNS transparency" (png::describe).
+struct DecodedPng {
+  Image image;
+  std::string format;
+};
+
 // Decodes PNG bytes. `name` is the file the bytes came from; every error is DiffCode::ImageRead
 // with `where` = name, and says what was found: not a PNG (with what it looks like when that is
-// recognisable), a file cut short (it must end with the IEND chunk), a size over `limits`, a
-// 16-bit PNG, or stb's own reason for rejecting damaged data. On success the Image is valid().
-// stb does not check chunk CRCs, so damage inside compressed pixel data may decode to wrong
-// pixels rather than fail; that shows up as a difference, never as an out-of-bounds read.
+// recognisable), a file cut short ("truncated"), a size over `limits` (checked from the header
+// before decoding), a 16-bit PNG, or the decoder's reason for refusing damaged or forbidden
+// data (a CRC or zlib checksum, chunk order, a palette index past the palette, bytes after
+// IEND, ...). On success the Image is valid() and has 4 channels.
+Result<DecodedPng> decode_png_file(std::span<const std::uint8_t> bytes, const std::string& name,
+                                   const DecodeLimits& limits = {});
+
+// decode_png_file without the format.
 Result<Image> decode_png(std::span<const std::uint8_t> bytes, const std::string& name,
                          const DecodeLimits& limits = {});
 
 // Reads the whole file and decodes it. A missing or unreadable file is DiffCode::ImageRead with
 // `where` = the path and the system's reason in the message. Files larger than 1 GiB are refused
 // before reading (no PNG within the default limits needs that much).
+Result<DecodedPng> read_png_file(const std::filesystem::path& path, const DecodeLimits& limits = {});
+
+// read_png_file without the format.
 Result<Image> read_png(const std::filesystem::path& path, const DecodeLimits& limits = {});
 
 // The image as PNG bytes with stb_image_write's default settings, so equal images give equal

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 
 #include "diff/image_diff.h"
 #include "diff/png_io.h"
+#include "tests/png_craft.h"
 #include "tests/test_util.h"
 
 namespace diorama::diff {
@@ -122,14 +124,57 @@ TEST(DiffCompare, DifferentSizesAreADifferenceWithItsReason) {
   EXPECT_EQ(r.total_pixels, 0);
 }
 
-TEST(DiffCompare, DifferentChannelCountsAreADifference) {
-  const DiffResult r = compare(pattern(8, 8, 3), pattern(8, 8, 4), {255, 1.0});
-  EXPECT_FALSE(r.comparable);
+// The same picture in another layout: RGB against opaque RGBA, grey against grey-valued RGB,
+// grey+alpha against RGBA. Layouts are expanded to RGBA before comparing.
+TEST(DiffCompare, DifferentLayoutsCompareAsPictures) {
+  const Image rgb = pattern(8, 8, 3);
+  const Image rgba = to_rgba(rgb);
+  ASSERT_EQ(rgba.channels, 4);
+  EXPECT_EQ(at(rgba, 3, 5, 0), at(rgb, 3, 5, 0));
+  EXPECT_EQ(at(rgba, 3, 5, 2), at(rgb, 3, 5, 2));
+  EXPECT_EQ(at(rgba, 3, 5, 3), 255);
+  const DiffResult r = compare(rgb, rgba, {});
+  EXPECT_TRUE(r.comparable);
+  EXPECT_TRUE(r.match) << r.reason;
+  EXPECT_EQ(r.compared_channels, 4);
+  EXPECT_EQ(r.expected.channels, 3) << "the shapes are reported as given";
+  EXPECT_EQ(r.actual.channels, 4);
+
+  const Image grey = pattern(8, 8, 1);
+  Image grey_rgb{8, 8, 3, {}};
+  for (std::uint8_t v : grey.pixels) grey_rgb.pixels.insert(grey_rgb.pixels.end(), {v, v, v});
+  EXPECT_TRUE(compare(grey, grey_rgb, {}).match);
+  Image tinted = grey_rgb;
+  nudge(tinted, 2, 2, 1, 5);  // one pixel's green is no longer grey
+  const DiffResult t = compare(grey, tinted, {});
+  EXPECT_FALSE(t.match);
+  EXPECT_EQ(t.failing_pixels, 1);
+  EXPECT_EQ(t.max_channel_delta, 5);
+  EXPECT_EQ(t.alpha_differing_pixels, 0);
+
+  const Image grey_alpha = pattern(8, 8, 2);
+  EXPECT_TRUE(compare(grey_alpha, to_rgba(grey_alpha), {}).match);
+  EXPECT_EQ(compare(pattern(8, 8, 1), pattern(9, 8, 2), {}).reason, "size differs: expected 8x8, actual 9x8");
+}
+
+TEST(DiffCompare, AlphaDifferencesAreCountedOnTheirOwn) {
+  const Image rgb = pattern(10, 10, 3);
+  Image rgba = to_rgba(rgb);
+  at(rgba, 1, 1, 3) = 250;  // 5 off
+  at(rgba, 7, 2, 3) = 215;  // 40 off
+  const DiffResult r = compare(rgb, rgba, {10, 0.0});
   EXPECT_FALSE(r.match);
-  EXPECT_EQ(r.reason, "channel count differs: expected 3 (RGB), actual 4 (RGBA)");
-  EXPECT_EQ(compare(pattern(8, 8, 1), pattern(9, 8, 2), {}).reason,
-            "size differs: expected 8x8, actual 9x8; "
-            "channel count differs: expected 1 (grey), actual 2 (grey+alpha)");
+  EXPECT_EQ(r.failing_pixels, 1);
+  EXPECT_EQ(r.alpha_differing_pixels, 2);
+  EXPECT_EQ(r.max_alpha_delta, 40);
+  Image colour_only = rgba;
+  at(colour_only, 1, 1, 3) = 255;
+  at(colour_only, 7, 2, 3) = 255;
+  nudge(colour_only, 4, 4, 0, 9);
+  const DiffResult c = compare(to_rgba(rgb), colour_only, {});
+  EXPECT_EQ(c.failing_pixels, 1);
+  EXPECT_EQ(c.alpha_differing_pixels, 0) << "a colour difference is not an alpha difference";
+  EXPECT_EQ(c.max_alpha_delta, 0);
 }
 
 TEST(DiffCompare, MalformedImagesAreNotComparable) {
@@ -235,25 +280,56 @@ TEST(DiffHeatMap, MarksDifferingPixelsOnTheRamp) {
   }
 }
 
+// The colour exactly at the tolerance, from both sides: a delta of N is tolerated and painted
+// the lightest blue, N + 1 fails and is painted yellow, for small, large and edge tolerances.
+TEST(DiffHeatMap, ColourExactlyAtTheTolerance) {
+  const std::array<int, 3> lightest_blue = {0, 180, 255}, yellow = {255, 255, 0}, red = {255, 0, 0};
+  for (int n : {0, 1, 2, 3, 17, 128, 254}) {
+    SCOPED_TRACE("N=" + std::to_string(n));
+    Image a{3, 1, 1, Bytes{0, 0, 0}};
+    Image b = a;
+    b.pixels[1] = static_cast<std::uint8_t>(n);      // exactly N off
+    b.pixels[2] = static_cast<std::uint8_t>(n + 1);  // one more
+    const auto map = heat_map(a, b, {n, 0.0});
+    ASSERT_TRUE(map.has_value());
+    const auto px = [&](int x) {
+      return std::array<int, 3>{map->pixels[x * 3], map->pixels[x * 3 + 1], map->pixels[x * 3 + 2]};
+    };
+    if (n == 0) {
+      EXPECT_EQ(px(1), (std::array<int, 3>{40, 40, 40})) << "delta 0 is an equal pixel: dimmed grey";
+    } else {
+      EXPECT_EQ(px(1), lightest_blue);
+    }
+    EXPECT_EQ(px(2), n + 1 == 255 ? red : yellow);
+    // The verdict and the picture agree: exactly one failing pixel.
+    EXPECT_EQ(compare(a, b, {n, 0.0}).failing_pixels, 1);
+  }
+}
+
 TEST(DiffHeatMap, NoneForImagesThatCannotBeAligned) {
   EXPECT_FALSE(heat_map(pattern(4, 4, 3), pattern(4, 5, 3), {}).has_value());
-  EXPECT_FALSE(heat_map(pattern(4, 4, 3), pattern(4, 4, 4), {}).has_value());
+  // Layouts are no obstacle: they are expanded, as compare() does.
+  const auto map = heat_map(pattern(4, 4, 3), to_rgba(pattern(4, 4, 3)), {});
+  ASSERT_TRUE(map.has_value());
+  EXPECT_EQ(map->channels, 3);
 }
 
 // ---- PNG decoding and encoding ----------------------------------------------------------------
 
-TEST(DiffPng, RoundTripKeepsChannelsAndPixels) {
+TEST(DiffPng, RoundTripDecodesToRgbaAndNamesTheFormat) {
+  const char* formats[] = {"8-bit grey", "8-bit grey+alpha", "8-bit RGB", "8-bit RGBA"};
   for (int channels = 1; channels <= 4; ++channels) {
     const Image img = pattern(13, 7, channels);
     const Bytes png = encode_png(img);
     ASSERT_FALSE(png.empty());
     EXPECT_EQ(encode_png(img), png) << "encoding is deterministic";
-    const auto back = decode_png(png, "x.png");
+    const auto back = decode_png_file(png, "x.png");
     ASSERT_TRUE(back) << format_error(back.error());
-    EXPECT_EQ(back->width, 13);
-    EXPECT_EQ(back->height, 7);
-    EXPECT_EQ(back->channels, channels);
-    EXPECT_EQ(back->pixels, img.pixels);
+    EXPECT_EQ(back->image.width, 13);
+    EXPECT_EQ(back->image.height, 7);
+    EXPECT_EQ(back->image.channels, 4);
+    EXPECT_EQ(back->image.pixels, to_rgba(img).pixels);
+    EXPECT_EQ(back->format, formats[channels - 1]);
   }
   Image invalid = pattern(2, 2, 3);
   invalid.channels = 5;
@@ -270,6 +346,7 @@ TEST(DiffPng, FileRoundTrip) {
 }
 
 void expect_read_error(const Result<Image>& r, const std::string& name, const std::string& fragment) {
+  ASSERT_FALSE(fragment.empty()) << "an empty fragment matches every message";
   ASSERT_FALSE(r) << "expected an error mentioning '" << fragment << "'";
   EXPECT_EQ(r.error().code, DiffCode::ImageRead);
   EXPECT_EQ(r.error().where, name);
@@ -299,32 +376,30 @@ TEST(DiffPng, EveryTruncationIsAnError) {
   expect_read_error(decode_png(std::span(png).first(png.size() - 1), "cut.png"), "cut.png", "truncated");
 }
 
-TEST(DiffPng, CorruptDataIsAnErrorOrAValidImageNeverACrash) {
-  // stb does not check CRCs, so a flipped byte may still decode; what it must never do is read
-  // out of bounds or produce an image whose buffer disagrees with its header (ASan watches).
+TEST(DiffPng, EveryCorruptByteIsAnError) {
+  // Every byte after the signature is covered by a chunk's CRC, so every flip is refused.
   const Bytes png = encode_png(pattern(9, 5, 3));
-  int errors = 0;
-  for (std::size_t i = 8; i + 12 < png.size(); ++i) {
+  for (std::size_t i = 8; i < png.size(); ++i) {
     Bytes bad = png;
     bad[i] ^= 0x5A;
     const auto r = decode_png(bad, "bad.png");
-    if (r) {
-      EXPECT_TRUE(r->valid());
-    } else {
-      ++errors;
+    EXPECT_FALSE(r) << "byte " << i << " flipped still decodes";
+    if (!r) {
+      EXPECT_EQ(r.error().where, "bad.png");
     }
   }
-  EXPECT_GT(errors, 0);
+  // Garbage from the first chunk on: its type is the first thing libpng finds wrong.
   Bytes garbage = png;
   for (std::size_t i = 8; i + 12 < garbage.size(); ++i) garbage[i] = static_cast<std::uint8_t>(i * 101);
-  expect_read_error(decode_png(garbage, "g.png"), "g.png", "");
+  expect_read_error(decode_png(garbage, "g.png"), "g.png",
+                    "the PNG is damaged or invalid: [BC][21][86][EB]: invalid chunk type");
 }
 
 TEST(DiffPng, SizeLimitsAreCheckedFromTheHeader) {
   const Bytes png = encode_png(pattern(100, 50, 1));
   EXPECT_TRUE(decode_png(png, "x.png", {100, 5000}));
-  expect_read_error(decode_png(png, "x.png", {99, 1 << 20}), "x.png", "100x50, larger than the limit of 99");
-  expect_read_error(decode_png(png, "x.png", {1000, 4999}), "x.png", "more than 4999 pixels");
+  expect_read_error(decode_png(png, "x.png", {99, 1 << 20}), "x.png", "100x50 pixels; a side may be at most 99");
+  expect_read_error(decode_png(png, "x.png", {1000, 4999}), "x.png", "(5000), more than the limit of 4999");
 }
 
 std::uint32_t crc32(const Bytes& data, std::size_t from, std::size_t to) {
@@ -406,8 +481,25 @@ TEST(DiffReport, JsonHasEveryFieldAndNullsWhatWasNotMeasured) {
   EXPECT_EQ(j["allowed_failing_pixels"], 0);
   EXPECT_EQ(j["tolerance"]["max_channel_delta"], 3);
   EXPECT_EQ(j["tolerance"]["max_failing_fraction"], 0.0);
+  EXPECT_EQ(j["result"], "differ");
+  EXPECT_EQ(j["alpha_differs"], false);
+  EXPECT_EQ(j["alpha_differing_pixels"], 0);
+  EXPECT_EQ(j["max_alpha_delta"], 0);
+  EXPECT_TRUE(j["expected_image"]["format"].is_null());
+
+  Image with_alpha = to_rgba(a);
+  with_alpha.pixels[3] = 128;
+  const auto al = nlohmann::json::parse(
+      result_json(compare(a, with_alpha, {}), {"e.png", "a.png", ""}, {"8-bit RGB", "8-bit RGBA"}));
+  EXPECT_EQ(al["alpha_differs"], true);
+  EXPECT_EQ(al["alpha_differing_pixels"], 1);
+  EXPECT_EQ(al["max_alpha_delta"], 127);
+  EXPECT_EQ(al["channels"], 4);
+  EXPECT_EQ(al["expected_image"], (nlohmann::json{{"width", 10}, {"height", 10}, {"channels", 3}, {"format", "8-bit RGB"}}));
+  EXPECT_EQ(al["actual_image"]["format"], "8-bit RGBA");
 
   const auto m = nlohmann::json::parse(result_json(compare(a, a, {0, 0.29}), {"e.png", "a.png", ""}));
+  EXPECT_EQ(m["result"], "match");
   EXPECT_EQ(m["match"], true);
   EXPECT_TRUE(m["reason"].is_null());
   EXPECT_TRUE(m["heat_map"].is_null());
@@ -419,10 +511,11 @@ TEST(DiffReport, JsonHasEveryFieldAndNullsWhatWasNotMeasured) {
   EXPECT_EQ(s["match"], false);
   EXPECT_TRUE(s["heat_map"].is_null());
   for (const char* key : {"width", "height", "channels", "max_channel_delta", "mean_channel_delta",
-                          "failing_pixels", "total_pixels", "failing_fraction", "allowed_failing_pixels"})
+                          "failing_pixels", "total_pixels", "failing_fraction", "allowed_failing_pixels",
+                          "alpha_differs", "alpha_differing_pixels", "max_alpha_delta"})
     EXPECT_TRUE(s[key].is_null()) << key;
-  EXPECT_EQ(s["expected_image"], (nlohmann::json{{"width", 4}, {"height", 4}, {"channels", 3}}));
-  EXPECT_EQ(s["actual_image"], (nlohmann::json{{"width", 4}, {"height", 3}, {"channels", 4}}));
+  EXPECT_EQ(s["expected_image"], (nlohmann::json{{"width", 4}, {"height", 4}, {"channels", 3}, {"format", nullptr}}));
+  EXPECT_EQ(s["actual_image"], (nlohmann::json{{"width", 4}, {"height", 3}, {"channels", 4}, {"format", nullptr}}));
 }
 
 TEST(DiffReport, JsonEscapesAnyPath) {
@@ -446,13 +539,24 @@ TEST(DiffReport, TextNamesEveryFactAndTheVerdict) {
             "max channel delta: 40 (tolerance 3)\n"
             "mean channel delta: 0.1000\n"
             "failing pixels: 1 of 100 (1.0000%), at most 0 allowed\n"
+            "alpha: differs in 1 of 100 pixels, by up to 40\n"
             "heat map: d.png\n"
             "verdict: differ (1 of 100 pixels differ by more than 3 in a channel; at most 0 may)\n");
-  EXPECT_EQ(result_text(compare(a, pattern(10, 10, 3), {}), {"e.png", "a.png", "d.png"}),
+  EXPECT_EQ(result_text(compare(a, pattern(10, 9, 3), {}), {"e.png", "a.png", "d.png"}),
             "expected: e.png (10x10, RGBA)\n"
-            "actual: a.png (10x10, RGB)\n"
+            "actual: a.png (10x9, RGB)\n"
             "heat map: not written (the images cannot be aligned)\n"
-            "verdict: differ (channel count differs: expected 4 (RGBA), actual 3 (RGB))\n");
+            "verdict: differ (size differs: expected 10x10, actual 10x9)\n");
+  // The files' own formats, when known, name the images; equal alpha is said too.
+  const Image rgb = pattern(4, 2, 3);
+  EXPECT_EQ(result_text(compare(rgb, to_rgba(rgb), {}), {"e.png", "a.png", ""}, {"8-bit RGB", "8-bit palette (8 entries)"}),
+            "expected: e.png (4x2, 8-bit RGB)\n"
+            "actual: a.png (4x2, 8-bit palette (8 entries))\n"
+            "max channel delta: 0 (tolerance 0)\n"
+            "mean channel delta: 0.0000\n"
+            "failing pixels: 0 of 8 (0.0000%), at most 0 allowed\n"
+            "alpha: equal everywhere\n"
+            "verdict: match\n");
   const std::string matching = result_text(compare(a, a, {}), {"e.png", "a.png", ""});
   EXPECT_NE(matching.find("\nverdict: match\n"), std::string::npos) << matching;
   EXPECT_EQ(matching.find("heat map"), std::string::npos) << "no --diff, no heat map line";
@@ -516,10 +620,88 @@ TEST(DiffCli, ShapeMismatchDiffersAndWritesNoHeatMap) {
   EXPECT_NE(r.out.find("heat map: not written"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 
-  r = f.run(q(f.expected) + " " + q(f.rgba) + " --json");
+  r = f.run(q(f.expected) + " " + q(f.smaller) + " --json");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["reason"], "channel count differs: expected 3 (RGB), actual 4 (RGBA)");
+  EXPECT_EQ(j["reason"], "size differs: expected 20x10, actual 19x10");
+  EXPECT_EQ(j["result"], "differ");
+}
+
+void write_bytes(const std::filesystem::path& path, const Bytes& bytes) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
+                                              static_cast<std::streamsize>(bytes.size()));
+}
+
+// The same picture as RGB, opaque RGBA, a palette and (for a grey picture) grey: every pair
+// matches, and the report names each file's own format. Alpha that differs is reported.
+TEST(DiffCli, LayoutsOfOnePictureMatchAndAlphaIsReported) {
+  namespace craft = diorama::testing::png;
+  CliFixture f;
+  // 4x2: two colours, as RGB, RGBA and a 2-entry palette; a grey picture as grey and RGB.
+  const Bytes c0 = {200, 30, 10}, c1 = {5, 90, 250};
+  Bytes rgb_raw, rgba_raw, pal_raw, half_raw;
+  for (int y = 0; y < 2; ++y) {
+    rgb_raw.push_back(0);
+    rgba_raw.push_back(0);
+    pal_raw.push_back(0);
+    half_raw.push_back(0);
+    for (int x = 0; x < 4; ++x) {
+      const Bytes& c = (x + y) % 2 ? c1 : c0;
+      rgb_raw.insert(rgb_raw.end(), c.begin(), c.end());
+      rgba_raw.insert(rgba_raw.end(), c.begin(), c.end());
+      rgba_raw.push_back(255);
+      half_raw.insert(half_raw.end(), c.begin(), c.end());
+      half_raw.push_back(x == 0 && y == 0 ? 100 : 255);
+      pal_raw.push_back(static_cast<std::uint8_t>((x + y) % 2));
+    }
+  }
+  const auto rgb = f.tmp / "pic_rgb.png", rgba = f.tmp / "pic_rgba.png", pal = f.tmp / "pic_pal.png",
+             half = f.tmp / "pic_half.png";
+  write_bytes(rgb, craft::file({{"IHDR", craft::ihdr(4, 2, 8, 2)}, {"IDAT", craft::zlib(rgb_raw)}, {"IEND", {}}}));
+  write_bytes(rgba, craft::file({{"IHDR", craft::ihdr(4, 2, 8, 6)}, {"IDAT", craft::zlib(rgba_raw)}, {"IEND", {}}}));
+  write_bytes(half, craft::file({{"IHDR", craft::ihdr(4, 2, 8, 6)}, {"IDAT", craft::zlib(half_raw)}, {"IEND", {}}}));
+  Bytes plte = c0;
+  plte.insert(plte.end(), c1.begin(), c1.end());
+  write_bytes(pal, craft::file({{"IHDR", craft::ihdr(4, 2, 8, 3)}, {"PLTE", plte}, {"IDAT", craft::zlib(pal_raw)}, {"IEND", {}}}));
+
+  auto r = f.run(q(rgb) + " " + q(rgba));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("expected: " + rgb.string() + " (4x2, 8-bit RGB)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("actual: " + rgba.string() + " (4x2, 8-bit RGBA)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("alpha: equal everywhere\n"), std::string::npos) << r.out;
+  r = f.run(q(rgb) + " " + q(pal));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("(4x2, 8-bit palette (2 entries))"), std::string::npos) << r.out;
+  EXPECT_EQ(f.run(q(pal) + " " + q(rgba)).exit_code, 0);
+
+  // A grey picture saved as grey and as RGB (what the CliFixture writes through stb).
+  const Image grey = pattern(20, 10, 1);
+  Image grey_rgb{20, 10, 3, {}};
+  for (std::uint8_t v : grey.pixels) grey_rgb.pixels.insert(grey_rgb.pixels.end(), {v, v, v});
+  const auto g1 = write_image(f.tmp, "grey.png", grey), g3 = write_image(f.tmp, "grey_rgb.png", grey_rgb);
+  EXPECT_EQ(f.run(q(g1) + " " + q(g3)).exit_code, 0);
+
+  r = f.run(q(rgb) + " " + q(half) + " --max-channel-delta 200");
+  EXPECT_EQ(r.exit_code, 0) << "alpha 155 off is within 200";
+  EXPECT_NE(r.out.find("alpha: differs in 1 of 8 pixels, by up to 155\n"), std::string::npos) << r.out;
+  r = f.run(q(rgb) + " " + q(half) + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["alpha_differs"], true);
+  EXPECT_EQ(j["alpha_differing_pixels"], 1);
+  EXPECT_EQ(j["max_alpha_delta"], 155);
+  EXPECT_EQ(j["expected_image"]["format"], "8-bit RGB");
+}
+
+TEST(DiffCli, SixteenBitFilesAreRefusedClearly) {
+  namespace craft = diorama::testing::png;
+  CliFixture f;
+  const auto deep = f.tmp / "deep.png";
+  write_bytes(deep, craft::file({{"IHDR", craft::ihdr(1, 1, 16, 2)}, {"IDAT", craft::zlib({0, 1, 2, 3, 4, 5, 6})}, {"IEND", {}}}));
+  const auto r = f.run(q(deep) + " " + q(deep));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind(deep.string() + ": error[E0801]: the PNG has 16 bits per channel (16-bit RGB); only 8-bit PNGs are compared", 0), 0u)
+      << r.err;
 }
 
 TEST(DiffCli, JsonIsOneParseableObject) {
@@ -541,19 +723,21 @@ TEST(DiffCli, DiffWritesAHeatMapPng) {
   const auto r = f.run(q(f.expected) + " " + q(f.off_by_one) + " --diff " + q(out));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("heat map: " + out.string()), std::string::npos) << r.out;
-  const auto map = read_png(out);
-  ASSERT_TRUE(map) << format_error(map.error());
-  EXPECT_EQ(map->width, 20);
-  EXPECT_EQ(map->height, 10);
-  EXPECT_EQ(map->channels, 3);
-  const std::size_t i = (3 * 20 + 7) * 3;
-  EXPECT_EQ(map->pixels[i], 255);  // the one failing pixel, delta 1 over N = 0: yellow
-  EXPECT_EQ(map->pixels[i + 1], 255);
-  EXPECT_EQ(map->pixels[i + 2], 0);
+  const auto file = read_png_file(out);
+  ASSERT_TRUE(file) << format_error(file.error());
+  EXPECT_EQ(file->format, "8-bit RGB");
+  const Image& map = file->image;
+  EXPECT_EQ(map.width, 20);
+  EXPECT_EQ(map.height, 10);
+  const std::size_t i = (3 * 20 + 7) * 4;
+  EXPECT_EQ(map.pixels[i], 255);  // the one failing pixel, delta 1 over N = 0: yellow
+  EXPECT_EQ(map.pixels[i + 1], 255);
+  EXPECT_EQ(map.pixels[i + 2], 0);
 
+  const Bytes first = read_bytes(out);
   const auto rerun = f.run(q(f.expected) + " " + q(f.off_by_one) + " --diff " + q(out));
   EXPECT_EQ(rerun.exit_code, 1);
-  EXPECT_EQ(read_bytes(out), encode_png(*map)) << "the heat map is deterministic";
+  EXPECT_EQ(read_bytes(out), first) << "the heat map is deterministic";
 
   const auto unwritable = f.tmp / "no-such-dir" / "heat.png";
   const auto bad = f.run(q(f.expected) + " " + q(f.off_by_one) + " --diff " + q(unwritable));
@@ -597,12 +781,82 @@ TEST(DiffCli, BadArgumentsExit2) {
   EXPECT_EQ(read_png(f.same)->pixels, read_png(f.expected)->pixels) << "--diff onto an input wrote nothing";
 }
 
+TEST(DiffCli, VersionPrintsTheVersion) {
+  CliFixture f;
+  const auto r = f.run("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "diorama-diff " DIORAMA_TEST_VERSION "\n");
+  EXPECT_EQ(r.err, "");
+  const auto j = f.run("--version --json");
+  EXPECT_EQ(j.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(j.out)["version"], DIORAMA_TEST_VERSION);
+  EXPECT_EQ(f.run("--version=1").exit_code, 2);
+}
+
+// With --json, stdout holds one JSON object whatever happens: a verdict, or the error(s).
+TEST(DiffCli, JsonAlwaysPrintsOneObjectErrorsIncluded) {
+  CliFixture f;
+  const auto missing = f.tmp / "missing.png";
+  auto r = f.run("--json " + q(f.expected) + " " + q(missing));
+  EXPECT_EQ(r.exit_code, 2);
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["result"], "error");
+  EXPECT_EQ(j["code"], "E0801");
+  EXPECT_EQ(j["file"], missing.string());
+  EXPECT_EQ(j["where"], missing.string());
+  EXPECT_EQ(j["message"].get<std::string>().rfind("cannot open: ", 0), 0u) << j["message"];
+  ASSERT_EQ(j["errors"].size(), 1u);
+  EXPECT_EQ(j["errors"][0]["code"], "E0801");
+  EXPECT_NE(r.err.find("error[E0801]"), std::string::npos) << "stderr keeps the text form";
+
+  // Both inputs bad: both listed, the first at the top.
+  const auto text = f.tmp.write("text.png", "not an image");
+  r = f.run(q(text) + " " + q(missing) + " --json");
+  EXPECT_EQ(r.exit_code, 2);
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["file"], text.string());
+  ASSERT_EQ(j["errors"].size(), 2u);
+  EXPECT_EQ(j["errors"][1]["file"], missing.string());
+
+  // A bad command line, --json before or after the mistake.
+  for (const std::string& args : {"--json " + q(f.expected) + " " + q(f.same) + " --max-channel-delta 300",
+                                 q(f.expected) + " --bogus --json " + q(f.same), std::string("--json")}) {
+    r = f.run(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["result"], "error") << args;
+    EXPECT_EQ(j["code"], "E0800") << args;
+    EXPECT_TRUE(j["file"].is_null()) << args;
+  }
+  EXPECT_EQ(nlohmann::json::parse(f.run("--json " + q(f.expected) + " " + q(f.same) + " --max-channel-delta 300").out)["where"],
+            "--max-channel-delta");
+
+  // An unwritable heat map.
+  const auto unwritable = f.tmp / "no-such-dir" / "heat.png";
+  r = f.run("--json " + q(f.expected) + " " + q(f.off_by_one) + " --diff " + q(unwritable));
+  EXPECT_EQ(r.exit_code, 2);
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["code"], "E0802");
+  EXPECT_EQ(j["file"], unwritable.string());
+
+  // A damaged file.
+  const auto bad = f.tmp / "bad.png";
+  Bytes bytes = read_bytes(f.expected);
+  bytes[bytes.size() / 2] ^= 1;
+  write_bytes(bad, bytes);
+  r = f.run("--json " + q(f.expected) + " " + q(bad));
+  EXPECT_EQ(r.exit_code, 2);
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["code"], "E0801");
+  EXPECT_EQ(j["message"].get<std::string>().rfind("the PNG is damaged or invalid: ", 0), 0u) << j["message"];
+}
+
 TEST(DiffCli, HelpListsEveryFlagAndExitCode) {
   CliFixture f;
   const auto r = f.run("--help");
   EXPECT_EQ(r.exit_code, 0);
   for (const char* needle : {"--max-channel-delta N", "--max-failing-fraction F", "--diff OUT.png", "--json",
-                             "-h, --help", "E0800", "E0801", "E0802", "0  the images match",
+                             "-h, --help", "--version", "E0800", "E0801", "E0802", "0  the images match",
                              "1  the images differ", "2  error"})
     EXPECT_NE(r.out.find(needle), std::string::npos) << needle;
   EXPECT_EQ(f.run("-h").out, r.out);
