@@ -1,8 +1,9 @@
 // Verifies and decodes a pack. Safe for untrusted input: every offset, size, count, index
 // and enumeration value is checked before it is used, with overflow-safe arithmetic, and the
 // reader never reads outside `bytes`. A pack that passes read_pack() can be drawn without
-// further checks: every index in it refers to an existing record, every range lies inside
-// its blob, every mesh index is below its mesh's vertex count, every float is finite.
+// further checks: every index in it refers to an existing record (or is kNone where the
+// format allows it, as an entity's model may be), every range lies inside its blob, every mesh
+// index is below its mesh's vertex count, every float is finite, every emissive component >= 0.
 #pragma once
 
 #include <cstdint>
