@@ -3,7 +3,9 @@
 #include <bit>
 #include <cstring>
 #include <map>
+#include <new>
 #include <optional>
+#include <span>
 #include <tuple>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -16,6 +18,7 @@ namespace diorama {
 namespace {
 
 using bake_detail::Bounds;
+using bake_detail::ContentStore;
 
 // The vertex, index and texel blobs are copied as host bytes; the pack is little-endian.
 static_assert(std::endian::native == std::endian::little, "the pack writer assumes a little-endian host");
@@ -25,102 +28,6 @@ std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 void align_blob(std::vector<std::uint8_t>& blob) {
   blob.resize((blob.size() + pack::kSectionAlignment - 1) / pack::kSectionAlignment * pack::kSectionAlignment, 0);
 }
-
-// Content-addressed storage of the pack's blobs. A 128-bit hash finds candidates; the bytes
-// are compared as well, so a collision can never merge two different meshes.
-class ContentStore {
- public:
-  explicit ContentStore(pack::PackContents& out) : out_(out) {}
-
-  std::uint32_t add_mesh(const MeshData& mesh) {
-    const std::size_t vbytes = mesh.vertices.size() * sizeof(pack::Vertex);
-    const std::size_t ibytes = mesh.indices.size() * sizeof(std::uint32_t);
-    XXH3_state_t* state = XXH3_createState();
-    XXH3_128bits_reset(state);
-    XXH3_128bits_update(state, mesh.vertices.data(), vbytes);
-    XXH3_128bits_update(state, mesh.indices.data(), ibytes);
-    const XXH128_hash_t h = XXH3_128bits_digest(state);
-    XXH3_freeState(state);
-    const auto key = std::make_pair(h.high64, h.low64);
-    for (auto [it, end] = meshes_.equal_range(key); it != end; ++it) {
-      const pack::MeshRecord& r = out_.meshes[it->second];
-      if (r.vertex_count == mesh.vertices.size() && r.index_count == mesh.indices.size() &&
-          std::memcmp(out_.vertex_data.data() + r.vertex_offset, mesh.vertices.data(), vbytes) == 0 &&
-          std::memcmp(out_.index_data.data() + r.index_offset, mesh.indices.data(), ibytes) == 0) {
-        return it->second;
-      }
-    }
-    pack::MeshRecord r{};
-    align_blob(out_.vertex_data);
-    align_blob(out_.index_data);
-    r.vertex_offset = out_.vertex_data.size();
-    r.index_offset = out_.index_data.size();
-    r.vertex_count = static_cast<std::uint32_t>(mesh.vertices.size());
-    r.index_count = static_cast<std::uint32_t>(mesh.indices.size());
-    const auto* vb = reinterpret_cast<const std::uint8_t*>(mesh.vertices.data());
-    const auto* ib = reinterpret_cast<const std::uint8_t*>(mesh.indices.data());
-    out_.vertex_data.insert(out_.vertex_data.end(), vb, vb + vbytes);
-    out_.index_data.insert(out_.index_data.end(), ib, ib + ibytes);
-    glm::vec3 lo, hi;
-    mesh_bounds(mesh, lo, hi);
-    r.bounds_min = arr(lo);
-    r.bounds_max = arr(hi);
-    const auto index = static_cast<std::uint32_t>(out_.meshes.size());
-    out_.meshes.push_back(r);
-    meshes_.emplace(key, index);
-    return index;
-  }
-
-  // `faces` holds one mip chain per face, each level 0 first.
-  std::uint32_t add_texture(std::string_view name, pack::TextureKind kind, const std::vector<std::vector<Image>>& faces,
-                            pack::ColorSpace space, pack::Wrap wrap_s, pack::Wrap wrap_t, pack::Filter min_filter,
-                            pack::Filter mag_filter) {
-    std::vector<std::uint8_t> texels;
-    for (const auto& chain : faces)
-      for (const Image& level : chain) texels.insert(texels.end(), level.rgba.begin(), level.rgba.end());
-    const XXH128_hash_t h = XXH3_128bits(texels.data(), texels.size());
-    pack::TextureRecord r{};
-    r.kind = static_cast<std::uint32_t>(kind);
-    r.width = faces[0][0].width;
-    r.height = faces[0][0].height;
-    r.faces = static_cast<std::uint32_t>(faces.size());
-    r.mip_count = static_cast<std::uint32_t>(faces[0].size());
-    r.color_space = static_cast<std::uint32_t>(space);
-    r.wrap_s = static_cast<std::uint32_t>(wrap_s);
-    r.wrap_t = static_cast<std::uint32_t>(wrap_t);
-    r.min_filter = static_cast<std::uint32_t>(min_filter);
-    r.mag_filter = static_cast<std::uint32_t>(mag_filter);
-    r.data_size = texels.size();
-    const auto key = std::make_tuple(h.high64, h.low64, r.kind, r.width, r.height, r.faces, r.color_space,
-                                     r.wrap_s, r.wrap_t, r.min_filter, r.mag_filter);
-    for (auto [it, end] = textures_.equal_range(key); it != end; ++it) {
-      const pack::TextureRecord& old = out_.textures[it->second];
-      if (old.data_size == texels.size() &&
-          std::memcmp(out_.texel_data.data() + old.data_offset, texels.data(), texels.size()) == 0) {
-        return it->second;
-      }
-    }
-    align_blob(out_.texel_data);
-    r.data_offset = out_.texel_data.size();
-    out_.texel_data.insert(out_.texel_data.end(), texels.begin(), texels.end());
-    r.name = strings_.add(name);
-    const auto index = static_cast<std::uint32_t>(out_.textures.size());
-    out_.textures.push_back(r);
-    textures_.emplace(key, index);
-    return index;
-  }
-
-  pack::StringTable& strings() { return strings_; }
-
- private:
-  using TextureKey = std::tuple<std::uint64_t, std::uint64_t, std::uint32_t, std::uint32_t, std::uint32_t,
-                                std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t,
-                                std::uint32_t>;
-  pack::PackContents& out_;
-  pack::StringTable strings_{out_.strings};
-  std::multimap<std::pair<std::uint64_t, std::uint64_t>, std::uint32_t> meshes_;
-  std::multimap<TextureKey, std::uint32_t> textures_;
-};
 
 std::optional<Image> load_image(const PathPolicy& policy, const std::string& file, const SourceLoc& at,
                                 const std::string& what, const ImageLimits& limits, Diagnostics& diags) {
@@ -236,6 +143,107 @@ void check_uvs(const SceneDesc& scene, const std::vector<ImportedModel>& models,
 }
 
 }  // namespace
+
+namespace bake_detail {
+
+Hash128 xxh3_128(std::span<const std::span<const std::uint8_t>> parts) {
+  XXH3_state_t* state = XXH3_createState();
+  if (state == nullptr) throw std::bad_alloc();
+  XXH3_128bits_reset(state);
+  for (const auto part : parts) XXH3_128bits_update(state, part.data(), part.size());
+  const XXH128_hash_t h = XXH3_128bits_digest(state);
+  XXH3_freeState(state);
+  return {h.high64, h.low64};
+}
+
+namespace {
+
+template <class T>
+std::span<const std::uint8_t> bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const std::uint8_t*>(v.data()), v.size() * sizeof(T)};
+}
+
+// memcmp of two byte runs of the same length; empty runs are equal (memcmp must not see a null
+// pointer, which an empty vector may hand out).
+bool same_bytes(const std::uint8_t* a, std::span<const std::uint8_t> b) {
+  return b.empty() || std::memcmp(a, b.data(), b.size()) == 0;
+}
+
+}  // namespace
+
+std::uint32_t ContentStore::add_mesh(const MeshData& mesh) {
+  const auto vbytes = bytes_of(mesh.vertices);
+  const auto ibytes = bytes_of(mesh.indices);
+  const std::span<const std::uint8_t> parts[] = {vbytes, ibytes};
+  const Hash128 key = hash_(std::span(parts));
+  // The hash only narrows the search: a candidate is reused when its bytes are the same.
+  for (auto [it, end] = meshes_.equal_range(key); it != end; ++it) {
+    const pack::MeshRecord& r = out_.meshes[it->second];
+    if (r.vertex_count == mesh.vertices.size() && r.index_count == mesh.indices.size() &&
+        same_bytes(out_.vertex_data.data() + r.vertex_offset, vbytes) &&
+        same_bytes(out_.index_data.data() + r.index_offset, ibytes)) {
+      return it->second;
+    }
+  }
+  pack::MeshRecord r{};
+  align_blob(out_.vertex_data);
+  align_blob(out_.index_data);
+  r.vertex_offset = out_.vertex_data.size();
+  r.index_offset = out_.index_data.size();
+  r.vertex_count = static_cast<std::uint32_t>(mesh.vertices.size());
+  r.index_count = static_cast<std::uint32_t>(mesh.indices.size());
+  out_.vertex_data.insert(out_.vertex_data.end(), vbytes.begin(), vbytes.end());
+  out_.index_data.insert(out_.index_data.end(), ibytes.begin(), ibytes.end());
+  glm::vec3 lo, hi;
+  mesh_bounds(mesh, lo, hi);
+  r.bounds_min = arr(lo);
+  r.bounds_max = arr(hi);
+  const auto index = static_cast<std::uint32_t>(out_.meshes.size());
+  out_.meshes.push_back(r);
+  meshes_.emplace(key, index);
+  return index;
+}
+
+std::uint32_t ContentStore::add_texture(std::string_view name, pack::TextureKind kind,
+                                        const std::vector<std::vector<Image>>& faces, pack::ColorSpace space,
+                                        pack::Wrap wrap_s, pack::Wrap wrap_t, pack::Filter min_filter,
+                                        pack::Filter mag_filter) {
+  std::vector<std::uint8_t> texels;
+  for (const auto& chain : faces)
+    for (const Image& level : chain) texels.insert(texels.end(), level.rgba.begin(), level.rgba.end());
+  const std::span<const std::uint8_t> parts[] = {texels};
+  const Hash128 h = hash_(std::span(parts));
+  pack::TextureRecord r{};
+  r.kind = static_cast<std::uint32_t>(kind);
+  r.width = faces[0][0].width;
+  r.height = faces[0][0].height;
+  r.faces = static_cast<std::uint32_t>(faces.size());
+  r.mip_count = static_cast<std::uint32_t>(faces[0].size());
+  r.color_space = static_cast<std::uint32_t>(space);
+  r.wrap_s = static_cast<std::uint32_t>(wrap_s);
+  r.wrap_t = static_cast<std::uint32_t>(wrap_t);
+  r.min_filter = static_cast<std::uint32_t>(min_filter);
+  r.mag_filter = static_cast<std::uint32_t>(mag_filter);
+  r.data_size = texels.size();
+  const auto key = std::make_tuple(h, r.kind, r.width, r.height, r.faces, r.mip_count, r.color_space, r.wrap_s,
+                                   r.wrap_t, r.min_filter, r.mag_filter);
+  for (auto [it, end] = textures_.equal_range(key); it != end; ++it) {
+    const pack::TextureRecord& old = out_.textures[it->second];
+    if (old.data_size == texels.size() && same_bytes(out_.texel_data.data() + old.data_offset, texels)) {
+      return it->second;
+    }
+  }
+  align_blob(out_.texel_data);
+  r.data_offset = out_.texel_data.size();
+  out_.texel_data.insert(out_.texel_data.end(), texels.begin(), texels.end());
+  r.name = strings_.add(name);
+  const auto index = static_cast<std::uint32_t>(out_.textures.size());
+  out_.textures.push_back(r);
+  textures_.emplace(key, index);
+  return index;
+}
+
+}  // namespace bake_detail
 
 std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
                                        const PathPolicy& policy, const ImageLimits& limits, Diagnostics& diags) {

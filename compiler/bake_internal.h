@@ -3,14 +3,19 @@
 // lights, sky, entities, animators) that refer to it.
 #pragma once
 
+#include <compare>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "compiler/diagnostics.h"
+#include "compiler/import.h"
 #include "compiler/scene.h"
 #include "pack/pack_contents.h"
 
@@ -33,6 +38,53 @@ struct Bounds {
       empty = false;
     }
   }
+};
+
+// A 128-bit content hash. The content store uses it only to find candidates, never as proof
+// that two blobs are equal.
+struct Hash128 {
+  std::uint64_t high = 0;
+  std::uint64_t low = 0;
+  auto operator<=>(const Hash128&) const = default;
+};
+
+// Hashes the bytes of `parts` as one run (so where the parts split does not matter). A plain
+// function pointer: the store's seam, through which a test passes a hash that collides.
+using ContentHasher = Hash128 (*)(std::span<const std::span<const std::uint8_t>> parts);
+
+// XXH3-128 of the concatenated parts: the store's default.
+Hash128 xxh3_128(std::span<const std::span<const std::uint8_t>> parts);
+
+// Content-addressed storage of the pack's blobs: each distinct mesh (vertices and indices) and
+// each distinct texture (texels and sampling) is stored once in `out`, however often it is
+// added. Equal hashes are confirmed by comparing the bytes, so two different blobs are never
+// merged, whatever `hash` returns; only equal blobs are.
+class ContentStore {
+ public:
+  explicit ContentStore(pack::PackContents& out, ContentHasher hash = xxh3_128) : out_(out), hash_(hash) {}
+
+  // The mesh's index in out.meshes: an existing record when one holds the same vertex and
+  // index bytes, else a new record with its bounds.
+  std::uint32_t add_mesh(const MeshData& mesh);
+
+  // The texture's index in out.textures. `faces` holds one mip chain per face, each level 0
+  // first. Reused only when the texels and every sampling field are the same; a reused
+  // texture keeps the name it was first added with.
+  std::uint32_t add_texture(std::string_view name, pack::TextureKind kind, const std::vector<std::vector<Image>>& faces,
+                            pack::ColorSpace space, pack::Wrap wrap_s, pack::Wrap wrap_t, pack::Filter min_filter,
+                            pack::Filter mag_filter);
+
+  pack::StringTable& strings() { return strings_; }
+
+ private:
+  // Hash, kind, width, height, faces, mip_count, color_space, wrap_s, wrap_t, min_filter, mag_filter.
+  using TextureKey = std::tuple<Hash128, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t,
+                                std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>;
+  pack::PackContents& out_;
+  ContentHasher hash_;
+  pack::StringTable strings_{out_.strings};
+  std::multimap<Hash128, std::uint32_t> meshes_;
+  std::multimap<TextureKey, std::uint32_t> textures_;
 };
 
 // Fills cameras, lights, the scene record (sky fields except the environment texture, which

@@ -60,6 +60,10 @@ diorama_test(diff_test diff_test.cpp)
 target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json)
 add_dependencies(diff_test diorama-diff)
 
+# The bake stage's content store, with a hash that collides on purpose.
+diorama_test(content_store_test content_store_test.cpp)
+target_link_libraries(content_store_test PRIVATE diorama_compiler)
+
 diorama_test(pose_test pose_test.cpp)
 target_link_libraries(pose_test PRIVATE diorama_pose)
 add_dependencies(pose_test diorama-compile)
