@@ -2,7 +2,9 @@
 // any of them leaves the target untouched and no temporary file, through the FileSystemCalls
 // seam (each case for the unnamed O_TMPFILE path and for the named fallback).
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/mount.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -96,8 +98,22 @@ std::vector<std::string> names_in(const fs::path& dir) {
 
 std::vector<std::uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()}; }
 
+// Whether the system's temporary folder takes O_TMPFILE (overlayfs before Linux 6.6 does not).
+bool unnamed_temporaries_work() {
+  FileSystemCalls real;
+  auto probe = diorama::PendingFile::create(fs::temp_directory_path() / "diorama-probe", real);
+  auto* file = std::get_if<std::unique_ptr<diorama::PendingFile>>(&probe);
+  return file && (*file)->unnamed();
+}
+
 class AtomicWrite : public ::testing::TestWithParam<bool> {
  protected:
+  void SetUp() override {
+    if (!GetParam() && !unnamed_temporaries_work()) {
+      GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE; the Named cases still run";
+    }
+  }
+
   // The parameter: true for the named fallback.
   RecordingCalls calls_for_param() {
     RecordingCalls c;
@@ -229,6 +245,49 @@ TEST(AtomicWrite, UsesAnUnnamedTemporaryWhereTheFileSystemAllows) {
     GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE: " << calls.joined();
   }
   EXPECT_EQ(calls.first("open_tmpfile"), 0u) << calls.joined();
+}
+
+// SIGKILL cannot be caught, so only an unnamed temporary can promise to leave nothing. The
+// child kills itself at a call, as a user's kill -9 would land there.
+TEST(AtomicWrite, ASigkillBeforeTheNameLeavesNothing) {
+  struct KillAt : FileSystemCalls {
+    std::string at;
+    void maybe_die(const char* here) {
+      if (at == here) ::kill(::getpid(), SIGKILL);
+    }
+    ssize_t write(int fd, const void* data, std::size_t size) override {
+      maybe_die("write");
+      return FileSystemCalls::write(fd, data, size);
+    }
+    int fsync(int fd) override {
+      maybe_die("fsync");
+      return FileSystemCalls::fsync(fd);
+    }
+    int link_at(int a, const char* from, int b, const char* to, int flags) override {
+      maybe_die("link");
+      return FileSystemCalls::link_at(a, from, b, to, flags);
+    }
+  };
+  for (const char* at : {"write", "fsync", "link"}) {
+    SCOPED_TRACE(at);
+    TempDir tmp;
+    tmp.write("out.pack", "old pack");
+    if (!unnamed_temporaries_work()) GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE";
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      KillAt calls;
+      calls.at = at;
+      const std::vector<std::uint8_t> bytes(1 << 20, 'n');
+      (void)diorama::write_file_atomically(tmp / "out.pack", bytes, calls);
+      ::_exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << status;
+    EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"out.pack"});
+    EXPECT_EQ(diorama::testing::read_bytes(tmp / "out.pack"), bytes_of("old pack"));
+  }
 }
 
 TEST(AtomicWrite, ALongTargetNameStillFits) {

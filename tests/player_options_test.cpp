@@ -20,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/atomic_write.h"
 #include "player/frame_output.h"
 #include "player/options.h"
 #include "player/run.h"
@@ -917,6 +918,13 @@ TEST(Video, NothingIsNamedWhileEncoding) {
   // The video is an unnamed file until finish(): a kill at any moment leaves nothing.
   if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
+  {
+    diorama::FileSystemCalls real;
+    auto probe = diorama::PendingFile::create(tmp / "probe", real);
+    auto* file = std::get_if<std::unique_ptr<diorama::PendingFile>>(&probe);
+    ASSERT_TRUE(file);
+    if (!(*file)->unnamed()) GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE: a hidden name is used";
+  }
   auto w = VideoWriter::open((tmp / "v.mp4").string(), 16, 16, 30.0);
   ASSERT_TRUE(w.ok()) << format_error(w.error());
   for (int n = 0; n < 5; ++n) ASSERT_TRUE((*w)->write(video_frame(16, 16, n)).ok());
