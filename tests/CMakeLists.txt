@@ -56,6 +56,10 @@ add_dependencies(compile_test diorama-compile)
 diorama_test(pack_info_test pack_info_test.cpp)
 target_link_libraries(pack_info_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 
+diorama_test(authoring_test authoring_test.cpp warnings_test.cpp)
+target_link_libraries(authoring_test PRIVATE diorama_compiler)
+add_dependencies(authoring_test diorama-compile)
+
 diorama_test(diff_test diff_test.cpp)
 target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json)
 add_dependencies(diff_test diorama-diff)

@@ -525,7 +525,7 @@ TEST(SceneSchema, E0102UnknownKeyWithSuggestion) {
 TEST(SceneSchema, E0102BadEnumValue) {
   expect_one(kScenes / "invalid" / "e0102_bad_enum.yaml", Code::SceneSchema, 3, 20,
              "materials.shiny.shading: 'phonng' is not one of lambert, phong, phong_hemisphere_texture, "
-             "phong_environment (did you mean 'phong'?)");
+             "phong_environment, unlit (did you mean 'phong'?)");
 }
 
 TEST(SceneSchema, E0102EveryShapeOfErrorOnceInFileOrder) {
@@ -543,7 +543,8 @@ TEST(SceneSchema, E0102EveryShapeOfErrorOnceInFileOrder) {
   EXPECT_TRUE(is_diag(e[7], Code::SceneSchema, 16, 13, "entities.box.rotate: expected Euler angles [x, y, z] in degrees or {quaternion: [x, y, z, w]}, found a string"));
   EXPECT_TRUE(is_diag(e[8], Code::SceneSchema, 18, 9, "animators[0]: expected exactly one of 'oscillate', 'spin' or 'path', found none"));
   EXPECT_TRUE(is_diag(e[9], Code::SceneSchema, 19, 9, "found 'spin' and 'path'"));
-  EXPECT_TRUE(is_diag(e[10], Code::SceneSchema, 21, 3, "entities.lost: missing required key 'model'"));
+  // An entity needs no model (a pivot), but a material needs one to apply to.
+  EXPECT_TRUE(is_diag(e[10], Code::SceneSchema, 21, 10, "entities.lost.material: only allowed together with 'model'"));
 }
 
 TEST(SceneSchema, E0102KeysMustBeNamesAndUnique) {

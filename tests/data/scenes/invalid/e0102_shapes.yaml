@@ -18,4 +18,4 @@ entities:
       - {}
       - spin: {axis: [0, 1, 0]}
         path: {keys: [{time: 0}]}
-  lost: {translate: [0, 0, 0]}
+  lost: {material: m}
