@@ -325,25 +325,36 @@ TEST(PngDecode, SixteenBitIsTheCallersChoice) {
   EXPECT_EQ(refused.error().failure, png::Failure::Unsupported);
 }
 
-// Every PNG in the repository and, when present, in ../shared decodes (the strict checks must
-// not refuse legal files); the two deliberately broken ones are the exceptions.
-TEST(PngDecode, EveryRealPngInTheRepositoryDecodes) {
-  std::vector<fs::path> roots = {diorama::testing::source_dir() / "scenes",
-                                 diorama::testing::source_dir() / "tests",
-                                 diorama::testing::source_dir() / "docs"};
+// The strict checks must not refuse legal files: every PNG under `roots` decodes, except the
+// deliberately broken ones, which must not. Returns how many were decoded.
+int decode_every_png(const std::vector<fs::path>& roots) {
   const std::set<std::string> broken = {"palette_index_out_of_range.png", "bad_adler_palette.png",
                                         "png_eos.png", "unrecognized_format.png"};
   int decoded = 0;
   for (const fs::path& root : roots) {
     for (const auto& entry : fs::recursive_directory_iterator(root)) {
       if (!entry.is_regular_file() || entry.path().extension() != ".png") continue;
-      if (broken.count(entry.path().filename().string())) continue;
       const auto r = png::decode_rgba8(read_bytes(entry.path()));
+      if (broken.count(entry.path().filename().string())) {
+        EXPECT_FALSE(r) << entry.path();
+        continue;
+      }
       EXPECT_TRUE(r) << entry.path() << ": " << (r ? "" : r.error().reason);
       ++decoded;
     }
   }
-  EXPECT_GT(decoded, 10);
+  return decoded;
+}
+
+TEST(PngDecode, EveryRealPngInTheRepositoryDecodes) {
+  const fs::path src = diorama::testing::source_dir();
+  EXPECT_GT(decode_every_png({src / "scenes", src / "tests", src / "docs"}), 10);
+}
+
+TEST(PngDecode, EveryRealPngInSharedAssetsDecodes) {
+  const fs::path shared = diorama::testing::shared_assets();
+  if (!fs::is_directory(shared)) GTEST_SKIP() << "no third-party assets at " << shared << " (../shared is optional)";
+  EXPECT_GT(decode_every_png({shared}), 5);
 }
 
 // --- The programs --------------------------------------------------------------------------------
@@ -373,7 +384,8 @@ TEST(PngDecodeCli, CompilerRefusesASceneWithABadPaletteTexture) {
 
 TEST(PngDecodeCli, ATextureCompilesToTheSamePackSixTimes) {
   TempDir tmp;
-  // A palette texture with a 2-bit depth and tRNS: the paths where stb read past the palette.
+  // A valid palette texture with a 2-bit depth and tRNS, so the decoder's own palette
+  // expansion is on the path from file to pack.
   craft::Bytes raw;
   for (int y = 0; y < 8; ++y) raw.insert(raw.end(), {0, std::uint8_t(0x1B + y), 0xE4});
   const Bytes png = craft::file({{"IHDR", craft::ihdr(8, 8, 2, 3)},
