@@ -31,10 +31,11 @@ struct MtlMaterial {
   std::string lib;  // the .mtl file that defined it, for messages
 };
 
-// Statements that need no warning: illum chooses the shading, and an index of refraction or a
-// dissolve of 1 (opaque) means nothing for an opaque surface.
+// Statements that need no warning: an index of refraction or a dissolve of 1 (opaque) means
+// nothing for an opaque surface, and the ambient colour Ka, which nearly every exporter writes,
+// is what our shadings take from the diffuse colour (they light ambient by ρd).
 bool harmless(std::string_view kw, const std::vector<std::string_view>& tok) {
-  if (kw == "Ni") return true;
+  if (kw == "Ni" || kw == "Ka") return true;
   if (kw == "d" && tok.size() == 2 && (tok[1] == "1" || tok[1] == "1.0" || tok[1] == "1.000000")) return true;
   if (kw == "Tr" && tok.size() == 2 && (tok[1] == "0" || tok[1] == "0.0" || tok[1] == "0.000000")) return true;
   return false;

@@ -191,7 +191,7 @@ const char* kTwoMaterialObj =
 const char* kTwoMaterialMtl =
     "# exported\n"
     "newmtl red\nKa 0.1 0.1 0.1\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 64\nillum 2\n"
-    "newmtl tex\nKd 1 1 1\nmap_Kd -s 2 2 -bm 1 textures/checker.png\nd 1\n"
+    "newmtl tex\nKd 1 1 1\nmap_Kd -s 2 2 -bm 1 textures/checker.png\nd 1\nmap_Bump bump.png\n"
     "newmtl unused\nKd 0 1 0\nmap_Kd nothere.png\n";
 
 void write_obj(const TempDir& tmp, const std::string& obj, const std::string& mtl) {
@@ -232,11 +232,13 @@ TEST(ObjMaterials, UsemtlGroupsBecomePartsWithTheirMtlMaterials) {
   // -s 2 2 in the file's v-up coordinates: u' = 2u, and in our v-down ones v' = 2v - 1.
   expect_transform(tex->uv_transform, {2, 0, 0, 0, 2, -1});
 
-  // Ka, and map_Kd's -bm, have no equivalent: one W0306 for the .mtl file, naming both.
+  // map_Bump, and map_Kd's -bm, have no equivalent: one W0306 for the .mtl file, naming both
+  // (Ka and d 1 are read silently).
   const auto ignored = c.with(Code::ModelIgnored);
   ASSERT_EQ(ignored.size(), 1u) << c.messages();
   EXPECT_NE(ignored[0].find("two.mtl"), std::string::npos) << ignored[0];
-  EXPECT_NE(ignored[0].find("'Ka'"), std::string::npos) << ignored[0];
+  EXPECT_NE(ignored[0].find("'map_Bump'"), std::string::npos) << ignored[0];
+  EXPECT_EQ(ignored[0].find("Ka"), std::string::npos) << ignored[0];
   EXPECT_NE(ignored[0].find("-bm"), std::string::npos) << ignored[0];
 }
 
@@ -365,6 +367,33 @@ TEST(AutomaticCamera, ASceneWithCamerasKeepsThem) {
   ASSERT_EQ(v.cameras.size(), 1u);
   EXPECT_EQ(v.str(v.cameras[0].name), "mine");
   EXPECT_EQ(v.cameras[0].position, (std::array<float, 3>{0, 1, 5}));
+}
+
+}  // namespace
+}  // namespace diorama
+
+namespace diorama {
+namespace {
+
+// The example scene of these features compiles without a warning, and uses each of them.
+TEST(ExampleScene, SunsetUsesPivotsAnUnlitSunAndATiledFloor) {
+  Compiled c;
+  CompileOptions o;
+  o.input = testing::source_dir() / "scenes" / "sunset.yaml";
+  testing::TempDir tmp;
+  o.output = tmp / "sunset.pack";
+  c.bytes = compile(o, c.diags);
+  ASSERT_TRUE(c.bytes) << c.messages();
+  EXPECT_EQ(c.warnings(), 0u) << c.messages();
+  const auto v = c.view();
+  std::size_t pivots = 0;
+  for (const auto& e : v.entities) pivots += e.model == pack::kNone;
+  EXPECT_EQ(pivots, 2u);
+  const auto* sun = named(v, v.materials, "sun");
+  const auto* floor = named(v, v.materials, "floor");
+  ASSERT_TRUE(sun && floor);
+  EXPECT_EQ(sun->shading, static_cast<std::uint32_t>(pack::Shading::Unlit));
+  EXPECT_NE(floor->uv_transform, pack::kIdentityUvTransform);
 }
 
 }  // namespace
