@@ -134,6 +134,27 @@ TEST(MissingUvs, ASceneTextureOnAModelWithoutUvsIsAnError) {
   EXPECT_TRUE(plain.bytes) << plain.messages();
 }
 
+// PLY says so by its vertex properties; STL never has texture coordinates.
+TEST(MissingUvs, PlyWithTextureCoordinatesIsFineAndStlIsNot) {
+  TempDir tmp;
+  copy_checker(tmp);
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\n";
+  tmp.write("uv.ply", header + "property float s\nproperty float t\nelement face 1\n"
+                               "property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n");
+  tmp.write("flat.ply", header + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                 "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  tmp.write("t.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+                     "endfacet\nendsolid t\n");
+  const Compiled uv = compile_scene(tmp, textured_scene("uv.ply"));
+  EXPECT_TRUE(uv.bytes) << uv.messages();
+  for (const char* file : {"flat.ply", "t.stl"}) {
+    const Compiled c = compile_scene(tmp, textured_scene(file));
+    EXPECT_FALSE(c.bytes) << file;
+    EXPECT_EQ(c.with(Code::MissingUvs).size(), 1u) << file << "\n" << c.messages();
+  }
+}
+
 TEST(MissingUvs, PrimitivesHaveUvs) {
   TempDir tmp;
   copy_checker(tmp);
