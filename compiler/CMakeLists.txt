@@ -14,7 +14,7 @@ target_include_directories(diorama_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_base PUBLIC diorama_common PRIVATE diorama_warnings)
 
 add_library(diorama_image STATIC image.cpp)
-target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png PkgConfig::STB)
+target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png diorama_jpeg)
 
 add_library(diorama_import STATIC
   import.cpp import_gltf.cpp gltf_validate.cpp gltf_validate_mesh.cpp gltf_validate_nodes.cpp
@@ -35,7 +35,7 @@ add_library(diorama_scene STATIC
 target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_scene
   PUBLIC diorama_base glm::glm yaml-cpp
-  PRIVATE diorama_warnings valijson)
+  PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json)
 
 add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_scene.cpp pack_info.cpp)
 target_link_libraries(diorama_compiler

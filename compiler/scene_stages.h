@@ -16,9 +16,13 @@ namespace diorama {
 struct SceneLimits {
   std::uint64_t max_file_bytes = 16ull << 20;
   std::size_t max_depth = 64;  // nesting of mappings and sequences
+  // Values reached through YAML aliases (each alias counts its anchor's whole subtree), the
+  // "billion laughs" bound; values written out in the file do not count.
+  std::size_t max_alias_values = std::size_t{1} << 20;
 };
 
-// A parsed scene file: the YAML tree (JSON files parse as YAML) with the marks of every node.
+// A parsed scene file: the YAML tree with the marks of every node. A .json file is first
+// checked as strict JSON (RFC 8259), then read by the YAML parser for the marks.
 struct SceneSource {
   std::filesystem::path path;  // as given; diagnostics print it this way
   YAML::Node root;
@@ -30,12 +34,15 @@ struct SceneSource {
 SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark);
 
 // compiler/scene_load.cpp: reads the file (regular file, size cap), rejects too-deep nesting
-// before parsing, parses YAML or JSON. E0100, E0101, E0103.
+// before parsing, parses YAML, or strict JSON for a .json file (no comments, trailing commas,
+// single quotes, bare keys or duplicate keys). E0100, E0101, E0103, E0200 (no such file).
 std::optional<SceneSource> load_scene(const std::filesystem::path& file, const SceneLimits& limits,
                                       Diagnostics& diags);
 
 // compiler/scene_schema.cpp: checks the tree against schemas/scene.schema.json (embedded at
-// build time); every violation is an E0102 at the offending node. Returns true when valid.
+// build time); every violation is reported at the offending node: an E0102 for shape, an E0109
+// for a number outside the schema's bounds or a string of the wrong length. Returns true when
+// the tree has the schema's shape (range errors alone leave it usable for parse_scene).
 bool check_schema(const SceneSource& source, Diagnostics& diags);
 
 // compiler/scene_parse.cpp: turns a schema-valid tree into a SceneDesc, filling defaults.

@@ -290,6 +290,19 @@ TEST(SceneValid, ShowcaseValues) {
   EXPECT_FALSE(path.keys[2].translate);
 }
 
+// docs/scene-format.md: "if none does, the first camera is the default".
+TEST(SceneValid, FirstCameraIsTheDefaultWhenNoneSaysSo) {
+  const TempDir dir;
+  const Result r = validate(dir.write("two.yaml", "cameras:\n  front: {position: [0, 1, 5]}\n  back: {position: [0, 1, -5]}\n"
+                                                  "  side: {position: [5, 1, 0]}\n"));
+  ASSERT_TRUE(r.scene) << dump(r.diags);
+  ASSERT_EQ(r.scene->cameras.size(), 3u);
+  EXPECT_EQ(r.scene->cameras[0].name, "front");
+  EXPECT_TRUE(r.scene->cameras[0].is_default);
+  EXPECT_FALSE(r.scene->cameras[1].is_default);
+  EXPECT_FALSE(r.scene->cameras[2].is_default);
+}
+
 TEST(SceneValid, Defaults) {
   const Result r = validate(kScenes / "valid" / "minimal.yaml");
   ASSERT_TRUE(r.scene) << dump(r.diags);
@@ -416,7 +429,8 @@ void check_schema_node(const YAML::Node& s, const std::string& where) {
     }
   }
   for (auto it = s.begin(); it != s.end(); ++it) {
-    if (it->first.Scalar() == "dependencies") continue;  // conditions on other keys, not declarations
+    const std::string& k = it->first.Scalar();
+    if (k == "dependencies" || k == "if" || k == "then" || k == "else") continue;  // conditions, not declarations
     const YAML::Node child = it->second;  // a copy: `it->` yields a temporary
     if (child.IsMap()) check_schema_node(child, where + "/" + it->first.Scalar());
     if (child.IsSequence()) {
@@ -433,16 +447,100 @@ TEST(SceneSchema, EveryPropertyIsDescribedAndClosed) {
 // ---------------------------------------------------------------------------------------------
 // Load: E0100, E0101, E0103
 
-TEST(SceneLoad, E0100MissingFileAndDirectory) {
+// A scene that is not there is bad input like a missing texture (E0200, exit 1), not an I/O
+// failure (E0100, exit 3, for a scene that exists but cannot be read).
+TEST(SceneLoad, MissingSceneIsE0200AndADirectoryE0203) {
   const TempDir dir;
   const fs::path missing = dir.path() / "nope.yaml";
-  expect_one(missing, Code::SceneRead, 0, 0, "no such file");
-  expect_one(dir.path(), Code::SceneRead, 0, 0, "directory");
+  expect_one(missing, Code::FileNotFound, 0, 0, "the scene file does not exist");
+  expect_one(dir.path(), Code::NotRegularFile, 0, 0, "directory");
 }
 
 TEST(SceneLoad, E0101Syntax) {
   expect_one(kScenes / "invalid" / "e0101_syntax.yaml", Code::SceneSyntax, 5, 42, "illegal flow end");
-  expect_one(kScenes / "invalid" / "e0101_syntax.json", Code::SceneSyntax, 3, 41, "end of map flow not found");
+  // The missing ',' before "translate": the JSON parser names the string it did not expect.
+  expect_one(kScenes / "invalid" / "e0101_syntax.json", Code::SceneSyntax, 3, 41,
+             "not valid JSON: syntax error while parsing object - unexpected string literal; expected '}'");
+}
+
+// A .json scene is JSON, not YAML that happens to look like it: each of these parses as YAML.
+TEST(SceneLoad, E0101JsonIsStrict) {
+  const TempDir dir;
+  expect_one(dir.write("comma.json", "{\n  \"scene\": {\"name\": \"x\",}\n}\n"), Code::SceneSyntax, 2, 24,
+             "not valid JSON: a trailing comma before '}' is not allowed in JSON");
+  expect_one(dir.write("comma2.json", "{\"entities\": {},\n \"models\": {\"m\": {\"primitive\": {\"type\": \"cube\"}}},\n}"),
+             Code::SceneSyntax, 2, 50, "trailing comma before '}'");
+  expect_one(dir.write("array.json", "{\"cameras\": {\"c\": {\"position\": [0, 1, 5, ]}}}"), Code::SceneSyntax, 1,
+             40, "trailing comma before ']'");
+  expect_one(dir.write("comment.json", "// a comment\n{\"scene\": {\"name\": \"x\"}}\n"), Code::SceneSyntax, 1, 1,
+             "comments are not allowed in JSON");
+  expect_one(dir.write("comment2.json", "{\"scene\": {\"name\": \"x\"} /* why */}\n"), Code::SceneSyntax, 1, 25,
+             "comments are not allowed in JSON");
+  expect_one(dir.write("hash.json", "{\n  # yaml comment\n  \"scene\": {}\n}\n"), Code::SceneSyntax, 2, 3,
+             "comments are not allowed in JSON");
+  expect_one(dir.write("single.json", "{\"scene\": {'name': \"x\"}}"), Code::SceneSyntax, 1, 12,
+             "double quotes, not single quotes");
+  expect_one(dir.write("bare.json", "{\n  \"scene\": {\n    name: \"x\"\n  }\n}"), Code::SceneSyntax, 3, 5,
+             "JSON keys are strings in double quotes");
+  expect_one(dir.write("literal.json", "{\"scene\": {\"name\": yes}}"), Code::SceneSyntax, 1, 20, "invalid literal");
+  expect_one(dir.write("yaml.json", "scene: {name: x}\n"), Code::SceneSyntax, 1, 1, "invalid literal");
+  expect_one(dir.write("alias.json", "{\"a\": &x [1], \"b\": *x}"), Code::SceneSyntax, 1, 7, "invalid literal");
+  expect_one(dir.write("two.json", "{\"scene\": {}}\n{\"scene\": {}}\n"), Code::SceneSyntax, 2, 1, "expected end of input");
+  expect_one(dir.write("open.json", "{\"scene\": {\"name\": \"x\"}\n"), Code::SceneSyntax, 2, 1,
+             "unexpected end of input");
+  expect_one(dir.write("tab.json", "{\"scene\": {\"name\": \"a\tb\"}}"), Code::SceneSyntax, 1, 22,
+             "control character U+0009");
+  expect_one(dir.write("empty.json", " \n"), Code::SceneSyntax, 0, 0, "empty");
+  // Columns count bytes, as yaml-cpp's marks (and so every later diagnostic) do: 'é' is two.
+  expect_one(dir.write("utf8.json", "{\"scene\": {\"name\": \"\xc3\xa9\",}}"), Code::SceneSyntax, 1, 24,
+             "trailing comma");
+}
+
+TEST(SceneLoad, E0101JsonDuplicateKeys) {
+  const TempDir dir;
+  const fs::path file = dir.write("dup.json", "{\n  \"scene\": {\"name\": \"a\"},\n  \"scene\": {\"name\": \"b\"}\n}\n");
+  expect_one(file, Code::SceneSyntax, 3, 3, "the key 'scene' appears twice in one object");
+  Diagnostics diags;
+  EXPECT_FALSE(load_scene(file, {}, diags));
+  ASSERT_EQ(diags.items().size(), 2u) << dump(diags);
+  EXPECT_EQ(diags.items()[1].severity, Severity::Note);
+  EXPECT_EQ(diags.items()[1].loc.line, 2);
+  EXPECT_EQ(diags.items()[1].loc.column, 3);
+  // In a named collection too (in YAML that is E0105, two things with one name), and a key
+  // written with an escape is the same key.
+  expect_one(dir.write("dup2.json", "{\"models\": {\"m\": {\"primitive\": {\"type\": \"cube\"}}, \"\\u006d\": {}}}"),
+             Code::SceneSyntax, 1, 51, "the key 'm' appears twice");
+}
+
+// Where JSON and YAML read the same text differently, the JSON meaning wins, and every node
+// keeps its column (later diagnostics point at the right place).
+TEST(SceneLoad, JsonCornerCasesReadAsJson) {
+  const TempDir dir;
+  // A UTF-16 surrogate pair (yaml-cpp alone refuses it) and an escaped '/'.
+  const std::string text =
+      "{\"scene\": {\"name\": \"\\ud83d\\ude00 a\\/b\", \"duration\": -1},\n"
+      "\"cameras\":{\"c\":{\"fov\":200,\"near\":1e400}}}";
+  const fs::path file = dir.write("corner.json", text);
+  const Result r = validate(file);
+  const std::vector<Diagnostic> e = errors(r.diags);
+  ASSERT_EQ(e.size(), 3u) << dump(r.diags);
+  const int duration_col = static_cast<int>(text.find("-1")) + 1;
+  EXPECT_TRUE(is_diag(e[0], Code::InvalidValue, 1, duration_col, "scene.duration: must be greater than 0"));
+  const std::size_t line2 = text.find('\n') + 1;
+  EXPECT_TRUE(is_diag(e[1], Code::InvalidValue, 2, static_cast<int>(text.find("200") - line2) + 1, "field of view"));
+  // A number too large for a double is JSON; it is E0108 at its place, like in YAML.
+  EXPECT_TRUE(is_diag(e[2], Code::NonFinite, 2, static_cast<int>(text.find("1e400") - line2) + 1, "1e400"));
+  Diagnostics diags;
+  const std::optional<SceneSource> source = load_scene(file, {}, diags);
+  ASSERT_TRUE(source) << dump(diags);
+  EXPECT_EQ(source->root["scene"]["name"].Scalar(), "\xf0\x9f\x98\x80 a/b");
+  EXPECT_EQ(source->root["cameras"]["c"]["fov"].Mark().column + 1, static_cast<int>(text.find("200") - line2) + 1);
+
+  // Compact JSON, tabs, CRLF, and a string that YAML would read as a boolean.
+  const Result ok = validate(dir.write("compact.json", "{\r\n\t\"scene\":{\"name\":\"yes\",\"duration\":2}\r\n}"));
+  ASSERT_TRUE(ok.scene) << dump(ok.diags);
+  EXPECT_EQ(ok.scene->name, "yes");
+  EXPECT_EQ(ok.scene->duration, 2.0f);
 }
 
 TEST(SceneLoad, E0101EmptyAndSeveralDocuments) {
@@ -503,8 +601,41 @@ TEST(SceneLoad, E0103AliasBombAndCycle) {
     for (int i = 0; i < 10; ++i) bomb += (i ? ", *" : "*") + prev;
     bomb += "]\n";
   }
-  expect_one(dir.write("bomb.yaml", bomb), Code::SceneLimit, 1, 4, "more than 1048576 values");
-  expect_one(dir.write("cycle.yaml", "a: &x [1, *x]\n"), Code::SceneLimit, 1, 4, "contains it");
+  // a..e hold 11, 111, ... 111111 values; the aliases before f repeat 123440 of them, and the
+  // 9th *e in f (line 6, column 40) takes the count past 1048576.
+  expect_one(dir.write("bomb.yaml", bomb), Code::SceneLimit, 6, 40, "more than 1048576 values through YAML aliases");
+  expect_one(dir.write("cycle.yaml", "a: &x [1, *x]\n"), Code::SceneLimit, 1, 11, "contains it");
+}
+
+// The limit is on what aliases add, not on the size of the scene: each alias counts every
+// value of the node it repeats, nested aliases included, and values written out count nothing.
+TEST(SceneLoad, E0103AliasLimitCountsOnlyValuesReachedThroughAliases) {
+  const TempDir dir;
+  // *a repeats 4 values (the sequence and its 3 items); b is 1 + 4 + 4 = 9 values, so *b adds
+  // 9: 17 values through aliases in all.
+  const fs::path file = dir.write("alias.yaml", "a: &a [1, 2, 3]\nb: &b [*a, *a]\nc: *b\n");
+  for (const std::size_t limit : {16u, 17u}) {
+    Diagnostics diags;
+    SceneLimits limits;
+    limits.max_alias_values = limit;
+    const bool loaded = load_scene(file, limits, diags).has_value();
+    EXPECT_EQ(loaded, limit == 17u) << "limit " << limit << "\n" << dump(diags);
+    if (!loaded) {
+      ASSERT_EQ(errors(diags).size(), 1u) << dump(diags);
+      EXPECT_TRUE(is_diag(errors(diags)[0], Code::SceneLimit, 3, 4, "more than 16 values through YAML aliases"));
+    }
+  }
+  // Far more values than the limit, none through an alias: loads, validates and parses.
+  std::string big = "models: {m: {primitive: {type: cube}}}\nentities:\n";
+  for (int i = 0; i < 2000; ++i) {
+    big += "  e" + std::to_string(i) + ": {model: m, translate: [" + std::to_string(i) + ", 0, 0]}\n";
+  }
+  SceneLimits limits;
+  limits.max_alias_values = 10;
+  Diagnostics diags;
+  const std::optional<SceneDesc> scene = load_and_validate(dir.write("big.yaml", big), limits, diags);
+  ASSERT_TRUE(scene) << dump(diags);
+  EXPECT_EQ(scene->entities.size(), 2000u);
 }
 
 // ---------------------------------------------------------------------------------------------
