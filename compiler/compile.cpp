@@ -15,6 +15,17 @@ bool is_scene_file(const std::filesystem::path& path) {
 }
 
 std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags) {
+  // Every file read is recorded, so that the output can be refused before it replaces one:
+  // `-o scene.yaml` or `-o texture.png` would otherwise destroy what the author wrote.
+  InputFiles inputs;
+  {
+    std::error_code ec;
+    const std::filesystem::path scene_file = std::filesystem::weakly_canonical(options.input, ec);
+    inputs.record(ec ? options.input : scene_file);
+  }
+  // Known before any work is done; the files the scene names are known only after baking.
+  if (!check_output_is_not_input(options.output, inputs, diags)) return std::nullopt;
+
   // load → validate
   std::optional<SceneDesc> scene;
   if (!is_scene_file(options.input)) {
@@ -31,6 +42,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   // import: every model, reporting every failure before giving up.
   PathPolicy policy = policy_for_scene(scene->file);
   policy.max_file_bytes = options.max_file_bytes;
+  policy.inputs = &inputs;
   std::vector<ImportedModel> models;
   models.reserve(scene->models.size());
   for (const ModelDesc& m : scene->models) {
@@ -54,6 +66,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
                     std::to_string(failure->offset) + ": " + failure->message + ")");
     return std::nullopt;
   }
+  if (!check_output_is_not_input(options.output, inputs, diags)) return std::nullopt;
   if (options.warnings_are_errors &&
       std::any_of(diags.items().begin(), diags.items().end(),
                   [](const Diagnostic& d) { return d.severity == Severity::Warning; })) {

@@ -47,6 +47,7 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(CubeMapShape, "E0403", Input, "cube map faces are not square or differ in size")             \
   X(OutputWrite, "E0500", Io, "the pack cannot be written")                                      \
   X(Internal, "E0501", Internal, "an internal error (please report it)")                         \
+  X(OutputIsInput, "E0502", Input, "the output is a file the compile reads (the scene, a model, an image)") \
   X(PackInvalid, "E0600", Input, "a pack file fails verification")
 
 enum class Code : std::uint16_t {

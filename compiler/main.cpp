@@ -38,7 +38,8 @@ constexpr const char* kHelp =
     "\n"
     "options:\n"
     "  -o, --output PACK   the pack to write; written to a temporary file and renamed, so a\n"
-    "                      failed compile leaves an existing PACK untouched\n"
+    "                      failed compile leaves an existing PACK untouched. PACK may not be\n"
+    "                      the scene or any file the compile reads, by any name (E0502)\n"
     "  --info PACK         verify PACK and print a summary of it instead of compiling\n"
     "  --json              print the summary as JSON (keys include meshes, textures,\n"
     "                      materials, entities, bytes)\n"
@@ -59,9 +60,12 @@ constexpr const char* kHelp =
     "\n"
     "exit status:\n"
     "  0  success\n"
-    "  1  invalid input (scene, model, image or pack)\n"
+    "  1  invalid input: a scene, model, image or pack that is wrong; a named file that\n"
+    "     does not exist or is not a regular file; an output that is an input (E0502);\n"
+    "     with --werror, a warning\n"
     "  2  usage error (bad command line)\n"
-    "  3  I/O or internal error (cannot read or write a file, out of memory, compiler bug)\n";
+    "  3  I/O or internal error: a file that exists but cannot be read, the output cannot\n"
+    "     be written, out of memory, a compiler bug\n";
 
 struct Args {
   std::string input;

@@ -3,6 +3,8 @@
 #include "common/atomic_write.h"
 #include "common/read_file.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -196,7 +198,44 @@ std::optional<ResolvedFile> resolve_file(const PathPolicy& policy, const fs::pat
 std::optional<std::vector<std::uint8_t>> read_resolved(const PathPolicy& policy, const ResolvedFile& file,
                                                        const SourceLoc& at, Diagnostics& diags) {
   // The canonical path has no links left in it, so refusing to follow one catches a swap.
-  return open_and_read(file.path, policy.max_file_bytes, Code::FileRead, at, diags, false);
+  auto bytes = open_and_read(file.path, policy.max_file_bytes, Code::FileRead, at, diags, false);
+  if (bytes && policy.inputs) policy.inputs->record(file.path);
+  return bytes;
+}
+
+void InputFiles::record(const fs::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  const auto device = static_cast<std::uint64_t>(st.st_dev);
+  const auto inode = static_cast<std::uint64_t>(st.st_ino);
+  for (const File& f : files_) {
+    if (f.device == device && f.inode == inode) return;
+  }
+  files_.push_back({device, inode, path});
+}
+
+std::optional<fs::path> InputFiles::same_file(const fs::path& output) const {
+  struct stat st {};
+  if (::stat(output.c_str(), &st) != 0) return std::nullopt;  // nothing there yet: nothing to destroy
+  for (const File& f : files_) {
+    if (f.device == static_cast<std::uint64_t>(st.st_dev) && f.inode == static_cast<std::uint64_t>(st.st_ino)) {
+      return f.path;
+    }
+  }
+  return std::nullopt;
+}
+
+bool check_output_is_not_input(const fs::path& output, const InputFiles& inputs, Diagnostics& diags) {
+  const std::optional<fs::path> input = inputs.same_file(output);
+  if (!input) return true;
+  const std::string name = output.string();
+  const std::string how = input->lexically_normal() == fs::absolute(output).lexically_normal()
+                              ? "which"
+                              : "the same file (a link or another name) as '" + input->string() + "', which";
+  diags.error(Code::OutputIsInput, SourceLoc{name, 0, 0},
+              "refusing to write the output over '" + name + "', " + how +
+                  " this compile reads; nothing was written (choose another output)");
+  return false;
 }
 
 std::optional<std::vector<std::uint8_t>> read_input_file(const fs::path& path, std::uint64_t max_bytes,

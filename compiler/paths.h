@@ -16,9 +16,32 @@
 
 namespace diorama {
 
+// The files a run has read, by device and inode, so that its output never replaces one of
+// them: not by its name, nor through a hard link or a symbolic link.
+class InputFiles {
+ public:
+  // Remembers the file `path` names now (links followed); a path that cannot be stat'ed is
+  // not a file that was read, and is ignored.
+  void record(const std::filesystem::path& path);
+  // The recorded input that `output` is (the same device and inode, links followed), if any.
+  std::optional<std::filesystem::path> same_file(const std::filesystem::path& output) const;
+  std::size_t size() const { return files_.size(); }
+
+ private:
+  struct File {
+    std::uint64_t device;
+    std::uint64_t inode;
+    std::filesystem::path path;
+  };
+  std::vector<File> files_;
+};
+
 struct PathPolicy {
   std::filesystem::path root;  // canonical folder every reference must stay under
   std::uint64_t max_file_bytes = 256ull << 20;
+  // Where read_resolved records each file it read; none when null. A pointer, so that the
+  // copies of a policy that the stages pass around all record into the one list.
+  InputFiles* inputs = nullptr;
 };
 
 // Makes a policy rooted at the folder of `scene_file` (canonicalised).
@@ -40,7 +63,7 @@ std::optional<ResolvedFile> resolve_file(const PathPolicy& policy,
                                          std::string_view what, Diagnostics& diags);
 
 // Reads a file the caller has already resolved, refusing it if it grew past the cap or
-// stopped being a regular file in between.
+// stopped being a regular file in between. Records the file in policy.inputs when set.
 std::optional<std::vector<std::uint8_t>> read_resolved(const PathPolicy& policy,
                                                        const ResolvedFile& file,
                                                        const SourceLoc& at,
@@ -65,6 +88,10 @@ std::optional<std::string> percent_decode(std::string_view uri);
 
 // True when `reference` starts with a URI scheme ("http:", "file:", "data:" ...).
 bool has_uri_scheme(std::string_view reference);
+
+// E0502 when `output` is one of `inputs` (the scene, a model, a texture ...): writing it would
+// destroy a file the run did not create. Returns true when `output` is none of them.
+bool check_output_is_not_input(const std::filesystem::path& output, const InputFiles& inputs, Diagnostics& diags);
 
 // Writes `bytes` to `target` atomically: a temporary file in the same folder, flushed, then
 // renamed over the target, so a failed or interrupted write leaves the old file untouched.

@@ -1,6 +1,7 @@
 // diorama-compile as a user runs it: exit codes, output streams, diagnostics format.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -69,6 +70,7 @@ TEST(Cli, InvalidSceneExits1WithLocatedDiagnostics) {
 }
 
 TEST(Cli, UnsupportedModelFormatIsNamed) {
+  DIORAMA_NEED_SHARED_ASSETS("md2");
   TempDir tmp;
   const CliRun r = run(q(testing::shared_assets() / "md2" / "faerie.md2") + " -o " + q(tmp / "f.pack"), tmp);
   EXPECT_EQ(r.exit_code, 1);
@@ -87,6 +89,110 @@ TEST(Cli, CorruptPackExits1) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("error[E0600]"), std::string::npos) << r.err;
   EXPECT_EQ(run("--info " + q(tmp / "missing.pack"), tmp).exit_code, 1);
+}
+
+// One rule for every file named on the command line (docs/cli.md, --help): one that does not
+// exist or is not a regular file is invalid input (1); one that exists but cannot be read, and
+// an output that cannot be written, are I/O failures (3).
+TEST(Cli, MissingAndUnreadableInputsExitConsistently) {
+  TempDir tmp;
+  struct Case {
+    std::string args;
+    int exit_code;
+    const char* code;
+  };
+  std::vector<Case> cases = {
+      {q(tmp / "missing.yaml") + " -o " + q(tmp / "a.pack"), 1, "error[E0200]"},
+      {q(tmp / "missing.json") + " -o " + q(tmp / "a.pack"), 1, "error[E0200]"},
+      {q(tmp / "missing.glb") + " -o " + q(tmp / "a.pack"), 1, "error[E0200]"},
+      {"--info " + q(tmp / "missing.pack"), 1, "error[E0200]"},
+      {q(tmp.path()) + "/ -o " + q(tmp / "a.pack"), 1, "error["},  // a folder is taken for a model
+  };
+  std::filesystem::create_directories(tmp / "dir.yaml");
+  std::filesystem::create_directories(tmp / "dir.pack");
+  cases.push_back({q(tmp / "dir.yaml") + " -o " + q(tmp / "a.pack"), 1, "error[E0203]"});
+  cases.push_back({"--info " + q(tmp / "dir.pack"), 1, "error[E0203]"});
+  // A file that exists but cannot be read: /proc/self/mem is a regular file whose first page
+  // gives EIO to read(), even for root (for whom chmod 000 changes nothing).
+  if (std::filesystem::exists("/proc/self/mem")) {
+    std::filesystem::create_symlink("/proc/self/mem", tmp / "eio.yaml");
+    std::filesystem::create_symlink("/proc/self/mem", tmp / "eio.pack");
+    cases.push_back({q(tmp / "eio.yaml") + " -o " + q(tmp / "a.pack"), 3, "error[E0100]"});
+    cases.push_back({"--info " + q(tmp / "eio.pack"), 3, "error[E0205]"});
+  } else {
+    ADD_FAILURE() << "no /proc/self/mem to test an unreadable input with";
+  }
+  for (const Case& c : cases) {
+    const CliRun r = run(c.args, tmp);
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.code), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp / "a.pack")) << c.args;
+  }
+}
+
+// --help and docs/cli.md say the same about exit codes.
+TEST(Cli, DocsAndHelpAgreeOnExitCodes) {
+  TempDir tmp;
+  const CliRun help = run("--help", tmp);
+  std::ifstream in(testing::source_dir() / "docs" / "cli.md");
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string compiler = doc.substr(0, doc.find("## `diorama-play`"));
+  for (const char* s : {"does not exist or is not a regular file", "exists but cannot be read", "E0502"}) {
+    EXPECT_NE(help.out.find(s), std::string::npos) << "--help lacks: " << s;
+    EXPECT_NE(compiler.find(s), std::string::npos) << "docs/cli.md's compiler section lacks: " << s;
+  }
+}
+
+// The output may not be the scene or any file the compile reads, by any name: the check is by
+// device and inode. Each refusal names the file and leaves every file as it was.
+TEST(Cli, OutputThatIsAnInputIsRefused) {
+  TempDir tmp;
+  const auto assets = testing::source_dir() / "scenes" / "assets";
+  std::filesystem::copy_file(assets / "checker.png", tmp / "tex.png");
+  const std::string scene_text =
+      "textures: {t: {file: tex.png}}\nmaterials: {m: {diffuse_texture: t}}\n"
+      "models: {box: {primitive: {type: cube}}}\nentities: {e: {model: box, material: m}}\n";
+  const auto scene = tmp.write("v.yaml", scene_text);
+  std::filesystem::create_hard_link(tmp / "tex.png", tmp / "hard.png");
+  std::filesystem::create_symlink("tex.png", tmp / "soft.pack");
+  std::filesystem::create_symlink("v.yaml", tmp / "scene_link.pack");
+  std::filesystem::create_hard_link(scene, tmp / "scene_hard.pack");
+  const std::vector<std::uint8_t> texture = testing::read_bytes(tmp / "tex.png");
+  for (const std::string out : {"v.yaml", "tex.png", "hard.png", "soft.pack", "scene_link.pack", "scene_hard.pack",
+                                "./sub/../tex.png"}) {
+    std::filesystem::create_directories(tmp / "sub");
+    const CliRun r = run(q(scene) + " -o " + q(tmp / out), tmp);
+    EXPECT_EQ(r.exit_code, 1) << out << "\n" << r.err;
+    EXPECT_NE(r.err.find("error[E0502]"), std::string::npos) << out << "\n" << r.err;
+    EXPECT_NE(r.err.find(out), std::string::npos) << "the message names the output: " << r.err;
+    const std::vector<std::uint8_t> scene_now = testing::read_bytes(scene);
+    EXPECT_EQ(std::string(scene_now.begin(), scene_now.end()), scene_text) << out;
+    EXPECT_EQ(testing::read_bytes(tmp / "tex.png"), texture) << out;
+    EXPECT_TRUE(std::filesystem::is_symlink(tmp / "soft.pack")) << out;
+  }
+  // A different output compiles.
+  const CliRun ok = run(q(scene) + " -o " + q(tmp / "v.pack") + " -q", tmp);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+TEST(Cli, ModelFileGivenAsOutputIsRefused) {
+  TempDir tmp;
+  tmp.write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::vector<std::uint8_t> before = testing::read_bytes(tmp / "tri.obj");
+  const CliRun r = run(q(tmp / "tri.obj") + " -o " + q(tmp / "tri.obj"), tmp);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("error[E0502]"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::read_bytes(tmp / "tri.obj"), before);
+}
+
+// The JSON twin of the showcase (read as strict JSON now) gives the very same pack.
+TEST(Cli, JsonAndYamlTwinsCompileToTheSamePack) {
+  TempDir tmp;
+  const auto scenes = testing::source_dir() / "tests" / "data" / "scenes" / "valid";
+  ASSERT_EQ(run(q(scenes / "showcase.yaml") + " -o " + q(tmp / "y.pack") + " -q", tmp).exit_code, 0);
+  const CliRun r = run(q(scenes / "showcase.json") + " -o " + q(tmp / "j.pack") + " -q", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(testing::read_bytes(tmp / "y.pack"), testing::read_bytes(tmp / "j.pack"));
 }
 
 TEST(Cli, UnwritableOutputExits3) {
