@@ -225,6 +225,8 @@ struct Pending {
   SourceLoc loc;
   std::string message;
   std::optional<std::pair<SourceLoc, std::string>> note;
+  // E0102 for shape; E0109 for a value out of the schema's range, which leaves the tree usable.
+  Code code = Code::SceneSchema;
 };
 
 struct Located {
@@ -254,9 +256,10 @@ class Explainer {
   }
   SourceLoc owner_loc(const Located& at) const { return loc_of(at.key.IsDefined() ? at.key : at.node); }
 
-  void add(SourceLoc loc, std::string message, std::optional<std::pair<SourceLoc, std::string>> note = {}) {
+  void add(SourceLoc loc, std::string message, std::optional<std::pair<SourceLoc, std::string>> note = {},
+           Code code = Code::SceneSchema) {
     if (full()) return set_truncated();
-    pending_.push_back({std::move(loc), std::move(message), std::move(note)});
+    pending_.push_back({std::move(loc), std::move(message), std::move(note), code});
   }
   bool truncated() const { return truncated_; }
   void set_truncated() { truncated_ = true; }
@@ -390,11 +393,21 @@ class Explainer {
                starts("Failed to validate against exactly one child schema")) {
       const std::vector<std::string> keys = branch_keys(at.schema);
       if (!keys.empty()) exactly_one(at, keys);
+    } else if (starts("Target should not validate against schema specified in 'not'") &&
+               member(member(chosen, "not"), "const").IsScalar()) {
+      // {"not": {"const": 0}}: a value that is out of range (a uv scale of 0), not a wrong shape.
+      add(value_loc(at), name + ": must not be " + member(member(chosen, "not"), "const").Scalar(), {},
+          Code::InvalidValue);
     } else if (starts("Target should not validate against schema specified in 'not'")) {
       const std::vector<std::string> keys = strings(member(member(chosen, "not"), "required"));
       add(owner_loc(at), name + ": give either " + quoted_list(keys, " or ") + ", not both");
     } else if (starts("Failed to validate against dependent schema") || starts("Missing dependency")) {
       dependencies(at, chosen);
+    } else if (starts("Expected number greater than") || starts("Expected number less than")) {
+      out_of_range(at, d);
+    } else if (starts("String should be no fewer than") || starts("String should be no more than")) {
+      const bool empty = kind_of(at.node) == Kind::String && at.node.Scalar().empty();
+      add(value_loc(at), name + ": " + (empty ? std::string("must not be empty") : d), {}, Code::InvalidValue);
     } else if (!starts("Failed to validate")) {
       add(value_loc(at), name + ": " + d);  // a constraint this file has no wording for
     }
@@ -418,6 +431,29 @@ class Explainer {
       if (!contains(known, it->first.Scalar())) out.push_back(it->first.Scalar());
     }
     return out;
+  }
+
+  // A number outside the schema's bounds: the shape is right, so it is an E0109, and the
+  // stages after the schema (which word most ranges in the author's terms) still run. The
+  // bound is read from valijson's message, which names the one that failed (a conditional
+  // bound, such as a torus's rings, is not the property's own).
+  void out_of_range(const Located& at, const std::string& d) {
+    static constexpr std::pair<std::string_view, std::string_view> kWords[] = {
+        {"Expected number greater than or equal to ", "at least "},
+        {"Expected number greater than ", "greater than "},
+        {"Expected number less than or equal to ", "at most "},
+        {"Expected number less than ", "less than "},
+    };
+    for (const auto& [prefix, words] : kWords) {
+      if (d.rfind(prefix, 0) != 0) continue;
+      const std::string number = d.substr(prefix.size());
+      double bound = 0.0;
+      const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), bound);
+      const std::string shown = ec == std::errc() ? format_number(static_cast<float>(bound)) : number;
+      add(value_loc(at), label(at.path) + ": must be " + std::string(words) + shown + ", found " + at.node.Scalar(), {},
+          Code::InvalidValue);
+      return;
+    }
   }
 
   // valijson names only the first unknown key of a mapping; name them all.
@@ -497,7 +533,7 @@ void emit(std::vector<Pending>& pending, Diagnostics& diags) {
   std::set<std::tuple<int, int, std::string>> done;
   for (Pending& p : pending) {
     if (!done.emplace(p.loc.line, p.loc.column, p.message).second) continue;
-    diags.error(Code::SceneSchema, std::move(p.loc), std::move(p.message));
+    diags.error(p.code, std::move(p.loc), std::move(p.message));
     if (p.note) diags.note(std::move(p.note->first), std::move(p.note->second));
   }
 }
@@ -538,7 +574,8 @@ bool check_schema(const SceneSource& source, Diagnostics& diags) {
       const std::string first = results.numErrors() > 0 ? results.begin()->description : "unknown reason";
       explainer.add(explainer.loc_of(source.root), "the scene does not match the schema: " + first);
     }
-    const bool ok = explainer.pending().empty();
+    const bool ok = std::none_of(explainer.pending().begin(), explainer.pending().end(),
+                                 [](const Pending& p) { return p.code == Code::SceneSchema; });
     if (explainer.truncated()) {
       explainer.pending().push_back({explainer.loc_of(source.root),
                                      "too many schema errors; the first " +

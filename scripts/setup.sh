@@ -8,6 +8,8 @@ packages=(
   libglm-dev libopenmesh-dev libtinygltf-dev nlohmann-json3-dev
   libyaml-cpp-dev libvalijson-dev libstb-dev libxxhash-dev
   googletest libgtest-dev libbenchmark-dev
+  # an independent JSON Schema validator for the schema's range test
+  python3-jsonschema
   gltfpack
   # the player: GL loader generator, context backends, Mesa's software rasterizer (llvmpipe), and
   # libpng for frame output

@@ -49,6 +49,11 @@ target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann
 diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
 
+# Needs python3 with jsonschema (Debian python3-jsonschema) at run time: the independent
+# validator the schema's ranges are held to.
+diorama_test(schema_ranges_test schema_ranges_test.cpp)
+target_link_libraries(schema_ranges_test PRIVATE diorama_scene nlohmann_json::nlohmann_json)
+
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 add_dependencies(compile_test diorama-compile)
@@ -61,7 +66,8 @@ target_link_libraries(authoring_test PRIVATE diorama_compiler)
 add_dependencies(authoring_test diorama-compile)
 
 diorama_test(diff_test diff_test.cpp)
-target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json)
+target_link_libraries(diff_test PRIVATE diorama_diff PkgConfig::STB nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_definitions(diff_test PRIVATE DIORAMA_TEST_VERSION="${PROJECT_VERSION}")
 add_dependencies(diff_test diorama-diff)
 
 # The bake stage's content store, with a hash that collides on purpose.
