@@ -9,3 +9,9 @@ pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET GLOBAL libpng)
 add_library(diorama_png STATIC png_decode.cpp)
 target_include_directories(diorama_png PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_png PRIVATE diorama_warnings PkgConfig::LIBPNG)
+
+# The strict JPEG decoder of the compiler (libjpeg-turbo; see jpeg_decode.h).
+pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET GLOBAL libjpeg)
+add_library(diorama_jpeg STATIC jpeg_decode.cpp)
+target_include_directories(diorama_jpeg PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(diorama_jpeg PRIVATE diorama_warnings PkgConfig::LIBJPEG)

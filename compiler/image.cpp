@@ -1,7 +1,9 @@
 // Image decoding and the baking steps the packer needs: mip chains and equirectangular-to-cube
 // resampling. PNG goes through the strict libpng decoder of common/png_decode.h (stb checks
 // neither CRCs nor palette indices, and fills pixels past a short palette from uninitialised
-// memory); JPEG still goes through stb_image, behind our own checks of its Huffman tables.
+// memory); JPEG through the strict libjpeg-turbo decoder of common/jpeg_decode.h (stb decodes
+// damaged JPEG data from uninitialised heap memory, as valgrind shows, and accepts truncated
+// files).
 //
 // Determinism: everything here is single-threaded, uses float/double arithmetic in a fixed
 // order and rounds to 8 bits explicitly (never through the FPU's rounding mode), so a pack's
@@ -13,7 +15,6 @@
 
 #include "compiler/image.h"
 
-#include <stb_image.h>
 
 #include <algorithm>
 #include <climits>
@@ -23,6 +24,7 @@
 #include <numbers>
 #include <string>
 
+#include "common/jpeg_decode.h"
 #include "common/png_decode.h"
 #include "pack/pack_format.h"
 
@@ -84,13 +86,6 @@ std::string describe_unknown(std::span<const std::uint8_t> bytes) {
     hex += kHex[bytes[i] & 15];
   }
   return "unrecognised data starting with bytes " + hex;
-}
-
-// stb keeps its failure reason in a thread-local, so reading it right after the failing call
-// on the same thread is safe even when other threads decode at the same time.
-std::string stb_reason() {
-  const char* reason = stbi_failure_reason();
-  return reason ? reason : "unknown reason";
 }
 
 std::uint32_t be16(std::span<const std::uint8_t> b, std::size_t at) {
@@ -255,6 +250,35 @@ std::optional<Image> decode_png(std::span<const std::uint8_t> bytes, const Image
   return image;
 }
 
+// JPEG through the strict decoder, after the same header checks as PNG.
+std::optional<Image> decode_jpeg(std::span<const std::uint8_t> bytes, const ImageLimits& limits,
+                                 const SourceLoc& at, const std::string& name, Diagnostics& diags) {
+  jpeg::DecodeLimits jl;
+  jl.max_edge = limits.max_edge;
+  jl.max_pixels = limits.max_pixels;
+  auto decoded = jpeg::decode_rgba8(bytes, jl);
+  if (!decoded) {
+    const jpeg::DecodeError& e = decoded.error();
+    switch (e.failure) {
+      case jpeg::Failure::Limit:
+        diags.error(Code::ImageLimit, at, name + " " + e.reason);
+        break;
+      case jpeg::Failure::OutOfMemory:
+        diags.error(Code::ImageLimit, at, name + " needs more memory to decode than is available (" + e.reason + ")");
+        break;
+      case jpeg::Failure::Malformed:
+        diags.error(Code::ImageMalformed, at, name + " is a damaged or unsupported JPEG file (" + e.reason + ")");
+        break;
+    }
+    return std::nullopt;
+  }
+  Image image;
+  image.width = decoded->width;
+  image.height = decoded->height;
+  image.rgba = std::move(decoded->rgba);
+  return image;
+}
+
 bool well_formed(const Image& img) {
   return img.width > 0 && img.height > 0 &&
          img.rgba.size() == std::size_t(img.width) * img.height * 4;
@@ -278,7 +302,6 @@ std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const Ima
                   name + " is neither PNG nor JPEG: it looks like " + describe_unknown(bytes));
       return std::nullopt;
     }
-    const char* kind = format == ImageFormat::Png ? "PNG" : "JPEG";
     if (bytes.size() > std::size_t(INT_MAX)) {
       diags.error(Code::ImageLimit, at,
                   name + " is " + std::to_string(bytes.size()) +
@@ -286,7 +309,6 @@ std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const Ima
                       std::to_string(INT_MAX) + ")");
       return std::nullopt;
     }
-    const int length = static_cast<int>(bytes.size());
 
     // Limits are checked on the header's claim before any pixel is decoded: a few hundred
     // bytes can claim gigapixels.
@@ -297,54 +319,12 @@ std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const Ima
       }
     }
     if (format == ImageFormat::Png) return decode_png(bytes, limits, at, name, diags);
-    if (format == ImageFormat::Jpeg) {
-      if (const std::string why = jpeg_huffman_damage(bytes); !why.empty()) {
-        diags.error(Code::ImageMalformed, at, name + " is a damaged JPEG file: " + why);
-        return std::nullopt;
-      }
-    }
-    int iw = 0, ih = 0, channels = 0;
-    if (!stbi_info_from_memory(bytes.data(), length, &iw, &ih, &channels)) {
-      const std::string reason = stb_reason();
-      // stb declines sizes whose buffers an int cannot address; that is a limit, not damage.
-      const Code code = reason == "too large" ? Code::ImageLimit : Code::ImageMalformed;
-      diags.error(code, at,
-                  name + " is a damaged or unsupported " + kind +
-                      " file: its header cannot be read (" + reason + ")");
+    // libjpeg refuses such tables itself; the check stays for its clearer message.
+    if (const std::string why = jpeg_huffman_damage(bytes); !why.empty()) {
+      diags.error(Code::ImageMalformed, at, name + " is a damaged JPEG file: " + why);
       return std::nullopt;
     }
-    const Size size{std::uint64_t(std::max(iw, 0)), std::uint64_t(std::max(ih, 0))};
-    if (const std::string why = limit_violation(size, limits); !why.empty()) {
-      diags.error(Code::ImageLimit, at, name + " " + why);
-      return std::nullopt;
-    }
-    const std::uint64_t w = size.width, h = size.height;
-
-    // stb's process-wide options (vertical flip, iPhone PNG conversion, premultiplied alpha)
-    // are left at their defaults: nothing in Diorama may set them, or rows would come out
-    // in another order.
-    int dw = 0, dh = 0, dc = 0;
-    stbi_uc* pixels = stbi_load_from_memory(bytes.data(), length, &dw, &dh, &dc, 4);
-    if (!pixels) {
-      diags.error(Code::ImageMalformed, at,
-                  name + " is a damaged " + kind + " file (" + stb_reason() + ")");
-      return std::nullopt;
-    }
-    struct Free {
-      stbi_uc* p;
-      ~Free() { stbi_image_free(p); }
-    } const owner{pixels};
-    if (dw != iw || dh != ih) {
-      diags.error(Code::ImageMalformed, at,
-                  name + " is a damaged " + kind + " file: its header and its pixels disagree "
-                      "on its size");
-      return std::nullopt;
-    }
-    Image image;
-    image.width = static_cast<std::uint32_t>(w);
-    image.height = static_cast<std::uint32_t>(h);
-    image.rgba.assign(pixels, pixels + w * h * 4);
-    return image;
+    return decode_jpeg(bytes, limits, at, name, diags);
   } catch (const std::bad_alloc&) {
     diags.error(Code::ImageLimit, at, name + " needs more memory to decode than is available");
     return std::nullopt;

@@ -15,6 +15,8 @@ packages=(
   # libpng for frame output
   python3-glad libglfw3-dev libegl-dev libgl-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0
   libpng-dev
+  # the compiler's strict JPEG decoder (libjpeg-turbo)
+  libjpeg-dev
   # video output, and a virtual display for the windowed player's smoke test
   ffmpeg xvfb xauth
 )

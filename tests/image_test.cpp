@@ -1,4 +1,4 @@
-// The image stage: format sniffing, decoding with size limits checked before decoding, mip
+// The image stage: format sniffing, strict decoding with size limits checked before decoding, mip
 // chains in linear light, and equirectangular-to-cube resampling.
 #include "compiler/image.h"
 
@@ -19,6 +19,7 @@
 #include <string>
 
 #include "pack/pack_format.h"
+#include "tests/test_util.h"
 
 namespace diorama {
 namespace {
@@ -269,6 +270,7 @@ TEST(DecodeImage, JpegDecodesCloseToTheSource) {
 }
 
 TEST(DecodeImage, RealFiles) {
+  DIORAMA_NEED_SHARED_ASSETS();
   const Decoded logo = decode(read_file(shared("gltf/BoxTextured-glTF/CesiumLogoFlat.png")));
   ASSERT_TRUE(logo.image);  // a palette PNG
   EXPECT_EQ(logo.image->width, 211u);
@@ -298,6 +300,7 @@ TEST(DecodeImage, RealFiles) {
 }
 
 TEST(DecodeImage, BrokenRealFilesAreRefusedWithTheRightCode) {
+  DIORAMA_NEED_SHARED_ASSETS();
   const Decoded bad_jpeg = decode(read_file(shared("gltf-validator/image/invalid_image_data.jpg")));
   EXPECT_FALSE(bad_jpeg.image);
   EXPECT_EQ(only_error(bad_jpeg).code, Code::ImageMalformed);
@@ -445,7 +448,10 @@ void check_prefixes(const Bytes& file, std::size_t must_fail_below, const char* 
   const Decoded full = decode(file);
   ASSERT_TRUE(full.image);
   const std::size_t step = std::max<std::size_t>(1, file.size() / 400);
-  for (std::size_t n = 0; n < file.size(); n += (n < 64 ? 1 : step)) {
+  std::vector<std::size_t> sizes;
+  for (std::size_t n = 0; n < file.size(); n += (n < 64 ? 1 : step)) sizes.push_back(n);
+  for (std::size_t cut = 1; cut <= 4 && cut < file.size(); ++cut) sizes.push_back(file.size() - cut);  // the trailer
+  for (const std::size_t n : sizes) {
     const Decoded d = decode(Bytes(file.begin(), file.begin() + std::ptrdiff_t(n)));
     if (d.image) {
       EXPECT_GE(n, must_fail_below) << "a " << n << "-byte prefix decoded";
@@ -462,20 +468,27 @@ void check_prefixes(const Bytes& file, std::size_t must_fail_below, const char* 
 }
 
 TEST(DecodeImage, TruncatedFilesNeverCrash) {
+  DIORAMA_NEED_SHARED_ASSETS();
   Bytes rgba;
   for (int i = 0; i < 32 * 32; ++i)
     rgba.insert(rgba.end(), {std::uint8_t(i * 7), std::uint8_t(i / 3), std::uint8_t(i), 200});
+  // No prefix decodes: a PNG is whole only with its IEND chunk and its CRC, and a JPEG only
+  // with its EOI marker (stb decoded cut JPEGs, inventing the missing rows).
   const Bytes png = encode_png(32, 32, 4, rgba);
-  // A PNG is whole only with its IEND chunk (stb does not read the final CRC).
-  check_prefixes(png, png.size() - 4, "stb png");
-  check_prefixes(encode_jpeg(32, 32, 4, rgba, 75), 0, "stb jpeg");
+  check_prefixes(png, png.size(), "stb-written png");
+  const Bytes jpeg = encode_jpeg(32, 32, 4, rgba, 75);
+  check_prefixes(jpeg, jpeg.size(), "stb-written jpeg");
+  if (!std::filesystem::is_directory(DIORAMA_SHARED_ASSETS)) GTEST_SKIP() << "no ../shared assets for the real files";
   const Bytes logo = read_file(shared("gltf/BoxTextured-glTF/CesiumLogoFlat.png"));
-  check_prefixes(logo, logo.size() - 4, "CesiumLogoFlat.png");
-  check_prefixes(read_file(shared("gltf-validator/image/cyan.jpg")), 0, "cyan.jpg");
-  check_prefixes(read_file(shared("gltf/MorphPrimitivesTest/glTF/uv_texture.jpg")), 0, "uv.jpg");
+  check_prefixes(logo, logo.size(), "CesiumLogoFlat.png");
+  const Bytes cyan = read_file(shared("gltf-validator/image/cyan.jpg"));
+  check_prefixes(cyan, cyan.size(), "cyan.jpg");
+  const Bytes uv = read_file(shared("gltf/MorphPrimitivesTest/glTF/uv_texture.jpg"));
+  check_prefixes(uv, uv.size(), "uv.jpg");
 }
 
 TEST(DecodeImage, CorruptedBytesNeverCrash) {
+  DIORAMA_NEED_SHARED_ASSETS();
   const Bytes jpeg = read_file(shared("gltf-validator/image/cyan.jpg"));
   const Bytes png = read_file(shared("gltf/BoxTextured-glTF/CesiumLogoFlat.png"));
   std::uint32_t state = 12345;
