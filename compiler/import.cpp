@@ -102,7 +102,12 @@ std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDes
   Diagnostics local;
   ImportContext inner{ctx.policy, ctx.image_limits, ctx.max_json_depth, ctx.at, local, ctx.materials_unused};
   std::optional<ImportedModel> result = import_impl(model, scene, inner);
-  forward(local, scene, ctx.diags);
+  try {
+    forward(local, scene, ctx.diags);
+  } catch (const std::bad_alloc&) {
+    ctx.diags.error(Code::ModelMalformed, ctx.at, "model '" + model.name + "': not enough memory to report on it");
+    return std::nullopt;
+  }
   return result;
 }
 
