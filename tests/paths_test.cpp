@@ -154,5 +154,38 @@ TEST_F(PathsTest, AtomicWriteReplacesOrLeavesUntouched) {
   EXPECT_EQ(entries, 0);
 }
 
+// Files are told apart by device and inode: a hard link or a symbolic link to an input is the
+// input, another file with the same content is not, and a file only resolved (never read) is
+// not recorded.
+TEST_F(PathsTest, InputFilesKnowsAFileByAnyName) {
+  InputFiles inputs;
+  policy_.inputs = &inputs;
+  const auto a = resolve("a.png");
+  const auto b = resolve("sub/b.png");
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(read_resolved(policy_, *a, {}, diags_));
+  EXPECT_EQ(inputs.size(), 1u);
+  ASSERT_TRUE(read_resolved(policy_, *a, {}, diags_));
+  EXPECT_EQ(inputs.size(), 1u);  // once, however often it is read
+  fs::create_hard_link(base_ / "scene" / "a.png", base_ / "hard.png");
+  fs::create_symlink(base_ / "scene" / "a.png", base_ / "soft.pack");
+  write(base_ / "copy.png", "A");
+  EXPECT_EQ(inputs.same_file(base_ / "scene" / "a.png"), a->path);
+  EXPECT_EQ(inputs.same_file(base_ / "scene" / "sub" / ".." / "a.png"), a->path);
+  EXPECT_EQ(inputs.same_file(base_ / "hard.png"), a->path);
+  EXPECT_EQ(inputs.same_file(base_ / "soft.pack"), a->path);
+  EXPECT_FALSE(inputs.same_file(base_ / "copy.png"));
+  EXPECT_FALSE(inputs.same_file(base_ / "scene" / "sub" / "b.png"));  // resolved, not read
+  EXPECT_FALSE(inputs.same_file(base_ / "nothing.pack"));
+
+  Diagnostics diags;
+  EXPECT_TRUE(check_output_is_not_input(base_ / "copy.png", inputs, diags));
+  EXPECT_FALSE(check_output_is_not_input(base_ / "hard.png", inputs, diags));
+  ASSERT_EQ(diags.items().size(), 1u);
+  EXPECT_EQ(diags.items()[0].code, Code::OutputIsInput);
+  EXPECT_NE(diags.items()[0].message.find("hard.png"), std::string::npos) << diags.items()[0].message;
+  EXPECT_NE(diags.items()[0].message.find(a->path.string()), std::string::npos) << diags.items()[0].message;
+}
+
 }  // namespace
 }  // namespace diorama
