@@ -398,3 +398,23 @@ TEST(ExampleScene, SunsetUsesPivotsAnUnlitSunAndATiledFloor) {
 
 }  // namespace
 }  // namespace diorama
+
+namespace diorama {
+namespace {
+
+// With no camera marked default, the first in the file is; a marked one wins wherever it is.
+TEST(Cameras, TheFirstIsTheDefaultUnlessOneIsMarked) {
+  testing::TempDir tmp;
+  const std::string three = "cameras:\n  a: {position: [0, 0, 5]}\n  b: {position: [0, 0, 6]}\n  c: {position: [0, 0, 7]}\n";
+  const Compiled unmarked = compile_scene(tmp, three);
+  ASSERT_TRUE(unmarked.bytes) << unmarked.messages();
+  const auto u = unmarked.view();
+  EXPECT_EQ(u.str(u.cameras.at(u.scene.default_camera).name), "a");
+  const Compiled marked = compile_scene(tmp, three + "  d: {default: true}\n");
+  ASSERT_TRUE(marked.bytes) << marked.messages();
+  const auto m = marked.view();
+  EXPECT_EQ(m.str(m.cameras.at(m.scene.default_camera).name), "d");
+}
+
+}  // namespace
+}  // namespace diorama
