@@ -344,13 +344,17 @@ JsonError explain_json_error(std::string_view text, const JsonAcceptor& sax) {
 std::optional<JsonError> strict_json_error(std::string_view text) {
   std::string blanked;
   std::string_view view = text;
-  for (;;) {
+  // Each round blanks one number, so there are at most as many rounds as numbers.
+  for (std::size_t round = 0;; ++round) {
     JsonAcceptor sax;
     if (nlohmann::json::sax_parse(view, &sax, nlohmann::json::input_format_t::json, true, false)) return std::nullopt;
-    if (sax.id != 406 || sax.position == 0 || sax.position > view.size()) return explain_json_error(view, sax);
+    if (sax.id != 406 || sax.position == 0 || sax.position > view.size() || round > text.size()) {
+      return explain_json_error(view, sax);
+    }
     if (blanked.empty()) blanked.assign(text);
     std::size_t i = sax.position;
     while (i > 0 && is_number_char(blanked[i - 1])) --i;
+    if (i >= sax.position) return explain_json_error(view, sax);  // not at a number after all
     blanked[i] = '0';
     for (std::size_t j = i + 1; j < sax.position; ++j) blanked[j] = ' ';
     view = blanked;

@@ -536,6 +536,13 @@ TEST(SceneLoad, JsonCornerCasesReadAsJson) {
   EXPECT_EQ(source->root["scene"]["name"].Scalar(), "\xf0\x9f\x98\x80 a/b");
   EXPECT_EQ(source->root["cameras"]["c"]["fov"].Mark().column + 1, static_cast<int>(text.find("200") - line2) + 1);
 
+  // Several numbers past a double, one after another: each is E0108 at its place.
+  const std::string huge = "{\"cameras\": {\"c\": {\"position\": [1e400, -1E999, 2]}}}";
+  const Result h = validate(dir.write("huge.json", huge));
+  ASSERT_EQ(errors(h.diags).size(), 2u) << dump(h.diags);
+  EXPECT_TRUE(is_diag(errors(h.diags)[0], Code::NonFinite, 1, static_cast<int>(huge.find("1e400")) + 1, "1e400"));
+  EXPECT_TRUE(is_diag(errors(h.diags)[1], Code::NonFinite, 1, static_cast<int>(huge.find("-1E999")) + 1, "-1E999"));
+
   // Compact JSON, tabs, CRLF, and a string that YAML would read as a boolean.
   const Result ok = validate(dir.write("compact.json", "{\r\n\t\"scene\":{\"name\":\"yes\",\"duration\":2}\r\n}"));
   ASSERT_TRUE(ok.scene) << dump(ok.diags);
