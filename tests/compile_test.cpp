@@ -118,6 +118,7 @@ entities:
 }
 
 TEST(Compile, ModelFileCompilesAsAFramedScene) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   TempDir tmp;
   Diagnostics diags;
   auto bytes = compile_to(testing::shared_assets() / "gltf" / "BoxTextured-glTF-Binary" / "BoxTextured.glb",
@@ -193,6 +194,7 @@ entities:
 }
 
 TEST(Compile, BrokenModelIsAnErrorAtTheSceneLine) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   TempDir tmp;
   fs::copy_file(testing::shared_assets() / "gltf" / "IndexOutOfRange" / "IndexOutOfRange.gltf", tmp / "bad.gltf");
   fs::copy_file(testing::shared_assets() / "gltf" / "IndexOutOfRange" / "IndexOutOfRange.bin", tmp / "IndexOutOfRange.bin");

@@ -13,6 +13,7 @@
 
 #include "compiler/import.h"
 #include "tests/gltf_test_util.h"
+#include "tests/test_util.h"
 
 namespace diorama {
 namespace {
@@ -43,11 +44,16 @@ const std::map<std::string, std::pair<std::vector<Code>, std::string>, std::less
      {{Code::UriScheme}, "an http: buffer: the compiler never reaches the network"}},
 };
 
-TEST(GltfValidatorCorpus, IsPresent) { EXPECT_GE(validator_files().size(), 150u) << kAssets; }
+// Without the corpus the parameterised test below has no instances: this says so.
+TEST(GltfValidatorCorpus, IsPresent) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf-validator");
+  EXPECT_GE(validator_files().size(), 150u) << kAssets;
+}
 
-class ValidatorFile : public testing::TestWithParam<std::string> {};
+class ValidatorFile : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ValidatorFile, AgreesWithTheValidatorReport) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf-validator");
   const fs::path file = kAssets / "gltf-validator" / GetParam();
   std::ifstream report_in(file.string() + ".report.json");
   ASSERT_TRUE(report_in) << "no report for " << GetParam();
@@ -81,7 +87,7 @@ TEST_P(ValidatorFile, AgreesWithTheValidatorReport) {
   EXPECT_TRUE(allowed) << GetParam() << " is valid but was refused:\n" << r.text();
 }
 
-std::string test_name(const testing::TestParamInfo<std::string>& info) {
+std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
   std::string s = info.param;
   for (char& c : s) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
@@ -89,7 +95,7 @@ std::string test_name(const testing::TestParamInfo<std::string>& info) {
   return s;
 }
 
-INSTANTIATE_TEST_SUITE_P(Corpus, ValidatorFile, testing::ValuesIn(validator_files()), test_name);
+INSTANTIATE_TEST_SUITE_P(Corpus, ValidatorFile, ::testing::ValuesIn(validator_files()), test_name);
 
 }  // namespace
 }  // namespace diorama

@@ -148,6 +148,7 @@ Result import_text(const std::string& text, std::size_t depth = 64) {
 // Sample models
 
 TEST(GltfSamples, CleanSamplesImportOrNameWhatIsUnsupported) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   for (const char* name :
        {"BoxTextured-glTF/BoxTextured.gltf", "BoxTextured-glTF-Binary/BoxTextured.glb",
         "BoxTextured-glTF-Embedded/BoxTextured.gltf",
@@ -166,6 +167,7 @@ TEST(GltfSamples, CleanSamplesImportOrNameWhatIsUnsupported) {
 }
 
 TEST(GltfSamples, IgnoredFeaturesWarn) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const Result morph = import_file(kAssets / "gltf/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf");
   ASSERT_TRUE(morph.model) << morph.text();
   EXPECT_TRUE(morph.diags.contains(Code::ModelIgnored));
@@ -178,6 +180,7 @@ TEST(GltfSamples, IgnoredFeaturesWarn) {
 }
 
 TEST(GltfSamples, BrokenSamplesAreRefused) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const struct {
     const char* file;
     Code code;
@@ -197,6 +200,7 @@ TEST(GltfSamples, BrokenSamplesAreRefused) {
 }
 
 TEST(GltfBox, TheThreeContainersGiveTheSameModel) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const Result a = import_file(kAssets / "gltf/BoxTextured-glTF/BoxTextured.gltf");
   const Result b = import_file(kAssets / "gltf/BoxTextured-glTF-Binary/BoxTextured.glb");
   const Result c = import_file(kAssets / "gltf/BoxTextured-glTF-Embedded/BoxTextured.gltf");
@@ -220,6 +224,7 @@ TEST(GltfBox, TheThreeContainersGiveTheSameModel) {
 }
 
 TEST(GltfBox, MaterialSamplerAndTransform) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const Result r = import_file(kAssets / "gltf/BoxTextured-glTF/BoxTextured.gltf");
   ASSERT_TRUE(r.model) << r.text();
   const ImportedModel& m = *r.model;
@@ -330,6 +335,7 @@ TEST(GltfLimits, JsonNestingDepthIsCapped) {
 }
 
 TEST(GltfGlb, TruncatedAtEveryLengthIsRefusedWithoutCrashing) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const std::vector<std::uint8_t> glb =
       read_bytes(kAssets / "gltf/BoxTextured-glTF-Binary/BoxTextured.glb");
   ASSERT_GT(glb.size(), 1000u);
@@ -353,6 +359,7 @@ TEST(GltfGlb, TruncatedAtEveryLengthIsRefusedWithoutCrashing) {
 }
 
 TEST(GltfGlb, HeaderAndChunkDamageIsNamed) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const std::vector<std::uint8_t> glb =
       read_bytes(kAssets / "gltf/BoxTextured-glTF-Binary/BoxTextured.glb");
   TempDir dir;
@@ -436,6 +443,7 @@ TEST(GltfGlb, ChunkOrderAndPadding) {
 }
 
 TEST(GltfGlb, MutatedBytesNeverCrash) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const std::vector<std::uint8_t> glb =
       read_bytes(kAssets / "gltf/BoxTextured-glTF-Binary/BoxTextured.glb");
   TempDir dir;

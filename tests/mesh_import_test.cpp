@@ -155,7 +155,7 @@ class SharedMeshAsset : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SharedMeshAsset, ImportsOrIsRefusedWithItsCode) {
   const std::string& rel = GetParam();
-  if (!fs::exists(meshes_dir())) GTEST_SKIP() << "no shared assets at " << meshes_dir();
+  DIORAMA_NEED_SHARED_ASSETS("meshes");
   const auto it = expectations().find(rel);
   ASSERT_NE(it, expectations().end()) << rel << " has no expectation: decide whether it should import";
   const fs::path path = meshes_dir() / rel;
@@ -202,7 +202,7 @@ INSTANTIATE_TEST_SUITE_P(Assets, SharedMeshAsset, ::testing::ValuesIn(asset_list
 class SharedMeshes : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(meshes_dir())) GTEST_SKIP() << "no shared assets";
+    DIORAMA_NEED_SHARED_ASSETS("meshes");
   }
   Imported get(const std::string& rel) {
     const fs::path path = meshes_dir() / rel;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -85,4 +86,33 @@ inline std::string q(const std::filesystem::path& p) { return "'" + p.string() +
 inline std::filesystem::path source_dir() { return DIORAMA_SOURCE_DIR; }
 inline std::filesystem::path shared_assets() { return DIORAMA_SHARED_ASSETS; }
 
+// Whether this is a CI run: CI=true in the environment (what CI systems set; set it by hand to
+// run as CI does). CI always has ../shared, so there a missing asset is a failure.
+inline bool in_ci() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
+}
+
+// Empty when the shared third-party assets (folder `rel` of them, or all of them) are there;
+// otherwise why a test that needs them cannot run.
+inline std::string shared_assets_missing(const std::string& rel = "") {
+  const std::filesystem::path dir = rel.empty() ? shared_assets() : shared_assets() / rel;
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec)) return "";
+  return "needs the shared test assets, and " + dir.string() +
+         " is not a folder (DIORAMA_SHARED_ASSETS, by default ../shared/assets next to the checkout)";
+}
+
 }  // namespace diorama::testing
+
+// The first statement of a test (or a fixture's SetUp) that reads ../shared/assets[/REL]: when
+// they are missing, the test is skipped with the reason, or fails with it under CI=true. Never
+// a silent pass. A macro because GTEST_SKIP and FAIL return from the function they are in.
+#define DIORAMA_NEED_SHARED_ASSETS(...)                                                           \
+  do {                                                                                           \
+    if (const std::string why_missing = ::diorama::testing::shared_assets_missing(__VA_ARGS__);  \
+        !why_missing.empty()) {                                                                  \
+      if (::diorama::testing::in_ci()) FAIL() << "CI=true: " << why_missing;                     \
+      GTEST_SKIP() << why_missing;                                                               \
+    }                                                                                            \
+  } while (false)
