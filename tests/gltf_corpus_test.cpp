@@ -96,6 +96,9 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, ValidatorFile, ::testing::ValuesIn(validator_files()), test_name);
+// Without the corpus there are no instances; GltfValidatorCorpus.IsPresent reports that (a skip
+// with the reason, or a failure in CI), so gtest's own "uninstantiated" failure would only repeat it.
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ValidatorFile);
 
 }  // namespace
 }  // namespace diorama

@@ -253,6 +253,10 @@ struct UriCase {
   Code code;
 };
 
+// gtest would print a UriCase as its bytes (the string's heap pointer among them), so the names
+// ctest records would change from run to run.
+void PrintTo(const UriCase& c, std::ostream* os) { *os << '"' << c.uri << "\" -> " << info(c.code).id; }
+
 class GltfUri : public ::testing::TestWithParam<std::tuple<bool, UriCase>> {};
 
 TEST_P(GltfUri, IsRefused) {

@@ -56,6 +56,10 @@ std::vector<Case> cases() {
   return out;
 }
 
+// gtest would print a Case as its bytes, the name's pointer included, so the names ctest records
+// would change from run to run.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 class Primitive : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Primitive, HasTheExpectedCountsAndBounds) {
