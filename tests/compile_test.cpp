@@ -50,10 +50,13 @@ TEST(Compile, ShowcaseAndOrbitCompileAndVerify) {
     if (std::string(name) == "showcase") {
       ASSERT_NE(v.scene.environment, pack::kNone);
       EXPECT_EQ(v.textures[v.scene.environment].faces, 6u);
-      // One material per seed shading model, at least.
+      // One material per seed shading model, at least (unlit is not one of the four).
       std::set<std::uint32_t> shadings;
       for (const auto& m : v.materials) shadings.insert(m.shading);
-      EXPECT_EQ(shadings.size(), pack::kShadingCount);
+      for (const pack::Shading s : {pack::Shading::Lambert, pack::Shading::Phong, pack::Shading::PhongHemisphereTexture,
+                                    pack::Shading::PhongEnvironment}) {
+        EXPECT_EQ(shadings.count(static_cast<std::uint32_t>(s)), 1u) << "shading " << static_cast<int>(s);
+      }
     } else {
       std::set<std::uint32_t> kinds;
       for (const auto& a : v.animators) kinds.insert(a.kind);
