@@ -48,7 +48,7 @@ void on_warning(png_structp png, png_const_charp text) {
 
 void read_bytes(png_structp png, png_bytep out, png_size_t n) {
   auto* c = static_cast<Context*>(png_get_io_ptr(png));
-  if (n > c->size - c->pos) png_error(png, "the file ends before its IEND chunk");
+  if (n > c->size - c->pos) png_error(png, "the file is truncated: it ends before its IEND chunk");
   std::memcpy(out, c->data + c->pos, n);
   c->pos += n;
 }
