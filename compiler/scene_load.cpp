@@ -515,6 +515,9 @@ std::optional<SceneSource> load_scene(const std::filesystem::path& file, const S
     }
     std::string text(bytes->begin(), bytes->end());
     bytes.reset();  // a scene may be 16 MiB; every copy counts when the tree is built
+    // A UTF-8 byte order mark is no character of line 1 to an editor. yaml-cpp skips it, but
+    // the JSON parser's offsets count its three bytes, so it goes before either sees the text.
+    if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
     const bool json = is_json_file(file);
     const char* const language = json ? "JSON" : "YAML";
     if (json) {

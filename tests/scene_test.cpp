@@ -543,6 +543,13 @@ TEST(SceneLoad, JsonCornerCasesReadAsJson) {
   EXPECT_TRUE(is_diag(errors(h.diags)[0], Code::NonFinite, 1, static_cast<int>(huge.find("1e400")) + 1, "1e400"));
   EXPECT_TRUE(is_diag(errors(h.diags)[1], Code::NonFinite, 1, static_cast<int>(huge.find("-1E999")) + 1, "-1E999"));
 
+  // A byte order mark is not a column: the same places as without it, in JSON and in YAML.
+  expect_one(dir.write("bom.json", "\xEF\xBB\xBF{\"scene\": {\"name\": \"x\",}}"), Code::SceneSyntax, 1, 23,
+             "trailing comma");
+  expect_one(dir.write("bom2.json", "\xEF\xBB\xBF{\"scene\": {\"duration\": -1}}"), Code::InvalidValue, 1, 24,
+             "scene.duration");
+  expect_one(dir.write("bom.yaml", "\xEF\xBB\xBFscene: {duration: -1}"), Code::InvalidValue, 1, 19, "scene.duration");
+
   // Compact JSON, tabs, CRLF, and a string that YAML would read as a boolean.
   const Result ok = validate(dir.write("compact.json", "{\r\n\t\"scene\":{\"name\":\"yes\",\"duration\":2}\r\n}"));
   ASSERT_TRUE(ok.scene) << dump(ok.diags);
