@@ -25,7 +25,7 @@ for preset in "${configs[@]}"; do
     # the environment on to the tests and they to the player. The goldens, the per-model shading
     # checks, and the exact EGL-against-OSMesa and same-frame-twice checks.
     echo "== $preset: golden and pixel tests again, llvmpipe as on a processor without SSE"
-    GALLIUM_OVERRIDE_CPU_CAPS=nosse ctest --preset "$preset" -j "$jobs" -L gl \
+    GALLIUM_OVERRIDE_CPU_CAPS=nosse ctest --preset "$preset" -j "$jobs" -L gl --no-tests=error \
       -R '^(Goldens/GoldenFrame\.|Shading\.|PlayerRender\.(EglAndOsmesaGiveIdenticalPixels|SameFrameTwiceGivesSameBytes)$)'
   fi
 done
