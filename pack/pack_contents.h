@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "pack/pack_format.h"
@@ -31,7 +32,10 @@ struct PackContents {
   std::vector<std::uint8_t> texel_data;     // RGBA8
 };
 
-// Appends strings to a Strings blob, storing each distinct string once.
+// Appends strings to a Strings blob, storing each distinct string added through this table
+// once. Lookup is by whole string in a hash map, so a scene of N names costs O(N) however
+// large it is; a name that happens to occur inside another is stored again (searching the
+// blob for substrings made a 333,000-entity scene take over ten minutes).
 class StringTable {
  public:
   explicit StringTable(std::string& blob) : blob_(blob) {}
@@ -39,6 +43,7 @@ class StringTable {
 
  private:
   std::string& blob_;
+  std::unordered_map<std::string, StringRef> known_;
 };
 
 // Non-owning form, returned by the reader: records are decoded copies (small), blobs are

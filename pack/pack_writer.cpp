@@ -111,18 +111,16 @@ Planned plan_blob(SectionKind kind, std::span<const std::uint8_t> bytes) {
 
 StringRef StringTable::add(std::string_view s) {
   if (s.empty()) return StringRef{0, 0};
-  // Any earlier occurrence, even inside a longer name, is an equally valid slice; taking the
-  // first keeps the blob a pure function of the order of add() calls.
-  const std::size_t found = blob_.find(s);
-  if (found != std::string::npos) {
-    return StringRef{static_cast<std::uint32_t>(found), static_cast<std::uint32_t>(s.size())};
-  }
+  // The blob stays a pure function of the order of add() calls: a string is appended the
+  // first time it is seen and found again by the map after that.
+  const auto [it, inserted] = known_.try_emplace(std::string(s), StringRef{kNone, 0});
+  if (!inserted) return it->second;
   // A StringRef cannot address past 4 GiB; an unaddressable reference is refused by every
   // reader instead of silently aliasing another name.
-  if (blob_.size() > kNone - s.size()) return StringRef{kNone, 0};
-  const auto offset = static_cast<std::uint32_t>(blob_.size());
+  if (blob_.size() > kNone - s.size()) return it->second;
+  it->second = StringRef{static_cast<std::uint32_t>(blob_.size()), static_cast<std::uint32_t>(s.size())};
   blob_.append(s);
-  return StringRef{offset, static_cast<std::uint32_t>(s.size())};
+  return it->second;
 }
 
 std::uint64_t compute_checksum(const std::uint8_t* bytes, std::size_t size) {

@@ -29,9 +29,11 @@ TEST(StringTable, StoresEachDistinctStringOnceInOrder) {
   const StringRef a = t.add("camera");
   const StringRef b = t.add("light");
   const StringRef a2 = t.add("camera");
-  const StringRef inner = t.add("ame");  // already present inside "camera"
+  const StringRef inner = t.add("ame");  // inside "camera", but only whole strings are shared
+  const StringRef inner2 = t.add("ame");
   const StringRef empty = t.add("");
-  EXPECT_EQ(blob, "cameralight");
+  EXPECT_EQ(blob, "cameralightame");
+  EXPECT_TRUE(same(inner2, inner));
   EXPECT_TRUE(same(a, StringRef{0, 6}));
   EXPECT_TRUE(same(b, StringRef{6, 5}));
   EXPECT_TRUE(same(a2, a));
