@@ -53,6 +53,13 @@ target_link_libraries(scene_test PRIVATE diorama_scene)
 # validator the schema's ranges are held to.
 diorama_test(schema_ranges_test schema_ranges_test.cpp)
 target_link_libraries(schema_ranges_test PRIVATE diorama_scene nlohmann_json::nlohmann_json)
+# Debian's own interpreter, which is the one python3-jsonschema installs into; a python3 earlier
+# on PATH (pyenv, a virtualenv) may lack the module or carry another version of it.
+find_program(DIORAMA_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DIORAMA_SYSTEM_PYTHON3)
+  find_program(DIORAMA_SYSTEM_PYTHON3 python3 REQUIRED)
+endif()
+target_compile_definitions(schema_ranges_test PRIVATE DIORAMA_PYTHON3="${DIORAMA_SYSTEM_PYTHON3}")
 
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)

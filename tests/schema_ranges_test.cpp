@@ -408,12 +408,12 @@ std::vector<bool> python_verdicts(const TempDir& tmp, std::size_t count, std::st
                                     "for i in range(int(sys.argv[3])):\n"
                                     "    doc = json.load(open('%s/case_%d.json' % (sys.argv[2], i)))\n"
                                     "    print('valid' if v.is_valid(doc) else 'invalid')\n");
-  const std::string cmd = "python3 '" + script.string() + "' '" + kSchemaFile.string() + "' '" + tmp.path().string() +
+  const std::string cmd = "'" DIORAMA_PYTHON3 "' '" + script.string() + "' '" + kSchemaFile.string() + "' '" + tmp.path().string() +
                           "' " + std::to_string(count) + " 2>'" + (tmp / "python.err").string() + "'";
   std::vector<bool> out;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) {
-    error = "cannot run python3";
+    error = "cannot run " DIORAMA_PYTHON3;
     return out;
   }
   char line[64];
@@ -421,7 +421,7 @@ std::vector<bool> python_verdicts(const TempDir& tmp, std::size_t count, std::st
   const int status = ::pclose(p);
   if (status != 0 || out.size() != count) {
     const auto err = testing::read_bytes(tmp / "python.err");
-    error = "python3 with jsonschema failed (install python3-jsonschema: scripts/setup.sh): " +
+    error = DIORAMA_PYTHON3 " with jsonschema failed (install python3-jsonschema: scripts/setup.sh): " +
             std::string(err.begin(), err.end());
   }
   return out;
