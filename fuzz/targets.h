@@ -1,0 +1,15 @@
+// The fuzz targets, one line each: X(name). Each fuzz/<name>.cpp defines LLVMFuzzerTestOneInput,
+// renamed to <name> for the replay build, and fuzz/corpus/<name>/ holds its seeds.
+#define DIORAMA_FUZZ_TARGETS(X) \
+  X(fuzz_pack_reader)           \
+  X(fuzz_scene_yaml)            \
+  X(fuzz_scene_json)            \
+  X(fuzz_png_decode)            \
+  X(fuzz_jpeg_decode)           \
+  X(fuzz_diff_png)              \
+  X(fuzz_model_obj)             \
+  X(fuzz_model_off)             \
+  X(fuzz_model_ply)             \
+  X(fuzz_model_stl)             \
+  X(fuzz_model_gltf)            \
+  X(fuzz_model_glb)
