@@ -689,9 +689,6 @@ TEST(SequencePattern, RefusedPatternsAreNamed) {
 
 // --- video ---------------------------------------------------------------------------------
 
-bool have_ffmpeg() { return std::system("ffmpeg -hide_banner -version >/dev/null 2>&1") == 0; }
-bool have_ffprobe() { return std::system("ffprobe -hide_banner -version >/dev/null 2>&1") == 0; }
-
 // A moving gradient, so the encoder sees motion between frames.
 Frame video_frame(int w, int h, int n) {
   Frame f{w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * 4)};
@@ -717,7 +714,7 @@ Status encode(const std::string& path, int w, int h, int frames, const std::stri
 }
 
 TEST(Video, EncodesAnMp4) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const auto path = tmp / "out.mp4";
   auto s = encode(path.string(), 64, 48, 10);
@@ -727,7 +724,7 @@ TEST(Video, EncodesAnMp4) {
   EXPECT_EQ(std::string(bytes.begin() + 4, bytes.begin() + 8), "ftyp");
   expect_only(tmp.path(), {"out.mp4"});
   // The bytes above would also start a truncated file; only decoding it shows it is whole.
-  if (!have_ffprobe()) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the video was not decoded";
+  if (!diorama::testing::have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the video was not decoded";
   const auto probe = diorama::testing::run_program(
       "ffprobe", "-v error -count_frames -show_entries stream=codec_name,width,height,nb_read_frames,r_frame_rate "
                  "-of default=nw=1 " + diorama::testing::q(path), tmp);
@@ -735,7 +732,7 @@ TEST(Video, EncodesAnMp4) {
 }
 
 TEST(Video, NoFramesIsAnError) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   auto s = encode((tmp / "out.mp4").string(), 16, 16, 0);
   ASSERT_FALSE(s.ok());
@@ -745,7 +742,7 @@ TEST(Video, NoFramesIsAnError) {
 }
 
 TEST(Video, SameFramesGiveTheSameBytes) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   for (const char* ext : {".mp4", ".mkv", ".webm"}) {
     const auto a = tmp / (std::string("a") + ext);
@@ -761,13 +758,13 @@ TEST(Video, SameFramesGiveTheSameBytes) {
 }
 
 TEST(Video, OddSizesArePadded) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const auto path = tmp / "odd.mp4";
   auto s = encode(path.string(), 33, 17, 3);
   ASSERT_TRUE(s.ok()) << format_error(s.error());
   EXPECT_GT(fs::file_size(path), 0u);
-  if (!have_ffprobe()) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the size was not read back";
+  if (!diorama::testing::have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): the size was not read back";
   const auto probe = diorama::testing::run_program(
       "ffprobe", "-v error -show_entries stream=width,height -of default=nw=1 " + diorama::testing::q(path), tmp);
   EXPECT_EQ(probe.out, "width=34\nheight=18\n") << probe.err;
@@ -891,7 +888,7 @@ TEST(Video, AWellFormedFileFromAFakeFfmpegIsAccepted) {
 }
 
 TEST(Video, AFullFileSystemIsAnErrorAndLeavesNothing) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const auto mnt = tmp / "tiny";
   fs::create_directory(mnt);
@@ -916,7 +913,7 @@ TEST(Video, AFullFileSystemIsAnErrorAndLeavesNothing) {
 
 TEST(Video, NothingIsNamedWhileEncoding) {
   // The video is an unnamed file until finish(): a kill at any moment leaves nothing.
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   {
     diorama::FileSystemCalls real;
@@ -935,7 +932,7 @@ TEST(Video, NothingIsNamedWhileEncoding) {
 }
 
 TEST(Video, AbandonedWriterRemovesItsTemporaryFile) {
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const auto path = tmp / "out.mp4";
   {
@@ -971,7 +968,7 @@ TEST(Video, BadArgumentsAndFrames) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, PlayCode::Output);
 
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!diorama::testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   auto w = VideoWriter::open(mp4, 16, 16, 30.0);
   ASSERT_TRUE(w.ok()) << format_error(w.error());
   auto s = (*w)->write(video_frame(16, 8, 0));

@@ -22,10 +22,6 @@ using testing::CliRun;
 using testing::q;
 using testing::TempDir;
 
-bool have_program(const char* name) {
-  return std::system((std::string("command -v ") + name + " >/dev/null 2>&1").c_str()) == 0;
-}
-
 std::vector<std::string> names_in(const fs::path& dir) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
@@ -86,8 +82,8 @@ std::string frames_in(const fs::path& video, const TempDir& tmp) {
 }
 
 TEST(PlayerOutputs, VideoStartsAtTime) {
-  if (!have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
-  if (!have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg)";
+  if (!testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!testing::have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const fs::path pack = testing::compile_scene("scenes/orbit.yaml", tmp);  // 12 s at 30 fps: 360 frames
   CliRun r = testing::run_player(q(pack) + " --size 32x18 --time 11 --video " + q(tmp / "end.mp4"), tmp);
@@ -103,7 +99,7 @@ TEST(PlayerOutputs, VideoStartsAtTime) {
 }
 
 TEST(PlayerOutputs, AVideoOntoAFullDiskFailsAndLeavesNothing) {
-  if (!have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
+  if (!testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (Debian package ffmpeg)";
   TempDir tmp;
   const fs::path pack = testing::compile_scene("scenes/orbit.yaml", tmp);
   const fs::path mnt = tmp / "tiny";

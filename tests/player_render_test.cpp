@@ -206,12 +206,8 @@ entities:
   EXPECT_FALSE(same_pixels(load(tmp / "front.png"), load(tmp / "top.png")));
 }
 
-bool have_program(const char* name) {
-  return std::system((std::string("command -v ") + name + " >/dev/null 2>&1").c_str()) == 0;
-}
-
 TEST(PlayerVideo, EncodesAnMp4) {
-  if (!have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed";
+  if (!testing::have_program("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed";
   TempDir tmp;
   const fs::path pack = testing::compile_scene("scenes/orbit.yaml", tmp);
   const CliRun r = testing::run_player(q(pack) + " --size 128x72 --frames 0:14 --video " + q(tmp / "o.mp4"), tmp);
@@ -220,7 +216,7 @@ TEST(PlayerVideo, EncodesAnMp4) {
   ASSERT_GT(bytes.size(), 12u);
   EXPECT_EQ(std::string(bytes.begin() + 4, bytes.begin() + 8), "ftyp");
   // A truncated MP4 starts the same way; only decoding every frame shows the file is whole.
-  if (!have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): o.mp4 was not decoded";
+  if (!testing::have_program("ffprobe")) GTEST_SKIP() << "ffprobe is not installed (Debian package ffmpeg): o.mp4 was not decoded";
   const CliRun probe = testing::run_program(
       "ffprobe", "-v error -count_frames -show_entries stream=width,height,nb_read_frames -of default=nw=1 " +
                      q(tmp / "o.mp4"), tmp);
@@ -228,7 +224,7 @@ TEST(PlayerVideo, EncodesAnMp4) {
 }
 
 TEST(PlayerWindow, RunsUnderXvfbAndQuitsOnTime) {
-  if (!have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
+  if (!testing::have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
   TempDir tmp;
   const fs::path pack = testing::compile_scene("scenes/orbit.yaml", tmp);
   const CliRun r = testing::run_program("xvfb-run", "-a -n 181 -s '-screen 0 640x480x24' env " + testing::player_env() +

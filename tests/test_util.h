@@ -83,6 +83,12 @@ inline CliRun run_program(const std::string& exe, const std::string& args, const
 // A path quoted for the shell.
 inline std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
+// Whether `name` is a program on PATH, for tests that skip (with the reason) without ffmpeg,
+// ffprobe or xvfb-run.
+inline bool have_program(const std::string& name) {
+  return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
+}
+
 inline std::filesystem::path source_dir() { return DIORAMA_SOURCE_DIR; }
 inline std::filesystem::path shared_assets() { return DIORAMA_SHARED_ASSETS; }
 
