@@ -1,16 +1,15 @@
 #include "compiler/compile.h"
 
 #include <algorithm>
-#include <cctype>
 
+#include "common/extension.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 
 namespace diorama {
 
 bool is_scene_file(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowercase_extension(path);
   return ext == ".yaml" || ext == ".yml" || ext == ".json";
 }
 

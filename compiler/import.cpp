@@ -1,3 +1,4 @@
+#include "common/extension.h"
 // The import dispatcher: primitive or file, file format by extension (by content when the
 // extension is not one we know), then the model's ImportOptions.
 #include "compiler/import.h"
@@ -15,10 +16,6 @@ constexpr std::string_view kSupported = ".gltf .glb .obj .off .ply .stl";
 
 enum class Kind { Gltf, Mesh, Unknown };
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 Kind kind_from_extension(const std::string& ext) {
   if (ext == ".gltf" || ext == ".glb") return Kind::Gltf;
@@ -135,7 +132,7 @@ std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc
     const std::string what = "model '" + model.name + "'";
     const auto file = resolve_file(ctx.policy, scene.root, model.file, model.file_loc, what, ctx.diags);
     if (!file) return std::nullopt;
-    const std::string ext = lower(std::filesystem::path(model.file).extension().string());
+    const std::string ext = lowercase_extension(model.file);
     Kind kind = kind_from_extension(ext);
     if (kind == Kind::Unknown) {
       // An unknown extension may still hold a format we read (e.g. an extension-less

@@ -18,6 +18,7 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 
+#include "common/extension.h"
 #include "compiler/paths.h"
 #include "compiler/scene_stages.h"
 
@@ -239,9 +240,7 @@ class DocumentCounter : public YAML::EventHandler {
 // Strict JSON.
 
 bool is_json_file(const std::filesystem::path& file) {
-  std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".json";
+  return lowercase_extension(file) == ".json";
 }
 
 // Accepts everything and keeps the first error: only whether the text is JSON matters here.

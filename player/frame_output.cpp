@@ -9,6 +9,7 @@
 #include <new>
 
 #include "common/atomic_write.h"
+#include "common/extension.h"
 
 namespace diorama::play {
 namespace {
@@ -172,10 +173,8 @@ Status write_png(const std::string& path, const Frame& frame) {
 }
 
 Status check_png_path(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::string lower = ext;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (lower == ".png") return Ok{};
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (lowercase_extension(path) == ".png") return Ok{};
   return PlayError{PlayCode::Usage, path,
                    "expected an image file ending in .png (the player writes PNG only), got " +
                        (ext.empty() ? std::string("no extension") : "'" + ext + "'") + " in '" + path + "'"};

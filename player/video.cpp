@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/atomic_write.h"
+#include "common/extension.h"
 #include "common/interrupt.h"
 
 namespace diorama::play {
@@ -49,8 +50,7 @@ const std::vector<Container>& containers() {
 }
 
 const Container* container_for(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowercase_extension(path);
   for (const auto& c : containers()) {
     if (c.extension == ext) return &c;
   }
