@@ -113,12 +113,14 @@ add_dependencies(player_render_test diorama-play diorama-compile)
 
 # The GLFW backend needs a display: run its tests once more under a virtual X server when
 # xvfb-run is installed (scripts/setup.sh installs it), so CI covers the window path too.
+# -noreset: the test opens a second window after closing the first, and Xvfb otherwise resets
+# when its last client leaves, refusing connections for that moment ("Failed to open display").
 # Display numbers are searched from 171 here and from 181 in PlayerWindow tests, so the two never
 # race for the same one under ctest -j.
 find_program(XVFB_RUN xvfb-run)
 if(XVFB_RUN)
   add_test(NAME GlfwUnderXvfb
-           COMMAND ${XVFB_RUN} -a -n 171 -s "-screen 0 640x480x24" $<TARGET_FILE:gl_context_test> --gtest_filter=GlfwTest.OpensClearsPresentsAndCloses)
+           COMMAND ${XVFB_RUN} -a -n 171 -s "-screen 0 640x480x24 -noreset" $<TARGET_FILE:gl_context_test> --gtest_filter=GlfwTest.OpensClearsPresentsAndCloses)
   set_tests_properties(GlfwUnderXvfb PROPERTIES LABELS gl ENVIRONMENT "LP_NUM_THREADS=2" TIMEOUT 120
                        FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
