@@ -27,6 +27,9 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(InvalidValue, "E0109", Input, "a value is out of its meaningful range")                      \
   X(ColorRange, "W0120", Input, "a colour component looks like a 0-255 value")                   \
   X(ZeroScale, "W0121", Input, "a scale component is zero, so the entity vanishes")              \
+  X(ExpressionSyntax, "E0110", Input, "an expression cannot be parsed")                         \
+  X(ExpressionLimit, "E0111", Input, "an expression is too long or nested too deeply")          \
+  X(ExpressionConstant, "E0112", Input, "an expression divides by a constant zero or is never finite") \
   X(FileNotFound, "E0200", Input, "a referenced file does not exist")                            \
   X(PathEscape, "E0201", Input, "a path is absolute or leaves the scene's folder")               \
   X(UriScheme, "E0202", Input, "a URI uses a scheme other than data:")                           \
@@ -41,7 +44,11 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(ModelDropped, "E0305", Input, "the importer dropped faces or counts disagree with the file") \
   X(ModelIgnored, "W0306", Input, "a model feature is ignored")                                  \
   X(MissingUvs, "E0307", Input, "a texture is used on a mesh without texture coordinates")       \
-  X(ImageFormat, "E0400", Input, "an image is neither PNG nor JPEG")                             \
+  X(AnimationInvalid, "E0308", Input, "a model's animation is invalid (key times, sampler sizes, values)") \
+  X(SkinInvalid, "E0309", Input, "a model's skin is invalid (joints, weights, skeleton)")       \
+  X(SkinLimit, "E0310", Input, "a skin has more joints than the player supports")               \
+  X(WeightsFolded, "W0311", Input, "a vertex has more than 4 joint weights; the 4 largest are kept") \
+  X(ImageFormat, "E0400", Input, "an image is not PNG, JPEG, BMP, PCX or TGA")                             \
   X(ImageMalformed, "E0401", Input, "an image cannot be decoded")                                \
   X(ImageLimit, "E0402", Input, "an image has too many pixels")                                  \
   X(CubeMapShape, "E0403", Input, "cube map faces are not square or differ in size")             \

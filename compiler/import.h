@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "compiler/diagnostics.h"
 #include "compiler/image.h"
@@ -27,6 +28,35 @@ struct MeshData {
   // PLY/OFF texture properties; primitives always have them). Without them every uv is
   // (0, 0) and a texture on the mesh would show one texel, so using one is an error (E0307).
   bool has_uvs = false;
+
+  // Optional streams: each is empty or holds exactly one value per vertex (the bake stage
+  // checks). A mesh that has no colours stores none.
+  std::vector<std::array<float, 4>> colors;    // linear RGBA, multiplies the diffuse colour
+  std::vector<std::array<float, 4>> tangents;  // xyz unit, w = +-1
+  std::vector<std::array<float, 2>> uv1;       // a second texture coordinate set
+  // Skinning: joints index the part's ImportedSkin::joints; the 4 weights sum to 1 (importers
+  // fold extra sets into the 4 largest and renormalise). Both empty or both full.
+  std::vector<std::array<std::uint16_t, 4>> joints;
+  std::vector<std::array<float, 4>> weights;
+
+  // glTF morph targets: per-vertex deltas, each array empty or one per vertex.
+  struct MorphTarget {
+    std::string name;
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+    std::vector<glm::vec3> tangents;
+    float default_weight = 0.0f;  // the mesh's `weights`
+  };
+  std::vector<MorphTarget> morphs;
+
+  // Vertex animation (MD2, MD3): absolute positions and unit normals of every frame, one per
+  // vertex each. When there are frames, `vertices` holds frame 0's.
+  struct Frame {
+    std::string name;  // e.g. "run3"
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+  };
+  std::vector<Frame> frames;
 };
 
 struct ImportedImage {
@@ -54,7 +84,65 @@ struct ImportedMaterial {
 struct ImportedPart {
   std::uint32_t mesh = 0;         // index into ImportedModel::meshes
   int material = -1;              // index into ImportedModel::materials, -1 for the default
-  glm::mat4 transform{1.0f};      // model-from-mesh
+  // Model-from-mesh. With a node, the part is at node_model * transform (transform then being
+  // the identity for glTF); a skinned part (skin >= 0) is placed by its joints alone.
+  glm::mat4 transform{1.0f};
+  int node = -1;                  // index into ImportedModel::nodes, or -1: fixed
+  int skin = -1;                  // index into ImportedModel::skins, or -1
+};
+
+// A node of the model's own hierarchy, kept when anything animates or skins it.
+struct ImportedNode {
+  std::string name;
+  int parent = -1;  // index into ImportedModel::nodes, always smaller than this node's
+  glm::vec3 translate{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // glm order (w, x, y, z)
+  glm::vec3 scale{1.0f};
+  std::vector<float> weights;  // the node's own default morph weights; empty: its meshes'
+};
+
+struct ImportedSkin {
+  std::string name;
+  std::vector<int> joints;                 // indices into ImportedModel::nodes
+  std::vector<glm::mat4> inverse_bind;     // one per joint (identity when the file has none)
+  int skeleton = -1;                       // a node, or -1
+};
+
+// One channel's keys, as authored: no resampling. `values` holds times.size() * components
+// floats (three times as many for CubicSpline: in-tangent, value, out-tangent per key).
+struct ImportedSampler {
+  pack::Interpolation interpolation = pack::Interpolation::Linear;
+  std::vector<float> times;  // strictly increasing, >= 0, finite
+  std::vector<float> values;
+  int components = 0;
+};
+
+struct ImportedChannel {
+  int node = -1;  // index into ImportedModel::nodes; -1 for VertexFrame
+  pack::ChannelPath path = pack::ChannelPath::Translation;
+  ImportedSampler sampler;
+};
+
+struct ImportedClip {
+  std::string name;  // unique within the model
+  std::vector<ImportedChannel> channels;
+  float frame_rate = 0.0f;  // vertex-frame clips: the rate their keys were built at
+};
+
+// An MD3 tag: one transform per vertex frame, origin then the x, y, z axes (12 floats).
+struct ImportedTag {
+  std::string name;
+  std::vector<std::array<float, 12>> frames;
+};
+
+// A camera the file defines (glTF), placed where its node is in the bind pose.
+struct ImportedCamera {
+  std::string name;
+  glm::vec3 position{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // world-from-camera; looks down -z
+  float yfov_degrees = 50.0f;
+  float near_plane = 0.1f;
+  float far_plane = 1000.0f;
 };
 
 struct ImportedModel {
@@ -62,6 +150,11 @@ struct ImportedModel {
   std::vector<ImportedMaterial> materials;
   std::vector<ImportedImage> images;
   std::vector<ImportedPart> parts;
+  std::vector<ImportedNode> nodes;   // parents before children
+  std::vector<ImportedSkin> skins;
+  std::vector<ImportedClip> clips;   // in file order; the first plays when the model is compiled alone
+  std::vector<ImportedTag> tags;
+  std::vector<ImportedCamera> cameras;
   // Warnings (W0306) about the file's own materials, gathered while importing: they matter
   // only where an entity draws the model with them (see report_material_warnings).
   std::vector<std::pair<std::string, std::string>> material_warnings;  // key, full message
@@ -89,6 +182,11 @@ std::optional<ImportedModel> import_gltf(const ResolvedFile& file, ImportContext
 
 // OBJ, OFF, PLY, STL through OpenMesh (compiler/import_mesh.cpp).
 std::optional<ImportedModel> import_openmesh(const ResolvedFile& file, ImportContext& ctx);
+
+// Quake 2 MD2 (compiler/import_md2.cpp) and Quake 3 MD3 (compiler/import_md3.cpp): vertex
+// frames, clips from frame names or animation.cfg, skins, and (MD3) tags.
+std::optional<ImportedModel> import_md2(const ResolvedFile& file, ImportContext& ctx);
+std::optional<ImportedModel> import_md3(const ResolvedFile& file, ImportContext& ctx);
 
 // Procedural primitives (compiler/primitives.cpp). Never fails for parameters the schema admits.
 MeshData make_primitive(const PrimitiveDesc& desc);

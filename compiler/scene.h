@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -94,6 +95,7 @@ struct ImportOptions {
   float scale = 1.0f;
   UpAxis up = UpAxis::Y;  // Z: the file is z-up and is rotated to y-up
   bool recompute_normals = false;
+  float frame_rate = 10.0f;  // vertex-frame models (MD2, MD3 without animation.cfg): clip rate
 };
 
 struct ModelDesc {
@@ -140,6 +142,9 @@ struct KeyframeDesc {
   std::optional<Rotation> rotate;
   std::optional<glm::vec3> scale;
   SourceLoc scale_loc;
+  pack::Easing easing = pack::Easing::Linear;  // of the segment from this key to the next
+  glm::vec3 handle_in{0.0f};                   // bezier translation handles, relative
+  glm::vec3 handle_out{0.0f};
 };
 
 struct AnimatorDesc {
@@ -158,6 +163,38 @@ struct AnimatorDesc {
   // path
   pack::PathMode mode = pack::PathMode::Loop;
   std::vector<KeyframeDesc> keys;
+  pack::PathInterpolation interpolation = pack::PathInterpolation::Linear;
+  pack::Orient orient = pack::Orient::None;
+  // expression: `channel` and `component` say the target (`translate.y`)
+  std::string expression;      // the formula's text, as written
+  SourceLoc expression_loc;    // where the text starts in the scene file (for column offsets)
+  std::vector<std::uint8_t> expression_code;  // compiled by the validate stage (pack/expression.h)
+  // ballistic
+  glm::vec3 velocity{0.0f};
+  glm::vec3 acceleration{0.0f, -9.81f, 0.0f};
+  float start = 0.0f;
+  std::optional<float> ground_height;  // no ground when unset
+  float restitution = 0.6f;
+  int max_bounces = 32;
+};
+
+// An entity playing one of its model's clips (`animation:` in the scene file).
+struct ClipPlayDesc {
+  std::string clip;  // a clip name of the entity's model
+  SourceLoc loc;     // of the clip name
+  float speed = 1.0f;
+  pack::PathMode mode = pack::PathMode::Loop;
+  float start = 0.0f;  // scene seconds
+};
+
+// `attach: {to: ENTITY, tag: NAME}` or `{to: ENTITY, joint: NAME}`: the entity's parent
+// becomes `to` and it follows that tag or joint (node) of the parent's model.
+struct AttachDesc {
+  std::string to;
+  SourceLoc loc;
+  pack::AttachKind kind = pack::AttachKind::None;
+  std::string target;  // tag or joint/node name
+  SourceLoc target_loc;
 };
 
 struct EntityDesc {
@@ -174,6 +211,11 @@ struct EntityDesc {
   glm::vec3 scale{1.0f};
   SourceLoc scale_loc;
   std::vector<AnimatorDesc> animators;
+  std::optional<ClipPlayDesc> animation;
+  // Cross-fade to another clip: from fade_start for fade_duration seconds.
+  std::optional<ClipPlayDesc> fade;  // its `start` is the fade's start
+  float fade_duration = 0.25f;
+  std::optional<AttachDesc> attach;
 };
 
 struct SceneDesc {

@@ -26,8 +26,20 @@ struct PackContents {
   std::vector<EntityRecord> entities;
   std::vector<AnimatorRecord> animators;
   std::vector<KeyframeRecord> keyframes;
+  std::vector<StreamRecord> streams;
+  std::vector<MorphTargetRecord> morphs;
+  std::vector<VertexFrameRecord> frames;
+  std::vector<NodeRecord> nodes;
+  std::vector<SkinRecord> skins;
+  std::vector<JointRecord> joints;
+  std::vector<ClipRecord> clips;
+  std::vector<ChannelRecord> channels;
+  std::vector<SamplerRecord> samplers;
+  std::vector<TagRecord> tags;
+  std::vector<float> anim_data;             // the AnimData blob, as floats
+  std::vector<std::uint8_t> expression_data;  // the Expressions blob
   std::string strings;                      // the Strings blob
-  std::vector<std::uint8_t> vertex_data;    // Vertex records, each mesh 16-byte aligned
+  std::vector<std::uint8_t> vertex_data;    // stream data, each stream 16-byte aligned
   std::vector<std::uint8_t> index_data;     // uint32 little-endian, each mesh 16-byte aligned
   std::vector<std::uint8_t> texel_data;     // RGBA8
 };
@@ -61,6 +73,18 @@ struct PackView {
   std::vector<EntityRecord> entities;
   std::vector<AnimatorRecord> animators;
   std::vector<KeyframeRecord> keyframes;
+  std::vector<StreamRecord> streams;
+  std::vector<MorphTargetRecord> morphs;
+  std::vector<VertexFrameRecord> frames;
+  std::vector<NodeRecord> nodes;
+  std::vector<SkinRecord> skins;
+  std::vector<JointRecord> joints;
+  std::vector<ClipRecord> clips;
+  std::vector<ChannelRecord> channels;
+  std::vector<SamplerRecord> samplers;
+  std::vector<TagRecord> tags;
+  std::vector<float> anim_data;        // decoded copy of AnimData (every value finite)
+  std::span<const std::uint8_t> expression_data;
   std::vector<SectionEntry> sections;  // as found in the file, for --info
   std::string_view strings;
   std::span<const std::uint8_t> vertex_data;

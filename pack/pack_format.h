@@ -1,4 +1,4 @@
-// The Diorama pack format, version 2: the one contract between the compiler
+// The Diorama pack format, version 3: the one contract between the compiler
 // and the player. Every record is defined here and nowhere else.
 //
 // Layout (all integers and floats little-endian, IEEE-754 binary32 floats):
@@ -27,7 +27,13 @@
 namespace diorama::pack {
 
 inline constexpr std::array<char, 8> kMagic = {'D', 'I', 'O', 'R', 'P', 'A', 'C', 'K'};
-inline constexpr std::uint16_t kVersionMajor = 2;  // bumped on any incompatible change
+// The version rule (docs/pack-format.md, "Versions"): a change an older reader of the same
+// major version can safely ignore -- a new section kind, or fields appended at the end of a
+// record -- bumps the minor version; anything else (a field moved, removed or re-meant, a new
+// enumeration value a reader must understand to draw correctly) bumps the major version. A
+// reader accepts a record size at least as large as the one it knows and ignores the tail, and
+// refuses a major version other than its own with a message saying to recompile the pack.
+inline constexpr std::uint16_t kVersionMajor = 3;  // bumped on any incompatible change
 inline constexpr std::uint16_t kVersionMinor = 0;  // bumped on additions old readers may ignore
 inline constexpr std::uint32_t kSectionAlignment = 16;
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -51,9 +57,22 @@ enum class SectionKind : std::uint32_t {
   Entities = fourcc('E', 'N', 'T', 'S'),   // EntityRecord[]
   Animators = fourcc('A', 'N', 'I', 'M'),  // AnimatorRecord[]
   Keyframes = fourcc('K', 'E', 'Y', 'S'),  // KeyframeRecord[]
-  Vertices = fourcc('V', 'T', 'X', 'S'),   // blob: Vertex[] of all meshes
+  Vertices = fourcc('V', 'T', 'X', 'S'),   // blob: the data of every StreamRecord
   Indices = fourcc('I', 'D', 'X', 'S'),    // blob: uint32 indices of all meshes
   TexelData = fourcc('T', 'E', 'X', 'D'),  // blob: RGBA8 texels of all textures
+  // Version 3: vertex streams and what posing needs.
+  Streams = fourcc('S', 'T', 'R', 'M'),    // StreamRecord[]
+  Morphs = fourcc('M', 'R', 'P', 'H'),     // MorphTargetRecord[]
+  Frames = fourcc('F', 'R', 'M', 'S'),     // VertexFrameRecord[]
+  Nodes = fourcc('N', 'O', 'D', 'E'),      // NodeRecord[]
+  Skins = fourcc('S', 'K', 'I', 'N'),      // SkinRecord[]
+  Joints = fourcc('J', 'N', 'T', 'S'),     // JointRecord[]
+  Clips = fourcc('C', 'L', 'I', 'P'),      // ClipRecord[]
+  Channels = fourcc('C', 'H', 'A', 'N'),   // ChannelRecord[]
+  Samplers = fourcc('S', 'M', 'P', 'L'),   // SamplerRecord[]
+  Tags = fourcc('T', 'A', 'G', 'S'),       // TagRecord[]
+  AnimData = fourcc('A', 'N', 'M', 'D'),   // blob: float32 sampler keys, tag frames, node weights
+  Expressions = fourcc('E', 'X', 'P', 'R'),  // blob: expression bytecode (pack/expression.h)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -99,14 +118,83 @@ enum class Shading : std::uint32_t {
   Unlit = 4,  // diffuse (times its texture) plus emissive; no lights, no ambient
 };
 inline constexpr std::uint32_t kShadingCount = 5;
+inline constexpr std::uint32_t kSkyKindCount = 3;
+inline constexpr std::uint32_t kLightKindCount = 2;
 enum class ColorSpace : std::uint32_t { Linear = 0, Srgb = 1 };
+inline constexpr std::uint32_t kColorSpaceCount = 2;
 enum class Wrap : std::uint32_t { Repeat = 0, ClampToEdge = 1, MirroredRepeat = 2 };
+inline constexpr std::uint32_t kWrapCount = 3;
 enum class Filter : std::uint32_t { Nearest = 0, Linear = 1 };
+inline constexpr std::uint32_t kFilterCount = 2;
 enum class TextureKind : std::uint32_t { Texture2D = 0, Cube = 1 };
-enum class AnimatorKind : std::uint32_t { Oscillate = 0, Spin = 1, Path = 2 };
+inline constexpr std::uint32_t kTextureKindCount = 2;
+enum class AnimatorKind : std::uint32_t { Oscillate = 0, Spin = 1, Path = 2, Expression = 3, Ballistic = 4 };
+inline constexpr std::uint32_t kAnimatorKindCount = 5;
 enum class Channel : std::uint32_t { Translate = 0, Rotate = 1, Scale = 2 };
+inline constexpr std::uint32_t kChannelCount = 3;
+// How a path or a clip repeats: Loop wraps, Once holds the last value, PingPong runs back and forth.
 enum class PathMode : std::uint32_t { Loop = 0, Once = 1, PingPong = 2 };
+inline constexpr std::uint32_t kPathModeCount = 3;
 enum class RotationMode : std::uint32_t { EulerXYZ = 0, Quaternion = 1 };
+inline constexpr std::uint32_t kRotationModeCount = 2;
+// A path animator's translation track between two keys.
+enum class PathInterpolation : std::uint32_t { Linear = 0, Step = 1, CatmullRom = 2, Bezier = 3 };
+inline constexpr std::uint32_t kPathInterpolationCount = 4;
+// Easing of the segment that starts at a key: the segment fraction u in [0, 1] is remapped
+// before interpolating. EaseIn u^2, EaseOut 1-(1-u)^2, EaseInOut smoothstep 3u^2-2u^3.
+enum class Easing : std::uint32_t { Linear = 0, EaseIn = 1, EaseOut = 2, EaseInOut = 3 };
+inline constexpr std::uint32_t kEasingCount = 4;
+enum class Orient : std::uint32_t { None = 0, AlongPath = 1 };
+inline constexpr std::uint32_t kOrientCount = 2;
+
+// What a vertex stream holds. Position, Normal and Tangent of morph targets and vertex frames
+// are the same semantics: a morph target's are deltas, a frame's are absolute.
+enum class StreamSemantic : std::uint32_t {
+  Position = 0,  // Float32 x3, model space
+  Normal = 1,    // Float32 x3, unit length
+  Tangent = 2,   // Float32 x4: xyz unit, w = +-1 handedness (a morph delta has w = 0)
+  TexCoord = 3,  // Float32 x2, (0, 0) top-left of the image, as in glTF; set 0 or 1
+  Color = 4,     // Float32 x4 or Unorm8/Unorm16 x4, linear RGBA, multiplies the diffuse colour
+  Joints = 5,    // Uint8/Uint16 x4: indices into the part's skin's joints
+  Weights = 6,   // Float32 x4 or Unorm8/Unorm16 x4: sum to 1 (checked within 1e-3 for Float32)
+};
+inline constexpr std::uint32_t kStreamSemanticCount = 7;
+enum class ComponentType : std::uint32_t { Float32 = 0, Unorm8 = 1, Unorm16 = 2, Uint8 = 3, Uint16 = 4 };
+inline constexpr std::uint32_t kComponentTypeCount = 5;
+constexpr std::uint32_t component_size(ComponentType t) {
+  switch (t) {
+    case ComponentType::Float32: return 4;
+    case ComponentType::Unorm8: case ComponentType::Uint8: return 1;
+    case ComponentType::Unorm16: case ComponentType::Uint16: return 2;
+  }
+  return 0;
+}
+
+// What an animation channel drives.
+enum class ChannelPath : std::uint32_t {
+  Translation = 0,  // node translation, 3 components
+  Rotation = 1,     // node rotation, unit quaternion xyzw, 4 components (slerp for Linear)
+  Scale = 2,        // node scale, 3 components
+  Weights = 3,      // the morph weights of the node's parts, one component per morph target
+  VertexFrame = 4,  // the model's vertex frame, 1 component holding a frame index; Linear
+                    // blends the vertices of the two key frames with the segment fraction
+};
+inline constexpr std::uint32_t kChannelPathCount = 5;
+enum class Interpolation : std::uint32_t { Step = 0, Linear = 1, CubicSpline = 2 };
+inline constexpr std::uint32_t kInterpolationCount = 3;
+// What an entity is attached to on its parent entity (EntityRecord::attach_kind).
+enum class AttachKind : std::uint32_t {
+  None = 0,  // plain parenting: the parent's world matrix
+  Tag = 1,   // attach_index is a TagRecord of the parent's model: follows its per-frame transform
+  Node = 2,  // attach_index is a NodeRecord (a glTF joint or node) of the parent's model
+};
+inline constexpr std::uint32_t kAttachKindCount = 3;
+// The most joints one skin may have; the compiler refuses more (never clips a skin).
+inline constexpr std::uint32_t kMaxSkinJoints = 256;
+// The most morph targets a mesh may carry; at most kMaxActiveMorphTargets non-zero weights
+// are applied per primitive per frame (the largest ones).
+inline constexpr std::uint32_t kMaxMorphTargets = 64;
+inline constexpr std::uint32_t kMaxActiveMorphTargets = 8;
 
 // ---------------------------------------------------------------------------------------------
 // Records
@@ -201,37 +289,159 @@ constexpr MaterialRecord default_material() {
   return m;
 }
 
+// The compiler's in-memory interleaved form of a mesh's three base streams (Position, Normal,
+// TexCoord set 0). Not a record: the writer never stores it; meshes are stored as streams.
 struct Vertex {
   std::array<float, 3> position;
   std::array<float, 3> normal;  // unit length
   std::array<float, 2> uv;      // (0, 0) top-left of the image, as in glTF
 };
 
+// One array of per-vertex values: vertex_count elements of `components` values of `format`,
+// tightly packed, at `offset` in the Vertices blob. Owned by a mesh, a morph target or a frame,
+// which gives the vertex count.
+struct StreamRecord {
+  std::uint32_t semantic;    // StreamSemantic
+  std::uint32_t set;         // TexCoord: 0 or 1; Color, Joints, Weights: 0; others 0
+  std::uint32_t format;      // ComponentType, as the semantic allows
+  std::uint32_t components;  // as the semantic requires (see StreamSemantic)
+  std::uint64_t offset;      // bytes into Vertices, a multiple of kSectionAlignment
+  std::uint64_t size;        // == vertex_count * components * component_size(format)
+};
+
 struct MeshRecord {
-  std::uint64_t vertex_offset;   // bytes into Vertices, a multiple of kSectionAlignment
   std::uint32_t vertex_count;
   std::uint32_t index_count;     // a multiple of 3: triangle list
   std::uint64_t index_offset;    // bytes into Indices, a multiple of kSectionAlignment
-  std::array<float, 3> bounds_min;
-  std::uint32_t pad0;
+  // Streams [first_stream, first_stream + stream_count): at most one per (semantic, set);
+  // Position and Normal always, the others only when the mesh has them. Joints and Weights
+  // come together or not at all.
+  std::uint32_t first_stream;
+  std::uint32_t stream_count;
+  std::uint32_t first_morph;     // Morphs [first_morph, first_morph + morph_count)
+  std::uint32_t morph_count;     // <= kMaxMorphTargets
+  std::uint32_t first_frame;     // Frames [first_frame, first_frame + frame_count); 0 = rigid
+  std::uint32_t frame_count;
+  std::array<float, 3> bounds_min;  // of the base positions (and of every frame, when it has frames)
   std::array<float, 3> bounds_max;
-  std::uint32_t pad1;
+};
+
+// A glTF morph target: deltas added to the mesh's base streams, weighted.
+struct MorphTargetRecord {
+  StringRef name;
+  std::uint32_t first_stream;  // Position, Normal and/or Tangent deltas, Float32, same vertex count
+  std::uint32_t stream_count;  // 1..3, at most one per semantic
+  float default_weight;        // the mesh's `weights` (0 when it has none)
+  std::uint32_t pad0;
+};
+
+// One pose of a vertex-animated mesh (MD2, MD3): absolute positions and normals. The mesh's
+// own Position and Normal streams hold frame 0.
+struct VertexFrameRecord {
+  StringRef name;              // e.g. "run3"
+  std::uint32_t first_stream;  // exactly a Position and a Normal stream, Float32 x3
+  std::uint32_t stream_count;  // 2
+  std::array<float, 3> bounds_min;
+  std::array<float, 3> bounds_max;
 };
 
 struct ModelRecord {
   StringRef name;
   std::uint32_t first_part;  // Parts [first_part, first_part + part_count)
   std::uint32_t part_count;
-  std::array<float, 3> bounds_min;  // of all parts, in model space
+  std::array<float, 3> bounds_min;  // of all parts in the bind pose, in model space
   std::uint32_t pad0;
   std::array<float, 3> bounds_max;
   std::uint32_t pad1;
+  // Version 3. Ranges a model owns; records never refer outside their model's ranges.
+  std::uint32_t first_node;  // Nodes: the model's own hierarchy, kept when anything animates it
+  std::uint32_t node_count;
+  std::uint32_t first_skin;  // Skins
+  std::uint32_t skin_count;
+  std::uint32_t first_clip;  // Clips, in file order; the first is what a model compiled alone plays
+  std::uint32_t clip_count;
+  std::uint32_t first_tag;   // Tags (MD3 attachment points)
+  std::uint32_t tag_count;
 };
 
 struct PartRecord {
   std::uint32_t mesh;      // index into Meshes
   std::uint32_t material;  // the model's own material, or kNone for the default material
-  std::array<float, 16> transform;  // model-from-part, column-major
+  // Model-from-part, column-major. When `node` is set, the part is at node_model * transform,
+  // node_model being the posed node's model-space matrix.
+  std::array<float, 16> transform;
+  // Version 3.
+  std::uint32_t node;  // index into Nodes (in the model's range), or kNone: fixed at `transform`
+  // Index into Skins (in the model's range), or kNone. A skinned part is placed by its joints
+  // only: model-space position = sum_i w_i * joint_model_i * inverse_bind_i * p, and `node`
+  // and `transform` are ignored, as glTF says. Its mesh has Joints and Weights streams, every
+  // joint index below the skin's joint_count.
+  std::uint32_t skin;
+};
+
+// A node of a model's own hierarchy (glTF nodes; empty for formats without one). Its local
+// matrix is T * R * S of the fields below unless a clip animates them.
+struct NodeRecord {
+  StringRef name;              // as in the source file ("" when it had none)
+  std::uint32_t parent;        // index into Nodes, before this one and in the same model, or kNone
+  std::uint32_t weight_count;  // the node's own default morph weights, 0 = its meshes' defaults
+  std::array<float, 3> translate;
+  std::array<float, 4> rotation;  // unit quaternion (x, y, z, w)
+  std::array<float, 3> scale;
+  std::uint32_t weights_offset;   // float index into AnimData of weight_count floats
+  std::uint32_t pad0;
+};
+
+struct SkinRecord {
+  StringRef name;
+  std::uint32_t first_joint;  // Joints [first_joint, first_joint + joint_count)
+  std::uint32_t joint_count;  // 1..kMaxSkinJoints
+  std::uint32_t skeleton;     // index into Nodes (the common root), or kNone
+  std::uint32_t pad0;
+};
+
+struct JointRecord {
+  std::uint32_t node;  // index into Nodes, in the skin's model
+  std::uint32_t pad0;
+  std::array<float, 16> inverse_bind;  // column-major, joint-from-model in the bind pose
+};
+
+// A named animation of a model: channels driving its nodes (glTF) or its vertex frames (MD2,
+// MD3). Sampled at clip time c in [0, duration]; how scene time maps to c is the entity's
+// playback (EntityRecord::clip_*).
+struct ClipRecord {
+  StringRef name;
+  float duration;              // seconds, >= 0: the largest key time of its samplers
+  std::uint32_t first_channel; // Channels [first_channel, first_channel + channel_count)
+  std::uint32_t channel_count;
+  float frame_rate;            // vertex-frame clips: frames per second they were built at; else 0
+};
+
+struct ChannelRecord {
+  std::uint32_t sampler;  // index into Samplers
+  std::uint32_t node;     // index into Nodes of the clip's model; kNone for VertexFrame
+  std::uint32_t path;     // ChannelPath
+  std::uint32_t pad0;
+};
+
+// Keys of one channel in AnimData: key_count strictly increasing times (>= 0) at
+// input_offset, then key_count * components output values at output_offset (three times as
+// many for CubicSpline: in-tangent, value, out-tangent per key, as glTF stores them).
+struct SamplerRecord {
+  std::uint32_t interpolation;  // Interpolation
+  std::uint32_t key_count;      // >= 1
+  std::uint32_t input_offset;   // float index into AnimData
+  std::uint32_t output_offset;  // float index into AnimData
+  std::uint32_t components;     // 3 (Translation, Scale), 4 (Rotation), 1 (VertexFrame), targets (Weights)
+  std::uint32_t pad0;
+};
+
+// An attachment point of a vertex-animated model (MD3 tag): one transform per vertex frame of
+// the model, frame_count * 12 floats at data_offset: origin xyz, then the x, y and z axes.
+struct TagRecord {
+  StringRef name;               // e.g. "tag_weapon"
+  std::uint32_t data_offset;    // float index into AnimData
+  std::uint32_t frame_count;    // the model's vertex frame count
 };
 
 struct EntityRecord {
@@ -247,6 +457,25 @@ struct EntityRecord {
   std::array<float, 4> rotation;  // unit quaternion (x, y, z, w), equal to the euler angles when those rule
   std::array<float, 3> scale;
   std::uint32_t pad0;
+  // Version 3: clip playback. Clip time c at scene time t >= clip_start: u = (t - clip_start) *
+  // clip_speed, then Loop wraps u into [0, duration) (floored, so negative u wraps too), Once
+  // clamps it to [0, duration], PingPong reflects it into [0, duration]. Before clip_start,
+  // c = 0. A clip of duration 0 is always at c = 0.
+  std::uint32_t clip;        // index into Clips of the entity's model, or kNone: bind pose
+  float clip_speed;          // any finite value; negative plays backwards
+  std::uint32_t clip_mode;   // PathMode
+  float clip_start;          // scene seconds
+  // Cross-fade: from fade_start for fade_duration seconds the pose is the mix of `clip` and
+  // `fade_clip` (its own playback starting at fade_start), then `fade_clip` alone.
+  std::uint32_t fade_clip;   // index into Clips of the entity's model, or kNone: no fade
+  float fade_start;          // scene seconds
+  float fade_duration;       // seconds, >= 0
+  float fade_speed;
+  std::uint32_t fade_mode;   // PathMode
+  // Attachment to `parent` (which must then be set): world = parent_world * attach * local.
+  std::uint32_t attach_kind;   // AttachKind
+  std::uint32_t attach_index;  // a TagRecord or NodeRecord of the parent's model, as attach_kind says
+  std::uint32_t pad1;
 };
 
 struct AnimatorRecord {
@@ -266,11 +495,40 @@ struct AnimatorRecord {
   // Path: one keyframe track per channel, Keyframes [first, first + count); count 0 = none.
   std::array<std::uint32_t, 3> track_first;  // indexed by Channel
   std::array<std::uint32_t, 3> track_count;
+  // Version 3.
+  // Path: how translation moves between keys, and whether the entity turns to face along it
+  // (its -z towards the direction of travel, y up), replacing the rotation.
+  std::uint32_t interpolation;  // PathInterpolation
+  std::uint32_t orient;         // Orient
+  // Expression: value = f(t) replaces `component` of `channel` (Rotate: Euler degrees), the
+  // bytecode being Expressions [expression_offset, expression_offset + expression_size).
+  // A non-finite value leaves the component as the animators before it left it.
+  std::uint32_t expression_offset;
+  std::uint32_t expression_size;
+  // Ballistic: translate(t) = translate0 + v0 (t - start) + a (t - start)^2 / 2 from `start`
+  // seconds, translate0 being the translation before this animator. With a ground (ground != 0)
+  // the entity bounces off the plane y = ground_height, its speed along y times restitution
+  // each time, in closed form per bounce; after max_bounces, or once a bounce would last less
+  // than 1 ms, it rests on the ground.
+  std::array<float, 3> velocity;
+  float start;
+  std::array<float, 3> acceleration;
+  std::uint32_t ground;
+  float ground_height;
+  float restitution;            // [0, 1]
+  std::uint32_t max_bounces;
+  std::uint32_t pad0;
 };
 
 struct KeyframeRecord {
   float time;                  // seconds, strictly increasing within a track
   std::array<float, 4> value;  // Translate/Scale: xyz, w = 0; Rotate: unit quaternion xyzw
+  // Version 3.
+  std::uint32_t easing;        // Easing of the segment from this key to the next
+  // Bezier translation: control points value + handle_out of this key and next value +
+  // handle_in of the next key (zero handles make the segment a straight line).
+  std::array<float, 3> handle_in;
+  std::array<float, 3> handle_out;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -328,19 +586,68 @@ template <class F> constexpr void visit_fields(MaterialRecord& r, F&& f) {
 template <class F> constexpr void visit_fields(Vertex& r, F&& f) {
   f(r.position, "position"); f(r.normal, "normal"); f(r.uv, "uv");
 }
+template <class F> constexpr void visit_fields(StreamRecord& r, F&& f) {
+  f(r.semantic, "semantic"); f(r.set, "set"); f(r.format, "format"); f(r.components, "components");
+  f(r.offset, "offset"); f(r.size, "size");
+}
 template <class F> constexpr void visit_fields(MeshRecord& r, F&& f) {
-  f(r.vertex_offset, "vertex_offset"); f(r.vertex_count, "vertex_count");
-  f(r.index_count, "index_count"); f(r.index_offset, "index_offset");
-  f(r.bounds_min, "bounds_min"); f(r.pad0, "pad0"); f(r.bounds_max, "bounds_max");
-  f(r.pad1, "pad1");
+  f(r.vertex_count, "vertex_count"); f(r.index_count, "index_count");
+  f(r.index_offset, "index_offset"); f(r.first_stream, "first_stream");
+  f(r.stream_count, "stream_count"); f(r.first_morph, "first_morph"); f(r.morph_count, "morph_count");
+  f(r.first_frame, "first_frame"); f(r.frame_count, "frame_count");
+  f(r.bounds_min, "bounds_min"); f(r.bounds_max, "bounds_max");
+}
+template <class F> constexpr void visit_fields(MorphTargetRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length");
+  f(r.first_stream, "first_stream"); f(r.stream_count, "stream_count");
+  f(r.default_weight, "default_weight"); f(r.pad0, "pad0");
+}
+template <class F> constexpr void visit_fields(VertexFrameRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length");
+  f(r.first_stream, "first_stream"); f(r.stream_count, "stream_count");
+  f(r.bounds_min, "bounds_min"); f(r.bounds_max, "bounds_max");
 }
 template <class F> constexpr void visit_fields(ModelRecord& r, F&& f) {
   f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.first_part, "first_part");
   f(r.part_count, "part_count"); f(r.bounds_min, "bounds_min"); f(r.pad0, "pad0");
   f(r.bounds_max, "bounds_max"); f(r.pad1, "pad1");
+  f(r.first_node, "first_node"); f(r.node_count, "node_count"); f(r.first_skin, "first_skin");
+  f(r.skin_count, "skin_count"); f(r.first_clip, "first_clip"); f(r.clip_count, "clip_count");
+  f(r.first_tag, "first_tag"); f(r.tag_count, "tag_count");
 }
 template <class F> constexpr void visit_fields(PartRecord& r, F&& f) {
-  f(r.mesh, "mesh"); f(r.material, "material"); f(r.transform, "transform");
+  f(r.mesh, "mesh"); f(r.material, "material"); f(r.transform, "transform"); f(r.node, "node");
+  f(r.skin, "skin");
+}
+template <class F> constexpr void visit_fields(NodeRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.parent, "parent");
+  f(r.weight_count, "weight_count"); f(r.translate, "translate"); f(r.rotation, "rotation");
+  f(r.scale, "scale"); f(r.weights_offset, "weights_offset"); f(r.pad0, "pad0");
+}
+template <class F> constexpr void visit_fields(SkinRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length");
+  f(r.first_joint, "first_joint"); f(r.joint_count, "joint_count"); f(r.skeleton, "skeleton");
+  f(r.pad0, "pad0");
+}
+template <class F> constexpr void visit_fields(JointRecord& r, F&& f) {
+  f(r.node, "node"); f(r.pad0, "pad0"); f(r.inverse_bind, "inverse_bind");
+}
+template <class F> constexpr void visit_fields(ClipRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.duration, "duration");
+  f(r.first_channel, "first_channel"); f(r.channel_count, "channel_count");
+  f(r.frame_rate, "frame_rate");
+}
+template <class F> constexpr void visit_fields(ChannelRecord& r, F&& f) {
+  f(r.sampler, "sampler"); f(r.node, "node"); f(r.path, "path"); f(r.pad0, "pad0");
+}
+template <class F> constexpr void visit_fields(SamplerRecord& r, F&& f) {
+  f(r.interpolation, "interpolation"); f(r.key_count, "key_count");
+  f(r.input_offset, "input_offset"); f(r.output_offset, "output_offset");
+  f(r.components, "components"); f(r.pad0, "pad0");
+}
+template <class F> constexpr void visit_fields(TagRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length");
+  f(r.data_offset, "data_offset"); f(r.frame_count, "frame_count");
 }
 template <class F> constexpr void visit_fields(EntityRecord& r, F&& f) {
   f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.parent, "parent");
@@ -348,16 +655,25 @@ template <class F> constexpr void visit_fields(EntityRecord& r, F&& f) {
   f(r.translate, "translate"); f(r.first_animator, "first_animator");
   f(r.euler_degrees, "euler_degrees"); f(r.animator_count, "animator_count");
   f(r.rotation, "rotation"); f(r.scale, "scale"); f(r.pad0, "pad0");
+  f(r.clip, "clip"); f(r.clip_speed, "clip_speed"); f(r.clip_mode, "clip_mode");
+  f(r.clip_start, "clip_start"); f(r.fade_clip, "fade_clip"); f(r.fade_start, "fade_start");
+  f(r.fade_duration, "fade_duration"); f(r.fade_speed, "fade_speed"); f(r.fade_mode, "fade_mode");
+  f(r.attach_kind, "attach_kind"); f(r.attach_index, "attach_index"); f(r.pad1, "pad1");
 }
 template <class F> constexpr void visit_fields(AnimatorRecord& r, F&& f) {
   f(r.kind, "kind"); f(r.channel, "channel"); f(r.component, "component");
   f(r.path_mode, "path_mode"); f(r.amplitude, "amplitude"); f(r.frequency, "frequency");
   f(r.phase_radians, "phase_radians"); f(r.offset, "offset"); f(r.axis, "axis");
   f(r.degrees_per_second, "degrees_per_second"); f(r.track_first, "track_first");
-  f(r.track_count, "track_count");
+  f(r.track_count, "track_count"); f(r.interpolation, "interpolation"); f(r.orient, "orient");
+  f(r.expression_offset, "expression_offset"); f(r.expression_size, "expression_size");
+  f(r.velocity, "velocity"); f(r.start, "start"); f(r.acceleration, "acceleration");
+  f(r.ground, "ground"); f(r.ground_height, "ground_height"); f(r.restitution, "restitution");
+  f(r.max_bounces, "max_bounces"); f(r.pad0, "pad0");
 }
 template <class F> constexpr void visit_fields(KeyframeRecord& r, F&& f) {
-  f(r.time, "time"); f(r.value, "value");
+  f(r.time, "time"); f(r.value, "value"); f(r.easing, "easing"); f(r.handle_in, "handle_in");
+  f(r.handle_out, "handle_out");
 }
 
 // Which section holds which record type.
@@ -373,6 +689,16 @@ template <> struct SectionOf<PartRecord> { static constexpr SectionKind kind = S
 template <> struct SectionOf<EntityRecord> { static constexpr SectionKind kind = SectionKind::Entities; };
 template <> struct SectionOf<AnimatorRecord> { static constexpr SectionKind kind = SectionKind::Animators; };
 template <> struct SectionOf<KeyframeRecord> { static constexpr SectionKind kind = SectionKind::Keyframes; };
+template <> struct SectionOf<StreamRecord> { static constexpr SectionKind kind = SectionKind::Streams; };
+template <> struct SectionOf<MorphTargetRecord> { static constexpr SectionKind kind = SectionKind::Morphs; };
+template <> struct SectionOf<VertexFrameRecord> { static constexpr SectionKind kind = SectionKind::Frames; };
+template <> struct SectionOf<NodeRecord> { static constexpr SectionKind kind = SectionKind::Nodes; };
+template <> struct SectionOf<SkinRecord> { static constexpr SectionKind kind = SectionKind::Skins; };
+template <> struct SectionOf<JointRecord> { static constexpr SectionKind kind = SectionKind::Joints; };
+template <> struct SectionOf<ClipRecord> { static constexpr SectionKind kind = SectionKind::Clips; };
+template <> struct SectionOf<ChannelRecord> { static constexpr SectionKind kind = SectionKind::Channels; };
+template <> struct SectionOf<SamplerRecord> { static constexpr SectionKind kind = SectionKind::Samplers; };
+template <> struct SectionOf<TagRecord> { static constexpr SectionKind kind = SectionKind::Tags; };
 
 // Bytes a field or record takes on disk, summed over its field list: what a section's
 // record_size holds. Independent of the struct layout the compiler chose.
@@ -432,12 +758,22 @@ DIORAMA_PACK_SIZE(LightRecord, 80);
 DIORAMA_PACK_SIZE(TextureRecord, 64);
 DIORAMA_PACK_SIZE(MaterialRecord, 88);
 DIORAMA_PACK_SIZE(Vertex, 32);
-DIORAMA_PACK_SIZE(MeshRecord, 56);
-DIORAMA_PACK_SIZE(ModelRecord, 48);
-DIORAMA_PACK_SIZE(PartRecord, 72);
-DIORAMA_PACK_SIZE(EntityRecord, 88);
-DIORAMA_PACK_SIZE(AnimatorRecord, 72);
-DIORAMA_PACK_SIZE(KeyframeRecord, 20);
+DIORAMA_PACK_SIZE(StreamRecord, 32);
+DIORAMA_PACK_SIZE(MeshRecord, 64);
+DIORAMA_PACK_SIZE(MorphTargetRecord, 24);
+DIORAMA_PACK_SIZE(VertexFrameRecord, 40);
+DIORAMA_PACK_SIZE(ModelRecord, 80);
+DIORAMA_PACK_SIZE(PartRecord, 80);
+DIORAMA_PACK_SIZE(NodeRecord, 64);
+DIORAMA_PACK_SIZE(SkinRecord, 24);
+DIORAMA_PACK_SIZE(JointRecord, 72);
+DIORAMA_PACK_SIZE(ClipRecord, 24);
+DIORAMA_PACK_SIZE(ChannelRecord, 16);
+DIORAMA_PACK_SIZE(SamplerRecord, 24);
+DIORAMA_PACK_SIZE(TagRecord, 16);
+DIORAMA_PACK_SIZE(EntityRecord, 136);
+DIORAMA_PACK_SIZE(AnimatorRecord, 136);
+DIORAMA_PACK_SIZE(KeyframeRecord, 48);
 #undef DIORAMA_PACK_SIZE
 
 // A field missing from a visit_fields list would silently vanish from the file; agreement with
@@ -459,13 +795,24 @@ DIORAMA_PACK_VISITS_ALL(PartRecord);
 DIORAMA_PACK_VISITS_ALL(EntityRecord);
 DIORAMA_PACK_VISITS_ALL(AnimatorRecord);
 DIORAMA_PACK_VISITS_ALL(KeyframeRecord);
+DIORAMA_PACK_VISITS_ALL(StreamRecord);
+DIORAMA_PACK_VISITS_ALL(MorphTargetRecord);
+DIORAMA_PACK_VISITS_ALL(VertexFrameRecord);
+DIORAMA_PACK_VISITS_ALL(NodeRecord);
+DIORAMA_PACK_VISITS_ALL(SkinRecord);
+DIORAMA_PACK_VISITS_ALL(JointRecord);
+DIORAMA_PACK_VISITS_ALL(ClipRecord);
+DIORAMA_PACK_VISITS_ALL(ChannelRecord);
+DIORAMA_PACK_VISITS_ALL(SamplerRecord);
+DIORAMA_PACK_VISITS_ALL(TagRecord);
 #undef DIORAMA_PACK_VISITS_ALL
 
 static_assert(offsetof(Header, checksum) == 24);
 static_assert(offsetof(Header, section_table_offset) == 36);
 static_assert(offsetof(SectionEntry, offset) == 8);
 static_assert(offsetof(TextureRecord, data_offset) == 48);
-static_assert(offsetof(MeshRecord, index_offset) == 16);
+static_assert(offsetof(MeshRecord, index_offset) == 8);
+static_assert(offsetof(StreamRecord, offset) == 16);
 static_assert(offsetof(EntityRecord, rotation) == 56);
 static_assert(offsetof(AnimatorRecord, track_first) == 48);
 static_assert(offsetof(Vertex, uv) == 24);
