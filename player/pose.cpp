@@ -1,4 +1,4 @@
-// Posing entities: the scene clock, the three animators and parent chains.
+// Posing entities: the scene clock, the animators and parent chains.
 #include "player/pose.h"
 
 #include <algorithm>
@@ -8,6 +8,9 @@
 #include <span>
 
 #include <glm/gtc/matrix_transform.hpp>
+
+#include "player/animator_math.h"
+#include "player/entity_motion.h"
 // extractEulerAngleZYX lives in GLM's "experimental" extensions; it has been stable for years
 // and saves hand-writing a gimbal-safe decomposition.
 #define GLM_ENABLE_EXPERIMENTAL
@@ -15,6 +18,7 @@
 #undef GLM_ENABLE_EXPERIMENTAL
 
 namespace diorama::play {
+namespace motion {
 namespace {
 
 using pack::AnimatorKind;
@@ -22,15 +26,6 @@ using pack::AnimatorRecord;
 using pack::Channel;
 using pack::KeyframeRecord;
 using pack::PathMode;
-
-// The transform while the animators run, in double. `euler` is the Euler triple in degrees
-// that rotate oscillators edit, present while it equals `rotation` (see pose.h).
-struct State {
-  glm::dvec3 translate{0.0};
-  glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
-  glm::dvec3 scale{1.0};
-  std::optional<glm::dvec3> euler;
-};
 
 glm::dvec3 dvec3(const std::array<float, 3>& v) { return {v[0], v[1], v[2]}; }
 
@@ -61,10 +56,10 @@ double oscillation(const AnimatorRecord& a, double t) {
          double(a.offset);
 }
 
-void oscillate(const AnimatorRecord& a, double t, State& s) {
+// Replaces component `a.component` of `a.channel` with `value` (Rotate: an Euler angle).
+void set_component(const AnimatorRecord& a, double value, State& s) {
   const std::uint32_t c = a.component;
   if (c > 2) return;  // never in a verified pack
-  const double value = oscillation(a, t);
   switch (static_cast<Channel>(a.channel)) {
     case Channel::Translate: s.translate[c] = value; break;
     case Channel::Scale: s.scale[c] = value; break;
@@ -78,6 +73,13 @@ void oscillate(const AnimatorRecord& a, double t, State& s) {
   }
 }
 
+void oscillate(const AnimatorRecord& a, double t, State& s) { set_component(a, oscillation(a, t), s); }
+
+// The non-finite rule (animator_math.h): no value, no change.
+void expression(const pack::PackView& pack, const AnimatorRecord& a, double t, State& s) {
+  if (const std::optional<double> value = expression_value(a, pack.expression_data, t)) set_component(a, *value, s);
+}
+
 void spin(const AnimatorRecord& a, double t, State& s) {
   const glm::dvec3 axis = dvec3(a.axis);
   const double length = glm::length(axis);
@@ -87,7 +89,7 @@ void spin(const AnimatorRecord& a, double t, State& s) {
 }
 
 // Local time of a track with key times t0 < tn at scene time t (docs/scene-format.md, "path").
-double track_time(PathMode mode, double t0, double tn, double t) {
+double local_track_time(PathMode mode, double t0, double tn, double t) {
   const double span = tn - t0;
   switch (mode) {
     case PathMode::Once: return std::clamp(t, t0, tn);
@@ -106,7 +108,7 @@ template <class Value, class Blend>
 Value track_value(std::span<const KeyframeRecord> keys, PathMode mode, double t,
                   Value (*value)(const KeyframeRecord&), Blend blend) {
   if (keys.size() == 1) return value(keys.front());
-  const double u = track_time(mode, keys.front().time, keys.back().time, t);
+  const double u = local_track_time(mode, keys.front().time, keys.back().time, t);
   // First key after u; a NaN u compares false everywhere and lands on the last key.
   const auto next = std::upper_bound(keys.begin(), keys.end(), u,
                                      [](double time, const KeyframeRecord& k) { return time < double(k.time); });
@@ -134,8 +136,20 @@ void path(const pack::PackView& pack, const AnimatorRecord& a, double t, State& 
   const auto lerp = [](const glm::dvec3& x, const glm::dvec3& y, double f) {
     return glm::dvec3(std::lerp(x.x, y.x, f), std::lerp(x.y, y.y, f), std::lerp(x.z, y.z, f));
   };
-  if (const auto keys = track(Channel::Translate); !keys.empty()) {
-    s.translate = track_value(keys, mode, t, key_vector, lerp);
+  const auto interpolation = static_cast<pack::PathInterpolation>(a.interpolation);
+  const auto translate_keys = track(Channel::Translate);
+  if (!translate_keys.empty()) {
+    // Linear keys without easing are what version 2 packs hold: they keep the code (and the
+    // bits) they always had. Everything else goes through animator_math.h.
+    const bool eased = std::any_of(translate_keys.begin(), translate_keys.end(), [](const KeyframeRecord& k) {
+      return static_cast<pack::Easing>(k.easing) != pack::Easing::Linear;
+    });
+    if (interpolation == pack::PathInterpolation::Linear && !eased) {
+      s.translate = track_value(translate_keys, mode, t, key_vector, lerp);
+    } else {
+      const TrackTime u = track_time(mode, translate_keys.front().time, translate_keys.back().time, t);
+      s.translate = path_translation(translate_keys, interpolation, u.u);
+    }
   }
   if (const auto keys = track(Channel::Scale); !keys.empty()) {
     s.scale = track_value(keys, mode, t, key_vector, lerp);
@@ -148,7 +162,16 @@ void path(const pack::PackView& pack, const AnimatorRecord& a, double t, State& 
     s.rotation = track_value(keys, mode, t, key_quaternion, slerp);
     s.euler.reset();
   }
+  if (static_cast<pack::Orient>(a.orient) == pack::Orient::AlongPath && !translate_keys.empty()) {
+    const TrackTime u = track_time(mode, translate_keys.front().time, translate_keys.back().time, t);
+    if (const auto q = path_orientation(translate_keys, interpolation, u.u, u.direction)) {
+      s.rotation = *q;
+      s.euler.reset();
+    }
+  }
 }
+
+}  // namespace
 
 State own_state(const pack::EntityRecord& e) {
   State s;
@@ -163,7 +186,21 @@ State own_state(const pack::EntityRecord& e) {
   return s;
 }
 
-}  // namespace
+void animate(const pack::PackView& pack, std::uint64_t first, std::uint64_t count, double t, State& s) {
+  const std::uint64_t end = std::min<std::uint64_t>(first + count, pack.animators.size());
+  for (std::uint64_t i = first; i < end; ++i) {
+    const AnimatorRecord& a = pack.animators[i];
+    switch (static_cast<AnimatorKind>(a.kind)) {
+      case AnimatorKind::Oscillate: oscillate(a, t, s); break;
+      case AnimatorKind::Spin: spin(a, t, s); break;
+      case AnimatorKind::Path: path(pack, a, t, s); break;
+      case AnimatorKind::Expression: expression(pack, a, t, s); break;
+      case AnimatorKind::Ballistic: s.translate = ballistic_translation(a, s.translate, t); break;
+    }
+  }
+}
+
+}  // namespace motion
 
 double frame_time(std::int64_t frame, double frame_rate) { return static_cast<double>(frame) / frame_rate; }
 
@@ -176,17 +213,8 @@ glm::dquat unit_quaternion(const std::array<float, 4>& xyzw) {
 EntityPose local_pose(const pack::PackView& pack, std::uint32_t entity, double t) {
   if (entity >= pack.entities.size()) return {};
   const pack::EntityRecord& e = pack.entities[entity];
-  State s = own_state(e);
-  const std::uint64_t first = e.first_animator;
-  const std::uint64_t end = std::min<std::uint64_t>(first + e.animator_count, pack.animators.size());
-  for (std::uint64_t i = first; i < end; ++i) {
-    const AnimatorRecord& a = pack.animators[i];
-    switch (static_cast<AnimatorKind>(a.kind)) {
-      case AnimatorKind::Oscillate: oscillate(a, t, s); break;
-      case AnimatorKind::Spin: spin(a, t, s); break;
-      case AnimatorKind::Path: path(pack, a, t, s); break;
-    }
-  }
+  motion::State s = motion::own_state(e);
+  motion::animate(pack, e.first_animator, e.animator_count, t, s);
   return {glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)};
 }
 
