@@ -1,7 +1,10 @@
-// The scene half of baking: cameras, lights, sky colours, entities and their animators.
+// The scene half of baking: cameras, lights, sky colours, entities and their animators, and
+// the names only an imported model can resolve (clips, tags, joints, a model's cameras).
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <string_view>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -96,6 +99,22 @@ pack::AnimatorRecord bake_animator(const AnimatorDesc& a, pack::PackContents& ou
   r.degrees_per_second = a.degrees_per_second;
   r.track_first = {pack::kNone, pack::kNone, pack::kNone};
   r.track_count = {0, 0, 0};
+  r.interpolation = static_cast<std::uint32_t>(a.interpolation);
+  r.orient = static_cast<std::uint32_t>(a.orient);
+  r.expression_offset = 0;
+  r.expression_size = 0;
+  r.velocity = arr(a.velocity);
+  r.start = a.start;
+  r.acceleration = arr(a.acceleration);
+  r.ground = a.ground_height ? 1u : 0u;
+  r.ground_height = a.ground_height.value_or(0.0f);
+  r.restitution = a.restitution;
+  r.max_bounces = static_cast<std::uint32_t>(std::max(a.max_bounces, 0));
+  if (a.kind == pack::AnimatorKind::Expression) {
+    r.expression_offset = static_cast<std::uint32_t>(out.expression_data.size());
+    r.expression_size = static_cast<std::uint32_t>(a.expression_code.size());
+    out.expression_data.insert(out.expression_data.end(), a.expression_code.begin(), a.expression_code.end());
+  }
   if (a.kind != pack::AnimatorKind::Path) return r;
 
   // One contiguous track per channel; keyframes that omit a channel simply do not add to it.
@@ -105,8 +124,11 @@ pack::AnimatorRecord bake_animator(const AnimatorDesc& a, pack::PackContents& ou
     for (const KeyframeDesc& k : a.keys) {
       pack::KeyframeRecord key{};
       key.time = k.time;
+      key.easing = static_cast<std::uint32_t>(k.easing);
       if (channel == 0 && k.translate) {
         key.value = {k.translate->x, k.translate->y, k.translate->z, 0.0f};
+        key.handle_in = arr(k.handle_in);
+        key.handle_out = arr(k.handle_out);
       } else if (channel == 2 && k.scale) {
         key.value = {k.scale->x, k.scale->y, k.scale->z, 0.0f};
       } else if (channel == 1 && k.rotate) {
@@ -130,6 +152,122 @@ pack::AnimatorRecord bake_animator(const AnimatorDesc& a, pack::PackContents& ou
   return r;
 }
 
+constexpr std::size_t kListedNames = 8;  // in "the clips are: ..." when nothing is close
+
+// The index of `name` among the names of records [first, first + count), each with a `name`.
+template <class R>
+std::optional<std::uint32_t> find_named(const std::vector<R>& records, std::uint32_t first, std::uint32_t count,
+                                        const pack::PackContents& out, std::string_view name,
+                                        std::vector<std::string>& names) {
+  names.clear();
+  for (std::uint32_t i = first; i < first + count && i < records.size(); ++i) {
+    const std::string_view n = std::string_view(out.strings).substr(records[i].name.offset, records[i].name.length);
+    if (n == name) return i;
+    names.emplace_back(n);
+  }
+  return std::nullopt;
+}
+
+// "(did you mean 'run'?)" or "; model 'hero' has the clips 'stand', 'run', ...", as the check
+// stage words its unknown names (`lead` is "model 'hero' has the clips").
+std::string suggest(std::string_view name, const std::vector<std::string>& known, const std::string& lead) {
+  const std::string guess = closest_match(name, known);
+  if (!guess.empty()) return " (did you mean '" + guess + "'?)";
+  std::string s = "; " + lead + " ";
+  for (std::size_t i = 0; i < known.size() && i < kListedNames; ++i) s += (i > 0 ? ", '" : "'") + known[i] + "'";
+  if (known.size() > kListedNames) s += ", ...";
+  return s;
+}
+
+// A clip of model `m` by name, or an E0104 at the name.
+std::uint32_t resolve_clip(const ClipPlayDesc& c, const EntityDesc& e, const ModelDesc& model,
+                           const pack::ModelRecord& m, const pack::PackContents& out, Diagnostics& diags) {
+  std::vector<std::string> names;
+  if (const auto i = find_named(out.clips, m.first_clip, m.clip_count, out, c.clip, names)) return *i;
+  const std::string who = "entity '" + e.name + "' plays clip '" + c.clip + "'";
+  if (names.empty()) {
+    diags.error(Code::UnknownReference, c.loc, who + ", but model '" + model.name + "' has no animation clips");
+  } else {
+    diags.error(Code::UnknownReference, c.loc,
+                who + ", which model '" + model.name + "' does not have" +
+                    suggest(c.clip, names, "model '" + model.name + "' has the clips"));
+  }
+  return pack::kNone;
+}
+
+// The tag or node an attachment follows, of the model of the entity attached to.
+std::uint32_t resolve_attach(const AttachDesc& a, const EntityDesc& e, const ModelDesc& model,
+                             const pack::ModelRecord& m, const pack::PackContents& out, Diagnostics& diags) {
+  const bool tag = a.kind == pack::AttachKind::Tag;
+  std::vector<std::string> names;
+  const std::optional<std::uint32_t> found =
+      tag ? find_named(out.tags, m.first_tag, m.tag_count, out, a.target, names)
+          : find_named(out.nodes, m.first_node, m.node_count, out, a.target, names);
+  if (found) return *found;
+  const std::string kind = tag ? "tag" : "joint";
+  const std::string who = "entity '" + e.name + "' attaches to " + kind + " '" + a.target + "' of entity '" + a.to + "'";
+  if (names.empty()) {
+    diags.error(Code::UnknownReference, a.target_loc,
+                who + ", but its model '" + model.name + "' has no " + (tag ? "tags" : "joints or nodes") +
+                    (tag ? " (tags come from MD3 files)" : ""));
+  } else {
+    diags.error(Code::UnknownReference, a.target_loc,
+                who + ", which its model '" + model.name + "' does not have" +
+                    suggest(a.target, names, "it has the " + std::string(tag ? "tags" : "joints and nodes")));
+  }
+  return pack::kNone;
+}
+
+// The entity's clip playback. A model compiled alone (scene.play_first_clip) plays its first
+// clip in a loop; an entity without `animation` otherwise stays in the bind pose.
+void play_clips(const SceneDesc& scene, const EntityDesc& e, std::size_t m, const pack::PackContents& out,
+                pack::EntityRecord& r, Diagnostics& diags) {
+  r.clip = pack::kNone;
+  r.clip_speed = 1.0f;
+  r.clip_mode = static_cast<std::uint32_t>(pack::PathMode::Loop);
+  r.clip_start = 0.0f;
+  r.fade_clip = pack::kNone;
+  r.fade_start = 0.0f;
+  r.fade_duration = 0.0f;
+  r.fade_speed = 1.0f;
+  r.fade_mode = static_cast<std::uint32_t>(pack::PathMode::Loop);
+  if (m >= scene.models.size()) return;
+  const pack::ModelRecord& model = out.models.at(m);
+  if (!e.animation) {
+    if (scene.play_first_clip && model.clip_count > 0) r.clip = model.first_clip;
+    return;
+  }
+  r.clip = resolve_clip(*e.animation, e, scene.models[m], model, out, diags);
+  r.clip_speed = e.animation->speed;
+  r.clip_mode = static_cast<std::uint32_t>(e.animation->mode);
+  r.clip_start = e.animation->start;
+  if (!e.fade) return;
+  r.fade_clip = resolve_clip(*e.fade, e, scene.models[m], model, out, diags);
+  r.fade_start = e.fade->start;
+  r.fade_duration = e.fade_duration;
+  r.fade_speed = e.fade->speed;
+  r.fade_mode = static_cast<std::uint32_t>(e.fade->mode);
+}
+
+// scene.camera names the default: a scene camera (parse_scene has marked it) or a model's
+// MODEL/CAMERA, which only now can be found.
+void choose_camera(const SceneDesc& scene, std::size_t own, std::vector<CameraDesc>& cameras, Diagnostics& diags) {
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    if (cameras[i].name == scene.camera) {
+      for (CameraDesc& c : cameras) c.is_default = false;
+      cameras[i].is_default = true;
+      return;
+    }
+    if (i >= own) names.push_back(cameras[i].name);
+  }
+  const std::string model = scene.camera.substr(0, scene.camera.find('/'));
+  diags.error(Code::UnknownReference, scene.camera_loc,
+              "scene.camera is '" + scene.camera + "', which is not a camera of the scene or of model '" + model + "'" +
+                  (names.empty() ? std::string("; the models define no cameras")
+                                 : suggest(scene.camera, names, "the models' cameras are")));
+}
+
 }  // namespace
 
 glm::quat to_quat(const Rotation& r) {
@@ -146,10 +284,13 @@ glm::mat4 local_matrix(const EntityDesc& e) {
 }
 
 void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std::uint32_t>& material_index,
-                        const std::vector<Bounds>& model_bounds, pack::PackContents& out,
-                        pack::StringTable& strings, Diagnostics& /*diags*/) {
+                        const std::vector<Bounds>& model_bounds, const std::vector<ImportedModel>& models,
+                        pack::PackContents& out, pack::StringTable& strings, Diagnostics& diags) {
   std::map<std::string, std::size_t> model_index;
   for (std::size_t i = 0; i < scene.models.size(); ++i) model_index.emplace(scene.models[i].name, i);
+
+  std::map<std::string, std::size_t> entity_desc;
+  for (std::size_t i = 0; i < scene.entities.size(); ++i) entity_desc.emplace(scene.entities[i].name, i);
 
   // Entities, parents first; world matrices at t = 0 give the bounds a framing camera needs.
   const std::vector<std::size_t> order = parent_first_order(scene);
@@ -178,6 +319,16 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     r.first_animator = static_cast<std::uint32_t>(out.animators.size());
     r.animator_count = static_cast<std::uint32_t>(e.animators.size());
     for (const AnimatorDesc& a : e.animators) out.animators.push_back(bake_animator(a, out));
+    play_clips(scene, e, m, out, r, diags);
+    r.attach_kind = static_cast<std::uint32_t>(pack::AttachKind::None);
+    r.attach_index = pack::kNone;
+    if (e.attach && e.attach->kind != pack::AttachKind::None) {
+      // Validation made `to` the parent, gave it a model and refused cycles.
+      const EntityDesc& to = scene.entities[entity_desc.at(e.attach->to)];
+      const std::size_t tm = model_index.at(to.model);
+      r.attach_kind = static_cast<std::uint32_t>(e.attach->kind);
+      r.attach_index = resolve_attach(*e.attach, e, scene.models[tm], out.models.at(tm), out, diags);
+    }
 
     const auto record = static_cast<std::uint32_t>(out.entities.size());
     entity_record.emplace(e.name, record);
@@ -198,6 +349,23 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     c.frame_bounds = true;
     cameras.push_back(c);
   }
+  // A model file's own cameras follow, as MODEL/CAMERA, where the file places them (the model's
+  // coordinates are the world's: a model's camera does not follow an entity).
+  const std::size_t own_cameras = cameras.size();
+  for (std::size_t mi = 0; mi < scene.models.size() && mi < models.size(); ++mi) {
+    for (const ImportedCamera& ic : models[mi].cameras) {
+      CameraDesc c;
+      c.name = scene.models[mi].name + "/" + ic.name;
+      c.loc = scene.models[mi].loc;
+      c.position = ic.position;
+      c.rotation = Rotation{pack::RotationMode::Quaternion, glm::vec3(0.0f), ic.rotation};
+      c.yfov_degrees = ic.yfov_degrees;
+      c.near_plane = ic.near_plane;
+      c.far_plane = ic.far_plane;
+      cameras.push_back(c);
+    }
+  }
+  if (!scene.camera.empty()) choose_camera(scene, own_cameras, cameras, diags);
   out.scene.default_camera = 0;
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     CameraDesc c = cameras[i];
@@ -229,6 +397,11 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
   pack::SceneRecord& s = out.scene;
   s.name = strings.add(scene.name);
   s.duration = scene.duration;
+  // A model compiled alone plays its first clip (play_clips); the scene lasts one cycle of it.
+  if (scene.play_first_clip && !out.entities.empty() && out.entities.front().clip != pack::kNone &&
+      out.clips.at(out.entities.front().clip).duration > 0.0f) {
+    s.duration = out.clips[out.entities.front().clip].duration;
+  }
   s.frame_rate = scene.frame_rate;
   s.ambient_top = arr(scene.ambient.top);
   s.ambient_bottom = arr(scene.ambient.bottom);

@@ -11,8 +11,9 @@ SceneDesc scene_for_model(const std::filesystem::path& model_file) {
   s.file = model_file;
   s.root = fs::absolute(model_file, ec).parent_path();
   s.name = model_file.stem().string();
-  s.duration = 10.0f;
+  s.duration = 10.0f;  // unless the model has clips: then one cycle of the first (bake_scene_records)
   s.frame_rate = 30.0f;
+  s.play_first_clip = true;
 
   const SourceLoc at{model_file.string(), 0, 0};
   ModelDesc m;

@@ -236,6 +236,13 @@ struct SceneDesc {
   // drop these warnings instead of reporting them (errors can never be silenced).
   std::vector<Code> ignored_warnings;
   CameraFraming framing;  // for the automatic camera only
+  // `scene: {camera: NAME}`: the camera used at start, a scene camera or "MODEL/CAMERA" (a
+  // camera of a model file, known after import); empty: the one marked default, else the first.
+  std::string camera;
+  SourceLoc camera_loc;
+  // A model compiled on its own (scene_for_model): once the model is imported, its entity plays
+  // the model's first clip in a loop and the duration becomes that clip's length.
+  bool play_first_clip = false;
 };
 
 inline bool ignores_warning(const SceneDesc& scene, Code code) {

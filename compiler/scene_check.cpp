@@ -125,11 +125,54 @@ class Checker {
         diags_.error(Code::InvalidValue, e.material_loc,
                      who + " has a material but no model; a pivot without a model draws nothing to apply it to");
       }
-      // An entity parented to itself is a cycle, reported as one.
+      // An entity parented to itself is a cycle, reported as one. attach sets the parent
+      // (scene_parse), so an unknown `to` is reported once, as what it is.
+      const bool attached = e.attach && e.attach->to == e.parent;
       if (!e.parent.empty() && e.parent != e.name) {
-        reference(e.parent, e.parent_loc, who, "parent entity", "entities", entities);
+        reference(e.parent, e.parent_loc, who, attached ? "entity to attach to" : "parent entity", "entities",
+                  entities);
+      }
+      if ((e.animation || e.fade) && e.model.empty()) {
+        diags_.error(Code::InvalidValue, (e.animation ? e.animation : e.fade)->loc,
+                     who + " plays a clip but has no model; clips belong to a model");
       }
     }
+    attachments(entities);
+    scene_camera(models);
+  }
+
+  // A tag or joint belongs to the model of the entity attached to, so that entity needs one;
+  // whether the model has the tag is known after import (the bake stage says).
+  void attachments(const Names& entities) {
+    std::unordered_map<std::string, const EntityDesc*> by_name;
+    for (const EntityDesc& e : scene_.entities) by_name.emplace(e.name, &e);
+    for (const EntityDesc& e : scene_.entities) {
+      if (!e.attach || e.attach->to.empty() || entities.set.count(e.attach->to) == 0) continue;
+      const EntityDesc& to = *by_name.at(e.attach->to);
+      if (!to.model.empty() || to.name == e.name) continue;
+      diags_.error(Code::InvalidValue, e.attach->loc,
+                   "entity '" + e.name + "' attaches to " +
+                       (e.attach->kind == pack::AttachKind::Tag ? "tag '" : "joint '") + e.attach->target +
+                       "' of entity '" + to.name + "', which has no model to have it");
+    }
+  }
+
+  // scene.camera: a scene camera, or MODEL/CAMERA of a model file, whose cameras are known
+  // only after import (the bake stage looks the camera up).
+  void scene_camera(const Names& models) {
+    const std::string& name = scene_.camera;
+    if (name.empty()) return;
+    if (std::any_of(scene_.cameras.begin(), scene_.cameras.end(), [&](const CameraDesc& c) { return c.name == name; })) {
+      return;
+    }
+    const std::size_t slash = name.find('/');
+    if (slash != std::string::npos && models.set.count(name.substr(0, slash)) != 0) return;
+    Names cameras = names(scene_.cameras);
+    if (slash != std::string::npos) {
+      return reference(name.substr(0, slash), scene_.camera_loc, "scene.camera '" + name + "'", "model", "models",
+                       models);
+    }
+    reference(name, scene_.camera_loc, "scene.camera", "camera", "cameras", cameras);
   }
 
   // Each entity has at most one parent, so following parents from any entity either ends at a
@@ -234,14 +277,29 @@ class Checker {
 
   void animators() {
     for (const EntityDesc& e : scene_.entities) {
-      for (const AnimatorDesc& a : e.animators) {
-        if (a.kind != pack::AnimatorKind::Oscillate || a.channel != pack::Channel::Rotate) continue;
+      for (std::size_t i = 0; i < e.animators.size(); ++i) {
+        const AnimatorDesc& a = e.animators[i];
+        if (a.kind == pack::AnimatorKind::Ballistic) ballistic(e, i, a);
+        const bool drives_angle = a.kind == pack::AnimatorKind::Oscillate || a.kind == pack::AnimatorKind::Expression;
+        if (!drives_angle || a.channel != pack::Channel::Rotate) continue;
         if (e.rotate.mode == pack::RotationMode::EulerXYZ) continue;
         diags_.error(Code::InvalidValue, a.loc,
-                     "entity '" + e.name + "': oscillating rotate." + std::string(1, char('x' + a.component)) +
+                     "entity '" + e.name + "': " +
+                         (a.kind == pack::AnimatorKind::Oscillate ? "oscillating" : "an expression driving") +
+                         " rotate." + std::string(1, char('x' + a.component)) +
                          " needs the entity's rotate as Euler angles [x, y, z], not a quaternion");
       }
     }
+  }
+
+  // A bounce needs something pulling the entity back down to the ground; without it the
+  // entity would leave and never rest, which the closed form per bounce cannot describe.
+  void ballistic(const EntityDesc& e, std::size_t index, const AnimatorDesc& a) {
+    if (!a.ground_height || a.acceleration.y < 0.0f) return;
+    diags_.error(Code::InvalidValue, a.loc,
+                 "entity '" + e.name + "', animator " + std::to_string(index + 1) + ": a ballistic ground (y = " +
+                     format_number(*a.ground_height) + ") needs a downward acceleration (acceleration[1] < 0), found " +
+                     format_number(a.acceleration.y));
   }
 
   void files() {

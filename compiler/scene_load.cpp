@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -592,7 +593,7 @@ std::optional<SceneSource> load_scene(const std::filesystem::path& file, const S
       if (diags.error_count() != errors_before) return std::nullopt;
     }
     if (!GraphCheck(file, limits.max_depth, diags).walk(root)) return std::nullopt;
-    return SceneSource{file, root};
+    return SceneSource{file, root, std::move(text)};
   } catch (const std::bad_alloc&) {
     diags.error(Code::SceneLimit, at_file, "not enough memory to load the scene");
   } catch (const std::exception& e) {

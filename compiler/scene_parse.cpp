@@ -14,6 +14,7 @@
 #include <string_view>
 #include <utility>
 
+#include "compiler/expression_parse.h"
 #include "compiler/scene_stages.h"
 #include "compiler/yaml_scalar.h"
 
@@ -47,6 +48,25 @@ constexpr std::pair<std::string_view, pack::PathMode> kPathModes[] = {
     {"loop", pack::PathMode::Loop}, {"once", pack::PathMode::Once}, {"pingpong", pack::PathMode::PingPong}};
 constexpr std::pair<std::string_view, pack::Channel> kChannels[] = {
     {"translate", pack::Channel::Translate}, {"rotate", pack::Channel::Rotate}, {"scale", pack::Channel::Scale}};
+constexpr std::pair<std::string_view, pack::PathInterpolation> kInterpolations[] = {
+    {"linear", pack::PathInterpolation::Linear},
+    {"step", pack::PathInterpolation::Step},
+    {"catmull_rom", pack::PathInterpolation::CatmullRom},
+    {"bezier", pack::PathInterpolation::Bezier}};
+static_assert(std::size(kInterpolations) == pack::kPathInterpolationCount, "every interpolation needs a scene name");
+constexpr std::pair<std::string_view, pack::Easing> kEasings[] = {
+    {"linear", pack::Easing::Linear},
+    {"ease_in", pack::Easing::EaseIn},
+    {"ease_out", pack::Easing::EaseOut},
+    {"ease_in_out", pack::Easing::EaseInOut}};
+static_assert(std::size(kEasings) == pack::kEasingCount, "every easing needs a scene name");
+constexpr std::pair<std::string_view, pack::Orient> kOrients[] = {
+    {"none", pack::Orient::None}, {"along_path", pack::Orient::AlongPath}};
+static_assert(std::size(kOrients) == pack::kOrientCount, "every orientation needs a scene name");
+
+// Bounces a ballistic animator may be given: beyond this the bounces are shorter than any
+// frame anyway, and the player's closed form walks them one by one.
+constexpr int kMaxBounces = 1000;
 
 constexpr int kMaxSegments = 1024;
 
@@ -114,6 +134,7 @@ class Parser {
         });
       }
     }
+    if (!scene.camera.empty()) choose_camera(scene);
     const bool any_default = std::any_of(scene.cameras.begin(), scene.cameras.end(),
                                          [](const CameraDesc& c) { return c.is_default; });
     if (!any_default && !scene.cameras.empty()) scene.cameras.front().is_default = true;
@@ -126,6 +147,20 @@ class Parser {
   }
 
  private:
+  // `scene: {camera}` makes that camera the default. A camera marked default that is another
+  // one contradicts it; a name that is no scene camera is check_scene's (or, MODEL/CAMERA, the
+  // bake stage's, once the model's cameras are known).
+  void choose_camera(SceneDesc& scene) {
+    for (CameraDesc& c : scene.cameras) {
+      if (c.is_default && c.name != scene.camera) {
+        diags_.error(Code::InvalidValue, c.loc,
+                     "camera '" + c.name + "' is marked default, but scene.camera chooses '" + scene.camera +
+                         "'; keep one of the two");
+      }
+    }
+    for (CameraDesc& c : scene.cameras) c.is_default = c.name == scene.camera;
+  }
+
   // ----- locations and reports
 
   SourceLoc loc(const YAML::Node& n) const { return mark_loc(source_.path, n.Mark()); }
@@ -318,6 +353,10 @@ class Parser {
       if (f == "duration") at_least(v, p, scene.duration, 0.0f, true);
       if (f == "frame_rate") at_least(v, p, scene.frame_rate, 0.0f, true);
       if (f == "ignore_warnings") ignore_warnings(v, p, scene.ignored_warnings);
+      if (f == "camera") {
+        text(v, p, scene.camera);
+        scene.camera_loc = loc(v);
+      }
     });
   }
 
@@ -451,6 +490,7 @@ class Parser {
             choice(o, q, kAxes, m.options.up);
           }
           if (g == "recompute_normals") boolean(o, q, m.options.recompute_normals);
+          if (g == "frame_rate") at_least(o, q, m.options.frame_rate, 0.0f, true);
         });
       }
     });
@@ -586,7 +626,21 @@ class Parser {
         warn_zero_scale(v, p, e.scale, "entity '" + e.name + "'");
       }
       if (f == "animators") animators.reset(v);  // never operator=: it writes through to the tree
+      if (f == "animation") parse_animation(v, p, e);
+      if (f == "attach") parse_attach(v, p, e.attach.emplace());
     });
+    // attach names the parent; a parent that is another entity contradicts it.
+    if (e.attach && !e.attach->to.empty()) {
+      if (e.parent.empty()) {
+        e.parent = e.attach->to;
+        e.parent_loc = e.attach->loc;
+      } else if (e.parent != e.attach->to) {
+        diags_.error(Code::InvalidValue, e.attach->loc,
+                     join(path, "attach") + ".to: entity '" + e.name + "' attaches to '" + e.attach->to +
+                         "' but its parent is '" + e.parent +
+                         "'; attach sets the parent, so leave parent out (or give the same entity)");
+      }
+    }
     // After the transform: an oscillation's offset defaults to the entity's own value.
     if (!animators.IsDefined()) return e;
     const std::string list = join(path, "animators");
@@ -603,6 +657,8 @@ class Parser {
         if (f == "oscillate") parse_oscillate(v, q, e, anim);
         else if (f == "spin") parse_spin(v, q, anim);
         else if (f == "path") parse_path(v, q, anim);
+        else if (f == "expression") parse_expression(v, q, anim);
+        else if (f == "ballistic") parse_ballistic(v, q, anim);
         else return;
         e.animators.push_back(std::move(anim));
       });
@@ -614,20 +670,7 @@ class Parser {
     a.kind = pack::AnimatorKind::Oscillate;
     std::optional<float> offset;
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
-      if (f == "target") {
-        const std::string t = v.IsScalar() ? v.Scalar() : std::string();
-        const std::size_t dot = t.find('.');
-        const std::string_view axis = dot == std::string::npos ? std::string_view() : std::string_view(t).substr(dot + 1);
-        bool known = false;
-        for (const auto& [name, channel] : kChannels) {
-          if (dot != std::string::npos && t.compare(0, dot, name) == 0 && axis.size() == 1 && axis[0] >= 'x' && axis[0] <= 'z') {
-            a.channel = channel;
-            a.component = axis[0] - 'x';
-            known = true;
-          }
-        }
-        if (!known) wrong_shape(v, p, "translate, rotate or scale followed by .x, .y or .z");
-      }
+      if (f == "target") target(v, p, a);
       if (f == "amplitude") real(v, p, a.amplitude);
       if (f == "frequency") at_least(v, p, a.frequency, 0.0f, false);
       if (f == "phase") real(v, p, a.phase_degrees);
@@ -642,6 +685,131 @@ class Parser {
     a.offset = offset.value_or(base[a.component]);
   }
 
+  // `translate.y` and the like: the channel and component an oscillation or expression drives.
+  void target(const YAML::Node& v, const std::string& p, AnimatorDesc& a) {
+    const std::string t = v.IsScalar() ? v.Scalar() : std::string();
+    const std::size_t dot = t.find('.');
+    const std::string_view axis = dot == std::string::npos ? std::string_view() : std::string_view(t).substr(dot + 1);
+    bool known = false;
+    for (const auto& [name, channel] : kChannels) {
+      if (dot != std::string::npos && t.compare(0, dot, name) == 0 && axis.size() == 1 && axis[0] >= 'x' && axis[0] <= 'z') {
+        a.channel = channel;
+        a.component = axis[0] - 'x';
+        known = true;
+      }
+    }
+    if (!known) wrong_shape(v, p, "translate, rotate or scale followed by .x, .y or .z");
+  }
+
+  // `animation: run` or `animation: {clip, speed, mode, start, then: {clip, at, fade, speed, mode}}`.
+  void parse_animation(const YAML::Node& n, const std::string& path, EntityDesc& e) {
+    ClipPlayDesc& c = e.animation.emplace();
+    c.loc = loc(n);
+    if (n.IsScalar()) {
+      text(n, path, c.clip);
+      return;
+    }
+    if (!n.IsMap()) return wrong_shape(n, path, "a clip name or a mapping {clip, speed, mode, start, then}");
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "clip") {
+        text(v, p, c.clip);
+        c.loc = loc(v);
+      }
+      if (f == "speed") real(v, p, c.speed);
+      if (f == "mode") choice(v, p, kPathModes, c.mode);
+      if (f == "start") real(v, p, c.start);
+      if (f == "then") parse_fade(v, p, e);
+    });
+  }
+
+  // The clip faded to: its playback starts at `at`, the fade's start.
+  void parse_fade(const YAML::Node& n, const std::string& path, EntityDesc& e) {
+    ClipPlayDesc& c = e.fade.emplace();
+    c.loc = loc(n);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "clip") {
+        text(v, p, c.clip);
+        c.loc = loc(v);
+      }
+      if (f == "at") at_least(v, p, c.start, 0.0f, false);
+      if (f == "fade") at_least(v, p, e.fade_duration, 0.0f, false);
+      if (f == "speed") real(v, p, c.speed);
+      if (f == "mode") choice(v, p, kPathModes, c.mode);
+    });
+  }
+
+  void parse_attach(const YAML::Node& n, const std::string& path, AttachDesc& a) {
+    a.loc = loc(n);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "to") {
+        text(v, p, a.to);
+        a.loc = loc(v);
+      }
+      if (f == "tag" || f == "joint") {
+        if (a.kind != pack::AttachKind::None) {
+          diags_.error(Code::SceneSchema, loc(v), p + ": give either tag or joint, not both");
+          unusable_ = true;
+        }
+        a.kind = f == "tag" ? pack::AttachKind::Tag : pack::AttachKind::Node;
+        text(v, p, a.target);
+        a.target_loc = loc(v);
+      }
+    });
+    if (a.kind == pack::AttachKind::None) wrong_shape(n, path, "a mapping with to and one of tag or joint");
+  }
+
+  // The formula is compiled here, where the string's place in the file is still known, so an
+  // error points at the offending character inside it.
+  void parse_expression(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+    a.kind = pack::AnimatorKind::Expression;
+    YAML::Node value(YAML::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "target") target(v, p, a);
+      if (f == "value") {
+        text(v, p, a.expression);
+        a.expression_loc = loc(v);
+        value.reset(v);
+      }
+    });
+    if (value.IsDefined() && value.IsScalar()) compile(value, join(path, "value"), a);
+  }
+
+  void compile(const YAML::Node& value, const std::string& path, AnimatorDesc& a) {
+    const Result<CompiledExpression, ExpressionError> r = diorama::parse_expression(a.expression);
+    if (r.ok()) {
+      a.expression_code = r->code;
+      return;
+    }
+    const ExpressionError& e = r.error();
+    SourceLoc at = loc(value);
+    const YAML::Mark mark = value.Mark();
+    if (mark.line >= 0) {
+      const ScalarPlace place =
+          place_in_scalar(source_.text, {mark.pos, mark.line, mark.column}, value.Tag() != "!", value.Scalar(), e.offset);
+      at = SourceLoc{at.file, place.line + 1, place.column + 1};
+    }
+    diags_.error(e.code, at, path + ": " + e.message);
+  }
+
+  void parse_ballistic(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+    a.kind = pack::AnimatorKind::Ballistic;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "velocity") vec3(v, p, a.velocity);
+      if (f == "acceleration") vec3(v, p, a.acceleration);
+      if (f == "start") real(v, p, a.start);
+      if (f == "ground") {
+        float g = 0.0f;
+        if (real(v, p, g)) a.ground_height = g;
+      }
+      if (f == "restitution" && real(v, p, a.restitution) && !(a.restitution >= 0.0f && a.restitution <= 1.0f)) {
+        invalid(v, p + ": must be between 0 and 1, found " + format_number(a.restitution));
+      }
+      if (f == "max_bounces" && integer(v, p, a.max_bounces) && (a.max_bounces < 0 || a.max_bounces > kMaxBounces)) {
+        invalid(v, p + ": must be between 0 and " + std::to_string(kMaxBounces) + ", found " + v.Scalar());
+      }
+    });
+  }
+
   void parse_spin(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Spin;
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
@@ -652,8 +820,15 @@ class Parser {
 
   void parse_path(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Path;
+    YAML::Node orient(YAML::NodeType::Undefined);
+    std::vector<std::pair<YAML::Node, std::string>> handles;  // judged once interpolation is known
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
       if (f == "mode") choice(v, p, kPathModes, a.mode);
+      if (f == "interpolation") choice(v, p, kInterpolations, a.interpolation);
+      if (f == "orient") {
+        choice(v, p, kOrients, a.orient);
+        orient.reset(v);
+      }
       if (f != "keys") return;
       if (!v.IsSequence()) return wrong_shape(v, p, "an array");
       std::size_t i = 0;
@@ -672,10 +847,30 @@ class Parser {
             key.scale_loc = loc(x);
             warn_zero_scale(x, q, *key.scale, "at this keyframe the entity");
           }
+          if (g == "easing") choice(x, q, kEasings, key.easing);
+          if (g == "handle_in" || g == "handle_out") {
+            vec3(x, q, g == "handle_in" ? key.handle_in : key.handle_out);
+            handles.emplace_back(x, q);
+          }
         });
         a.keys.push_back(std::move(key));
       }
     });
+    if (a.interpolation != pack::PathInterpolation::Bezier) {
+      for (const auto& [node, p] : handles) {
+        invalid(node, p + ": handles shape bezier curves; this path's interpolation is not bezier");
+      }
+    }
+    if (a.orient != pack::Orient::AlongPath) return;
+    const auto translated = std::count_if(a.keys.begin(), a.keys.end(), [](const KeyframeDesc& k) { return k.translate.has_value(); });
+    const auto rotating = std::find_if(a.keys.begin(), a.keys.end(), [](const KeyframeDesc& k) { return k.rotate.has_value(); });
+    if (translated < 2) {
+      invalid(orient, join(path, "orient") + ": along_path faces the direction of travel, which needs at least 2 keys with translate");
+    }
+    if (rotating != a.keys.end()) {
+      invalid(orient, join(path, "orient") + ": along_path replaces the rotation, so no key may give rotate (key " +
+                          std::to_string(rotating - a.keys.begin() + 1) + " does)");
+    }
   }
 
   const SceneSource& source_;

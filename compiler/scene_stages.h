@@ -26,6 +26,11 @@ struct SceneLimits {
 struct SceneSource {
   std::filesystem::path path;  // as given; diagnostics print it this way
   YAML::Node root;
+  // The text yaml-cpp read (a JSON file as rewritten for it, same lines and columns), so a
+  // place inside a scalar (an expression's bad character) can be found past quotes, escapes
+  // and folded lines. May be empty (a tree built in memory): then a quoted scalar's text is
+  // taken to start one column after its mark.
+  std::string text;
 };
 
 // compiler/scene_load.cpp: where a node of `file` is, for diagnostics: yaml-cpp's 0-based
@@ -62,7 +67,9 @@ std::optional<SceneDesc> load_and_validate(const std::filesystem::path& file, co
 
 // compiler/model_scene.cpp: a scene showing one model file: one entity, a camera that frames
 // the model's bounds once they are known (CameraDesc::frame_bounds), a default light and a
-// neutral sky. For `diorama-compile duck.glb -o duck.pack`.
+// neutral sky. For `diorama-compile duck.glb -o duck.pack`. The entity plays the model's first
+// clip in a loop, and the scene lasts that clip's length, when the model has clips
+// (SceneDesc::play_first_clip, acted on by the bake stage once they are known).
 SceneDesc scene_for_model(const std::filesystem::path& model_file);
 
 }  // namespace diorama

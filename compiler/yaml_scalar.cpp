@@ -5,8 +5,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <string>
 #include <limits>
+#include <string>
+#include <utility>
 
 namespace diorama {
 
@@ -54,6 +55,114 @@ std::string key_in_path(const std::string& key) {
     return std::isalnum(c) || c == '_' || c == '-';
   });
   return plain ? key : "'" + key + "'";
+}
+
+namespace {
+
+bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+int hex_value(std::string_view s) {
+  int v = 0;
+  for (const char c : s) {
+    const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+    if (d < 0 || v > 0x10FFFF) return -1;
+    v = v * 16 + d;
+  }
+  return v;
+}
+
+// Bytes of the UTF-8 encoding of a code point.
+std::size_t utf8_length(int cp) { return cp < 0x80 ? 1 : cp < 0x800 ? 2 : cp < 0x10000 ? 3 : 4; }
+
+// Raw characters and decoded bytes of the double-quoted escape at text[i] == '\\'.
+std::pair<std::size_t, std::size_t> escape_size(std::string_view text, std::size_t i) {
+  if (i + 1 >= text.size()) return {1, 0};
+  const auto hex = [&](std::size_t digits) -> std::pair<std::size_t, std::size_t> {
+    const int cp = i + 2 + digits <= text.size() ? hex_value(text.substr(i + 2, digits)) : -1;
+    return {2 + digits, cp < 0 ? 1 : utf8_length(cp)};
+  };
+  switch (text[i + 1]) {
+    case 'x': return hex(2);
+    case 'u': return hex(4);
+    case 'U': return hex(8);
+    case 'N': case '_': return {2, 2};  // U+0085, U+00A0
+    case 'L': case 'P': return {2, 3};  // U+2028, U+2029
+    default: return {2, 1};
+  }
+}
+
+}  // namespace
+
+ScalarPlace place_in_scalar(std::string_view text, ScalarStart start, bool plain, std::string_view value,
+                            std::size_t offset) {
+  offset = std::min(offset, value.size());
+  ScalarPlace at{std::max(start.line, 0), std::max(start.column, 0)};
+  if (start.pos < 0 || static_cast<std::size_t>(start.pos) >= text.size()) {
+    at.column += static_cast<int>(offset) + (plain ? 0 : 1);
+    return at;
+  }
+  std::size_t i = static_cast<std::size_t>(start.pos);
+  const auto advance = [&](std::size_t n) {
+    for (; n > 0 && i < text.size(); --n, ++i) {
+      if (text[i] == '\n') {
+        ++at.line;
+        at.column = 0;
+      } else {
+        ++at.column;
+      }
+    }
+  };
+  char style = 0;  // 0 plain, '"', '\'', or '|' / '>' for block scalars
+  if (text[i] == '"' || text[i] == '\'') {
+    style = text[i];
+    advance(1);
+  } else if (text[i] == '|' || text[i] == '>') {
+    style = text[i];
+    while (i < text.size() && text[i] != '\n') advance(1);  // the header: indicators, a comment
+  }
+  std::size_t v = 0;
+  while (v < offset && i < text.size()) {
+    const char c = text[i];
+    if (style == '"' && c == '"') break;
+    if (style == '\'' && c == '\'') {
+      if (i + 1 >= text.size() || text[i + 1] != '\'') break;
+      ++v;
+      advance(2);
+      continue;
+    }
+    if (style == '"' && c == '\\') {
+      if (i + 1 < text.size() && (text[i + 1] == '\n' || text[i + 1] == '\r')) {
+        // An escaped line break: it and the next line's indentation are no part of the value.
+        advance(1);
+        while (i < text.size() && (text[i] == '\r' || text[i] == '\n')) advance(1);
+        while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) advance(1);
+        continue;
+      }
+      const auto [raw, bytes] = escape_size(text, i);
+      if (v + bytes > offset) break;
+      v += bytes;
+      advance(raw);
+      continue;
+    }
+    if (blank(c)) {
+      // A run of blanks holding a line break is folded (to a space, or to line breaks, or
+      // nothing at a block scalar's start): the run maps to the blanks the value has here.
+      std::size_t j = i;
+      bool line_break = false;
+      for (; j < text.size() && blank(text[j]); ++j) line_break = line_break || text[j] == '\n';
+      if (line_break) {
+        std::size_t w = v;
+        while (w < value.size() && (value[w] == ' ' || value[w] == '\n')) ++w;
+        if (w > offset) break;
+        v = w;
+        advance(j - i);
+        continue;
+      }
+    }
+    ++v;
+    advance(1);
+  }
+  return at;
 }
 
 }  // namespace diorama

@@ -9,6 +9,7 @@
 // untagged) is the caller's to decide; these functions see only its text.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -31,5 +32,29 @@ std::optional<double> number_value(std::string_view s);
 // when it is a plain name (letters, digits, '_' and '-'), else in single quotes. Both stages
 // name nodes this way so their messages point at the same place in the same words.
 std::string key_in_path(const std::string& key);
+
+// Where a scalar's node starts, as yaml-cpp's mark gives it (all 0-based; pos in bytes).
+struct ScalarStart {
+  int pos = -1;
+  int line = -1;
+  int column = -1;
+};
+
+// A place in the text, 0-based line and column (bytes from the start of the line, as
+// yaml-cpp counts them).
+struct ScalarPlace {
+  int line = 0;
+  int column = 0;
+};
+
+// Where byte `offset` of a scalar's value (`value`, as the parser decoded it) was written in
+// `text`, the scene text the parser read: past the opening quote, double-quoted escapes
+// (\t, \x41, \u00e9, an escaped line break), single-quoted '' and folded line breaks, and for
+// block scalars the header line. An offset inside an escape is the escape's backslash; one at
+// the end of the value is just after it (a quoted scalar's closing quote). Without the text
+// (empty, or the mark outside it) the value is taken to start at the mark, one column later
+// when it is not `plain`, on one line. Linear in the scalar's length.
+ScalarPlace place_in_scalar(std::string_view text, ScalarStart start, bool plain, std::string_view value,
+                            std::size_t offset);
 
 }  // namespace diorama
