@@ -12,4 +12,5 @@
   X(fuzz_model_ply)             \
   X(fuzz_model_stl)             \
   X(fuzz_model_gltf)            \
-  X(fuzz_model_glb)
+  X(fuzz_model_glb)             \
+  X(fuzz_expression)

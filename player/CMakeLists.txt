@@ -29,7 +29,7 @@ target_link_libraries(diorama_gl_context
   PRIVATE diorama_warnings OpenGL::EGL glfw PkgConfig::OSMESA)
 
 # Posing: the scene clock, animators and parent chains, cameras. Plain math, no GL.
-add_library(diorama_pose STATIC pose.cpp scene_pose.cpp clip_sampling.cpp camera.cpp)
+add_library(diorama_pose STATIC pose.cpp scene_pose.cpp clip_sampling.cpp animator_math.cpp camera.cpp)
 target_include_directories(diorama_pose PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_pose PUBLIC diorama_pack glm::glm PRIVATE diorama_warnings)
 

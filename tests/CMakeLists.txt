@@ -43,7 +43,7 @@ diorama_test(png_decode_test png_decode_test.cpp)
 target_link_libraries(png_decode_test PRIVATE diorama_png diorama_image diorama_diff ZLIB::ZLIB)
 add_dependencies(png_decode_test diorama-compile diorama-diff)
 
-diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp primitives_test.cpp)
+diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp gltf_motion_test.cpp primitives_test.cpp)
 target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 
 diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
