@@ -1,8 +1,10 @@
 // Builds an ImportedModel from a validated glTF document as tinygltf parsed it: the meshes of
-// every node of the default scene, placed by their composed world transforms, with their
-// base-colour materials and textures. Every read of buffer data is bounds-checked here again
-// against the bytes tinygltf actually holds, independently of the validation.
-#include <tiny_gltf.h>
+// every node of the default scene with their streams (colours, tangents, skin influences,
+// morph targets), placed by their composed world transforms or, when anything animates or
+// skins the model, by the node hierarchy kept for the player to pose (gltf_motion.cpp), with
+// their base-colour materials and textures. Every read of buffer data is bounds-checked here
+// again against the bytes tinygltf actually holds, independently of the validation.
+#include "compiler/gltf_extract.h"
 
 #include <algorithm>
 #include <bit>
@@ -13,8 +15,6 @@
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
-
-#include "compiler/gltf_validate.h"
 
 namespace diorama::gltf {
 namespace {
@@ -82,55 +82,7 @@ std::string_view mode_name(int mode) {
   return mode >= 0 && mode <= 6 ? kNames[mode] : "unknown";
 }
 
-class Extractor {
- public:
-  Extractor(const tinygltf::Model& model, const Validated& v,
-            const std::vector<std::optional<Image>>& images, std::uint64_t max_pixels, Reporter& r)
-      : m_(model), v_(v), images_(images), pixels_left_(max_pixels), r_(r) {}
-
-  std::optional<ImportedModel> run();
-
- private:
-  struct MeshKey {
-    int position, normal, uv, indices, mode;
-    auto operator<=>(const MeshKey&) const = default;
-  };
-
-  template <class T>
-  bool read(std::size_t accessor, std::vector<T>& out);
-  template <class T>
-  bool apply_sparse(std::size_t accessor, std::vector<T>& out);
-  bool view_bytes(int view, const std::string& place, std::span<const std::uint8_t>& out);
-  // An attribute accessor as finite floats (normalized integers mapped to [0, 1] or
-  // [-1, 1]), decoded once however many primitives share it; nullptr after an error.
-  const std::vector<float>* attribute(int accessor);
-  std::optional<std::uint32_t> mesh_for(const tinygltf::Primitive& p, const std::string& place,
-                                        int uv_set, int indices);
-  bool triangles(int indices, int mode, const std::string& place, std::size_t vertices,
-                 std::vector<std::uint32_t>& out);
-  int material_for(int index);
-  // Warnings about the file's materials wait in the model: report_material_warnings() gives
-  // them only if an entity draws the model with its own materials.
-  void material_warning(const std::string& key, const std::string& place, const std::string& message) {
-    out_.material_warnings.emplace_back(key, r_.label() + ": " + (place.empty() ? "" : place + ": ") + message);
-  }
-  int image_for(int texture, const std::string& place);
-  bool place_node(std::size_t node, const glm::mat4& world);
-
-  const tinygltf::Model& m_;
-  const Validated& v_;
-  const std::vector<std::optional<Image>>& images_;
-  std::uint64_t pixels_left_;
-  std::uint64_t vertices_ = 0;
-  std::uint64_t indices_ = 0;
-  std::uint64_t decoded_ = 0;
-  std::map<int, std::vector<float>> attributes_;
-  Reporter& r_;
-  ImportedModel out_;
-  std::map<MeshKey, std::optional<std::uint32_t>> meshes_;
-  std::map<int, int> materials_;
-  std::map<std::pair<int, int>, int> textures_;
-};
+}  // namespace
 
 bool Extractor::view_bytes(int view, const std::string& place, std::span<const std::uint8_t>& out) {
   if (view < 0 || static_cast<std::size_t>(view) >= m_.bufferViews.size()) {
@@ -269,15 +221,25 @@ bool Extractor::apply_sparse(std::size_t index, std::vector<T>& out) {
   return true;
 }
 
-const std::vector<float>* Extractor::attribute(int accessor) {
+const std::vector<float>* Extractor::decoded(int accessor, Code code, const std::string& place) {
   if (const auto it = attributes_.find(accessor); it != attributes_.end()) return &it->second;
   const auto index = static_cast<std::size_t>(accessor);
+  if (accessor < 0 || index >= v_.accessors.size() || index >= m_.accessors.size()) {
+    r_.error(Code::ModelRange, place, "refers to a missing accessor");
+    return nullptr;
+  }
   std::vector<float> values;
   if (!read(index, values)) return nullptr;
   for (std::size_t k = 0; k < values.size(); ++k) {
     if (!std::isfinite(values[k])) {
-      r_.error(Code::ModelMalformed, item("accessors", index),
-               "component " + std::to_string(k) + " is not a finite float");
+      if (place.empty()) {
+        r_.error(code, item("accessors", index),
+                 "component " + std::to_string(k) + " is not a finite float");
+      } else {
+        r_.error(code, place,
+                 "accessors[" + std::to_string(index) + "] component " + std::to_string(k) +
+                     " is not a finite float");
+      }
       return nullptr;
     }
   }
@@ -340,31 +302,46 @@ bool Extractor::triangles(int indices, int mode, const std::string& place, std::
   return true;
 }
 
-std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p,
-                                                 const std::string& place, int uv_set,
-                                                 int indices) {
+std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p, const MeshKey& key,
+                                                 const std::string& place, int indices) {
   auto named = [&](const std::string& name) {
     const auto it = p.attributes.find(name);
     return it == p.attributes.end() ? -1 : it->second;
   };
-  const MeshKey key{named("POSITION"), named("NORMAL"), named("TEXCOORD_" + std::to_string(uv_set)),
-                    indices, p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode};
   // Nodes that share a primitive share one MeshData, and a failure is reported once.
   if (const auto it = meshes_.find(key); it != meshes_.end()) return it->second;
   std::optional<std::uint32_t>& result = meshes_[key];
-  if (key.position < 0) {
+  const int position = named("POSITION"), normal = named("NORMAL"),
+            uv = named("TEXCOORD_" + std::to_string(key.uv_set)), color = named("COLOR_0"),
+            tangent = named("TANGENT");
+  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  if (position < 0) {
     r_.error(Code::ModelUnsupported, member(place, "attributes"),
              "a primitive without POSITION is not supported");
     return result;
   }
-  const std::vector<float>* positions = attribute(key.position);
-  const std::vector<float>* normals = key.normal >= 0 ? attribute(key.normal) : nullptr;
-  const std::vector<float>* uvs = key.uv >= 0 ? attribute(key.uv) : nullptr;
-  if (!positions || (key.normal >= 0 && !normals) || (key.uv >= 0 && !uvs)) return result;
+  const std::vector<float>* positions = attribute(position);
+  const std::vector<float>* normals = normal >= 0 ? attribute(normal) : nullptr;
+  const std::vector<float>* uvs = uv >= 0 ? attribute(uv) : nullptr;
+  const std::vector<float>* colors = color >= 0 ? attribute(color) : nullptr;
+  const std::vector<float>* tangents = tangent >= 0 ? attribute(tangent) : nullptr;
+  if (!positions || (normal >= 0 && !normals) || (uv >= 0 && !uvs) || (color >= 0 && !colors) ||
+      (tangent >= 0 && !tangents)) {
+    return result;
+  }
   const std::size_t count = positions->size() / 3;
+  // Validation made every attribute of a primitive the same count; the data must agree.
+  const int color_size = colors ? v_.accessors[static_cast<std::size_t>(color)].components : 4;
+  if ((normals && normals->size() != 3 * count) || (uvs && uvs->size() != 2 * count) ||
+      (colors && colors->size() != static_cast<std::size_t>(color_size) * count) ||
+      (tangents && tangents->size() != 4 * count)) {
+    r_.error(Code::ModelMalformed, member(place, "attributes"),
+             "the attribute accessors hold different numbers of vertices");
+    return result;
+  }
   MeshData mesh;
   mesh.has_uvs = uvs != nullptr;
-  if (!triangles(key.indices, key.mode, place, count, mesh.indices)) return result;
+  if (!triangles(indices, mode, place, count, mesh.indices)) return result;
   if (mesh.indices.empty()) {
     r_.warning(place, "has no triangles and is skipped");
     return result;
@@ -385,6 +362,8 @@ std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p,
     return result;
   }
   mesh.vertices.resize(used.size());
+  if (colors) mesh.colors.resize(used.size());
+  if (tangents) mesh.tangents.resize(used.size());
   for (std::size_t slot = 0; slot < used.size(); ++slot) {
     const std::size_t k = used[slot];
     pack::Vertex& vertex = mesh.vertices[slot];
@@ -400,13 +379,32 @@ std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p,
     }
     vertex.uv = {0.0f, 0.0f};
     if (uvs) vertex.uv = {uvs->at(2 * k), uvs->at(2 * k + 1)};
+    if (colors) {
+      // glTF colours are linear; RGB without alpha is opaque.
+      const float* c = colors->data() + static_cast<std::size_t>(color_size) * k;
+      mesh.colors[slot] = {c[0], c[1], c[2], color_size == 4 ? c[3] : 1.0f};
+    }
+    if (tangents) {
+      const float* t = tangents->data() + 4 * k;
+      glm::vec3 xyz_t(t[0], t[1], t[2]);
+      const float length = glm::length(xyz_t);
+      xyz_t = length > 0.0f && std::isfinite(length) ? xyz_t / length : glm::vec3(1.0f, 0.0f, 0.0f);
+      mesh.tangents[slot] = {xyz_t.x, xyz_t.y, xyz_t.z, t[3] < 0.0f ? -1.0f : 1.0f};
+    }
   }
+  if (key.skinned && !skin_streams(p, place, used, mesh)) return result;
+  if (!morph_targets(p, key.mesh, place, used, mesh)) return result;
   for (std::uint32_t& i : mesh.indices) {
     i = static_cast<std::uint32_t>(std::lower_bound(used.begin(), used.end(), i) - used.begin());
   }
   if (!normals) compute_normals(mesh);
+  int max_joint = -1;
+  for (const auto& j : mesh.joints) {
+    for (std::uint16_t x : j) max_joint = std::max(max_joint, int{x});
+  }
   result = static_cast<std::uint32_t>(out_.meshes.size());
   out_.meshes.push_back(std::move(mesh));
+  max_joint_.push_back(max_joint);
   return result;
 }
 
@@ -505,25 +503,46 @@ glm::mat4 local_transform(const tinygltf::Node& n) {
 }
 
 bool Extractor::place_node(std::size_t root, const glm::mat4& parent) {
-  // Iterative: validation guarantees a forest, but a chain may be long.
-  std::vector<std::pair<std::size_t, glm::mat4>> stack = {{root, parent}};
+  // Iterative: validation guarantees a forest, but a chain may be long. Children are pushed
+  // in reverse, so nodes are visited depth first in file order: a parent before its children,
+  // which is the order the kept hierarchy needs.
+  struct Visit {
+    std::size_t node;
+    glm::mat4 above;
+    int parent;  // index into out_.nodes
+  };
+  std::vector<Visit> stack = {{root, parent, -1}};
   while (!stack.empty()) {
-    const auto [index, above] = stack.back();
+    const Visit visit = stack.back();
     stack.pop_back();
+    const std::size_t index = visit.node;
     const tinygltf::Node& node = m_.nodes[index];
     const std::string place = item("nodes", index);
-    const glm::mat4 world = above * local_transform(node);
+    const glm::mat4 world = visit.above * local_transform(node);
     const float* w = glm::value_ptr(world);
     if (!std::all_of(w, w + 16, [](float x) { return std::isfinite(x); })) {
       r_.error(Code::ModelMalformed, place, "its world transform overflows a float");
       return false;
     }
+    int kept = -1;
+    if (keep_nodes_) {
+      if (out_.nodes.size() == kMaxParts) {
+        r_.error(Code::FileTooLarge, place,
+                 "the scene holds more than " + std::to_string(kMaxParts) + " nodes");
+        return false;
+      }
+      kept = static_cast<int>(out_.nodes.size());
+      node_index_[index] = kept;
+      out_.nodes.push_back(node_record(index, visit.parent));
+    }
+    if (node_json(index).contains("camera")) add_camera(index, world);
+    const auto skin = as_uint(node_json(index).value("skin", Json()));
     if (node.mesh >= 0 && static_cast<std::size_t>(node.mesh) < m_.meshes.size()) {
-      const tinygltf::Mesh& mesh = m_.meshes[static_cast<std::size_t>(node.mesh)];
+      const auto mesh_index = static_cast<std::size_t>(node.mesh);
+      const tinygltf::Mesh& mesh = m_.meshes[mesh_index];
       for (std::size_t k = 0; k < mesh.primitives.size(); ++k) {
         const tinygltf::Primitive& p = mesh.primitives[k];
-        const std::string prim =
-            item(member(item("meshes", static_cast<std::size_t>(node.mesh)), "primitives"), k);
+        const std::string prim = item(member(item("meshes", mesh_index), "primitives"), k);
         int uv_set = 0;
         if (p.material >= 0 && static_cast<std::size_t>(p.material) < m_.materials.size()) {
           uv_set = std::max(0, m_.materials[static_cast<std::size_t>(p.material)]
@@ -535,25 +554,32 @@ bool Extractor::place_node(std::size_t root, const glm::mat4& parent) {
           }
         }
         int indices = p.indices;
-        if (const auto it = v_.viewless_indices.find({static_cast<std::size_t>(node.mesh), k});
+        if (const auto it = v_.viewless_indices.find({mesh_index, k});
             it != v_.viewless_indices.end()) {
           indices = static_cast<int>(it->second);
         }
         const std::size_t errors = r_.errors();
-        const auto mesh_index = mesh_for(p, prim, uv_set, indices);
+        // A skin is honoured only with the hierarchy that poses it.
+        const bool skinned = skin.has_value() && keep_nodes_;
+        const auto mesh_data = mesh_for(p, {mesh_index, k, uv_set, skinned}, prim, indices);
         if (r_.errors() != errors) return false;
-        if (!mesh_index) continue;
+        if (!mesh_data) continue;
         if (out_.parts.size() == kMaxParts) {
           r_.error(Code::FileTooLarge, place,
                    "the scene places more than " + std::to_string(kMaxParts) + " mesh primitives");
           return false;
         }
-        out_.parts.push_back({*mesh_index, material_for(p.material), world});
+        ImportedPart part{*mesh_data, material_for(p.material), keep_nodes_ ? glm::mat4(1.0f) : world};
+        part.node = kept;
+        if (skinned) {
+          skinned_parts_.push_back({out_.parts.size(), static_cast<std::size_t>(*skin), index});
+        }
+        out_.parts.push_back(part);
       }
     }
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) {
       if (*it >= 0 && static_cast<std::size_t>(*it) < m_.nodes.size()) {
-        stack.emplace_back(static_cast<std::size_t>(*it), world);
+        stack.push_back({static_cast<std::size_t>(*it), world, kept});
       }
     }
   }
@@ -584,6 +610,8 @@ std::optional<ImportedModel> Extractor::run() {
     }
     r_.warning("scenes", "the file defines no scene; every root node is imported");
   }
+  keep_nodes_ = wants_nodes();
+  node_index_.assign(m_.nodes.size(), -1);
   for (std::size_t root : roots) {
     if (!place_node(root, glm::mat4(1.0f))) return std::nullopt;
   }
@@ -594,15 +622,16 @@ std::optional<ImportedModel> Extractor::run() {
                                : "no node of the default scene places a mesh with triangles");
     return std::nullopt;
   }
+  if (keep_nodes_ && (!build_skins() || !build_clips())) return std::nullopt;
+  if (r_.errors() != 0) return std::nullopt;
   return std::move(out_);
 }
 
-}  // namespace
-
-std::optional<ImportedModel> extract_model(const tinygltf::Model& model, const Validated& v,
+std::optional<ImportedModel> extract_model(const tinygltf::Model& model, const Json& root,
+                                           const Validated& v,
                                            const std::vector<std::optional<Image>>& images,
                                            std::uint64_t max_image_pixels, Reporter& r) {
-  return Extractor(model, v, images, max_image_pixels, r).run();
+  return Extractor(model, root, v, images, max_image_pixels, r).run();
 }
 
 }  // namespace diorama::gltf

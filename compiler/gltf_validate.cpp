@@ -98,11 +98,15 @@ void Reporter::error(Code code, std::string_view place, std::string_view message
 }
 
 void Reporter::warning(std::string_view place, std::string_view message) {
+  warning(Code::ModelIgnored, place, message);
+}
+
+void Reporter::warning(Code code, std::string_view place, std::string_view message) {
   if (warnings_++ >= kMaxListed) return;
   std::string text = label_ + ": ";
   if (!place.empty()) text += std::string(place) + ": ";
   text += message;
-  diags_.warning(Code::ModelIgnored, at_, std::move(text));
+  diags_.warning(code, at_, std::move(text));
 }
 
 void Reporter::warning_once(std::string_view key, std::string_view place,

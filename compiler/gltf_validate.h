@@ -52,7 +52,8 @@ class Reporter {
         base_(diags.error_count()) {}
 
   void error(Code code, std::string_view place, std::string_view message);
-  void warning(std::string_view place, std::string_view message);  // always W0306
+  void warning(std::string_view place, std::string_view message);  // W0306
+  void warning(Code code, std::string_view place, std::string_view message);
   // A warning given once per distinct `key`, so a feature used a thousand times warns once.
   void warning_once(std::string_view key, std::string_view place, std::string_view message);
   // Errors reported since construction, also those that resolve_file or decode_image added,
@@ -191,6 +192,7 @@ struct Doc {
   std::vector<bool> node_has_matrix;
   std::vector<std::optional<std::size_t>> node_skin;
   bool node_graph_ok = false;  // a forest: no loops, one parent at most (set by the node checks)
+  std::vector<bool> node_in_loop;  // on some node loop (set by the node checks)
   std::vector<std::vector<std::size_t>> children;     // when node_graph_ok
   std::vector<std::vector<std::size_t>> scene_roots;  // each scene's nodes
   std::vector<bool> mesh_skinned;                     // some primitive has JOINTS_0 and WEIGHTS_0
@@ -245,7 +247,9 @@ void check_animations(Doc& d);
 // Builds the model from what tinygltf parsed out of a validated document, checking the data
 // it reads (index ranges, finite values, sparse indices) (gltf_extract.cpp). `images` holds
 // the decoded images by glTF image index.
-std::optional<ImportedModel> extract_model(const tinygltf::Model& model, const Validated& v,
+// `root` is the validated JSON, for what tinygltf is not handed (skins, animations, cameras).
+std::optional<ImportedModel> extract_model(const tinygltf::Model& model, const Json& root,
+                                           const Validated& v,
                                            const std::vector<std::optional<Image>>& images,
                                            std::uint64_t max_image_pixels, Reporter& r);
 

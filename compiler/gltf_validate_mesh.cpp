@@ -198,7 +198,11 @@ PrimitiveFacts check_primitive(Doc& d, Object& p, std::size_t mesh_index,
 
   if (const Json* targets = p.array("targets", false)) {
     facts.targets = targets->size();
-    d.r.warning_once("morph", p.at("targets"), "morph targets are ignored");
+    if (targets->size() > pack::kMaxMorphTargets) {
+      d.r.error(Code::ModelUnsupported, p.at("targets"),
+                std::to_string(targets->size()) + " morph targets; the player supports at most " +
+                    std::to_string(pack::kMaxMorphTargets));
+    }
     for (std::size_t t = 0; t < targets->size(); ++t) {
       Object target(d.r, &(*targets)[t], item(p.at("targets"), t));
       if (!target.valid()) continue;

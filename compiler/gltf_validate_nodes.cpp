@@ -1,6 +1,6 @@
 // The glTF checks of the node graph and what hangs off it: nodes, scenes, skins, cameras and
-// animations. The importer ignores skins, cameras and animations, but a file whose
-// skins or animations are broken is broken, so they are checked all the same.
+// animations. What these checks let through, gltf_extract.cpp and gltf_motion.cpp may index
+// with; the data-level checks (key times, weights, joint indices) are theirs.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -86,6 +86,7 @@ Walk walk_forest(const Doc& d, const std::vector<std::vector<std::size_t>>& chil
 
 bool report_loops(Doc& d, const std::vector<std::vector<std::size_t>>& children) {
   const std::size_t n = children.size();
+  d.node_in_loop.assign(n, false);
   enum : std::uint8_t { White, Grey, Black };
   std::vector<std::uint8_t> colour(n, White);
   std::size_t reported = 0;
@@ -105,15 +106,20 @@ bool report_loops(Doc& d, const std::vector<std::vector<std::size_t>>& children)
       if (colour[child] == White) {
         colour[child] = Grey;
         stack.emplace_back(child, 0);
-      } else if (colour[child] == Grey && reported++ < 8) {
+      } else if (colour[child] == Grey) {
         std::string path;
         bool on = false;
         for (const auto& frame : stack) {
           if (frame.first == child) on = true;
-          if (on) path += std::to_string(frame.first) + " -> ";
+          if (on) {
+            path += std::to_string(frame.first) + " -> ";
+            d.node_in_loop[frame.first] = true;
+          }
         }
-        d.r.error(Code::ModelMalformed, item("nodes", child),
-                  "is part of a node loop: " + path + std::to_string(child));
+        if (reported++ < 8) {
+          d.r.error(Code::ModelMalformed, item("nodes", child),
+                    "is part of a node loop: " + path + std::to_string(child));
+        }
       }
     }
   }
@@ -222,9 +228,29 @@ void check_skins(Doc& d) {
   for (std::size_t i = 0; i < n; ++i) {
     Object o(d.r, d.element("skins", i), item("skins", i));
     if (!o.valid()) continue;
-    d.r.warning_once("skin", o.place(), "skins are ignored; meshes are imported unskinned");
     auto list = o.indices("joints", d.count("nodes"), "nodes", true);
     const auto skeleton = o.index("skeleton", d.count("nodes"), "nodes", false);
+    // Never clipped: a skin missing joints would pose its mesh wrongly without a word.
+    if (list && list->size() > pack::kMaxSkinJoints) {
+      d.r.error(Code::SkinLimit, o.place(),
+                "has " + std::to_string(list->size()) + " joints; the player supports at most " +
+                    std::to_string(pack::kMaxSkinJoints));
+    }
+    // A loop was reported as such (E0301); a skin posed by it is itself unusable.
+    if (list && !d.node_in_loop.empty()) {
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        if (d.node_in_loop[(*list)[k]]) {
+          d.r.error(Code::SkinInvalid, item(o.at("joints"), k),
+                    "nodes[" + std::to_string((*list)[k]) +
+                        "] is part of a node loop, so the joint hierarchy has a cycle");
+          break;
+        }
+      }
+    }
+    if (skeleton && !d.node_in_loop.empty() && d.node_in_loop[*skeleton]) {
+      d.r.error(Code::SkinInvalid, o.at("skeleton"),
+                "nodes[" + std::to_string(*skeleton) + "] is part of a node loop");
+    }
     if (const auto ibm = o.index("inverseBindMatrices", d.count("accessors"), "accessors", false)) {
       const AccessorInfo& a = d.accessors[*ibm];
       const std::string place = o.at("inverseBindMatrices");
@@ -302,7 +328,6 @@ void check_cameras(Doc& d) {
   for (std::size_t i = 0; i < d.count("cameras"); ++i) {
     Object o(d.r, d.element("cameras", i), item("cameras", i));
     if (!o.valid()) continue;
-    d.r.warning_once("camera", o.place(), "cameras are ignored");
     const auto type = o.string("type", true);
     if (!type) continue;
     if (*type != "perspective" && *type != "orthographic") {
@@ -344,12 +369,15 @@ void check_cameras(Doc& d) {
   }
 }
 
+// Structural problems of an animation are E0308 (AnimationInvalid), located at the sampler or
+// channel; references to missing accessors stay E0303 like every other reference.
 void check_animations(Doc& d) {
   const std::size_t accessors = d.count("accessors");
+  constexpr Code kBad = Code::AnimationInvalid;
   for (std::size_t i = 0; i < d.count("animations"); ++i) {
     Object o(d.r, d.element("animations", i), item("animations", i));
     if (!o.valid()) continue;
-    d.r.warning_once("animation", o.place(), "animations are ignored");
+    o.string("name", false);
     const Json* samplers = o.array("samplers", true);
     const Json* channels = o.array("channels", true);
     const std::size_t sampler_count = samplers ? samplers->size() : 0;
@@ -363,7 +391,7 @@ void check_animations(Doc& d) {
       if (!sm.valid()) continue;
       const auto interpolation = sm.string("interpolation", false).value_or("LINEAR");
       if (interpolation != "LINEAR" && interpolation != "STEP" && interpolation != "CUBICSPLINE") {
-        d.r.error(Code::ModelMalformed, sm.at("interpolation"),
+        d.r.error(kBad, sm.at("interpolation"),
                   "'" + interpolation + "' is not LINEAR, STEP or CUBICSPLINE");
       }
       facts[s].cubic = interpolation == "CUBICSPLINE";
@@ -383,14 +411,15 @@ void check_animations(Doc& d) {
         const AccessorInfo& in = d.accessors[*facts[s].input];
         if (!in.known_format || in.type != "SCALAR" || in.component_type != kFloat ||
             in.normalized) {
-          d.r.error(Code::ModelMalformed, sm.at("input"),
+          d.r.error(kBad, sm.at("input"),
                     "accessors[" + std::to_string(*facts[s].input) + "] is " + in.format() +
                         ", not {SCALAR, FLOAT}");
+          facts[s].input.reset();
         } else if (!in.has_bounds) {
-          d.r.error(Code::ModelMalformed, sm.at("input"),
+          d.r.error(kBad, sm.at("input"),
                     "accessors[" + std::to_string(*facts[s].input) + "] has no min and max");
         } else if (facts[s].cubic && in.count < 2) {
-          d.r.error(Code::ModelMalformed, sm.at("input"),
+          d.r.error(kBad, sm.at("input"),
                     "CUBICSPLINE interpolation needs at least 2 keyframes");
         }
       }
@@ -399,10 +428,28 @@ void check_animations(Doc& d) {
     for (std::size_t c = 0; channels && c < channels->size(); ++c) {
       Object ch(d.r, &(*channels)[c], item(o.at("channels"), c));
       if (!ch.valid()) continue;
-      const auto sampler = ch.index("sampler", sampler_count, "samplers", true);
+      std::optional<std::size_t> sampler;
+      if (const auto n = ch.uint("sampler", true)) {
+        if (*n >= sampler_count) {
+          d.r.error(kBad, ch.at("sampler"),
+                    std::to_string(*n) + " is not one of the animation's " +
+                        std::to_string(sampler_count) + " samplers");
+        } else {
+          sampler = static_cast<std::size_t>(*n);
+        }
+      }
       Object target(d.r, ch.object("target", true), ch.at("target"));
       if (!target.valid()) continue;
-      const auto node = target.index("node", d.count("nodes"), "nodes", false);
+      std::optional<std::size_t> node;
+      if (const auto n = target.uint("node", false)) {
+        if (*n >= d.count("nodes")) {
+          d.r.error(kBad, target.at("node"),
+                    std::to_string(*n) + " is not a node: the file has " +
+                        std::to_string(d.count("nodes")) + " nodes");
+        } else {
+          node = static_cast<std::size_t>(*n);
+        }
+      }
       const auto path = target.string("path", true);
       if (!path) continue;
       const bool trs = *path == "translation" || *path == "rotation" || *path == "scale";
@@ -412,12 +459,12 @@ void check_animations(Doc& d) {
       }
       if (!node) continue;
       if (!targets.emplace(*node, *path).second) {
-        d.r.error(Code::ModelMalformed, target.place(),
+        d.r.error(kBad, target.place(),
                   "another channel already animates " + *path + " of nodes[" +
                       std::to_string(*node) + "]");
       }
       if (trs && d.node_has_matrix[*node]) {
-        d.r.error(Code::ModelMalformed, target.place(),
+        d.r.error(kBad, target.place(),
                   "nodes[" + std::to_string(*node) + "] has a matrix, so its " + *path +
                       " cannot be animated");
       }
@@ -425,7 +472,7 @@ void check_animations(Doc& d) {
       if (*path == "weights") {
         morphs = d.node_mesh[*node] ? d.mesh_targets[*d.node_mesh[*node]] : 0;
         if (morphs == 0) {
-          d.r.error(Code::ModelMalformed, target.place(),
+          d.r.error(kBad, target.place(),
                     "nodes[" + std::to_string(*node) + "] has no morph targets to weight");
           continue;
         }
@@ -433,7 +480,13 @@ void check_animations(Doc& d) {
       if (!sampler || !facts[*sampler].input || !facts[*sampler].output) continue;
       const AccessorInfo& in = d.accessors[*facts[*sampler].input];
       const AccessorInfo& out = d.accessors[*facts[*sampler].output];
-      if (!out.known_format) continue;
+      const std::string place = item(o.at("samplers"), *sampler);
+      if (!out.known_format) {
+        d.r.error(kBad, member(place, "output"),
+                  "accessors[" + std::to_string(*facts[*sampler].output) +
+                      "] has no valid type and componentType");
+        continue;
+      }
       const bool float_or_norm = out.component_type == kFloat
                                      ? !out.normalized
                                      : out.normalized && out.component_type != kUnsignedInt;
@@ -445,19 +498,19 @@ void check_animations(Doc& d) {
       } else {
         ok = ok && out.type == "SCALAR" && float_or_norm;
       }
-      const std::string place = ch.at("sampler");
       if (!ok) {
-        d.r.error(Code::ModelMalformed, place,
+        d.r.error(kBad, place,
                   "output accessors[" + std::to_string(*facts[*sampler].output) + "] is " +
-                      out.format() + ", which cannot animate " + *path);
+                      out.format() + ", which cannot animate " + *path + " (used by " +
+                      ch.place() + ")");
         continue;
       }
       const std::uint64_t expected = in.count * (facts[*sampler].cubic ? 3u : 1u) * morphs;
       if (out.count != expected) {
-        d.r.error(Code::ModelMalformed, place,
+        d.r.error(kBad, place,
                   "output accessors[" + std::to_string(*facts[*sampler].output) + "] holds " +
-                      std::to_string(out.count) + " elements, " + std::to_string(expected) +
-                      " expected");
+                      std::to_string(out.count) + " elements for " + std::to_string(in.count) +
+                      " input keys; " + std::to_string(expected) + " expected");
       }
     }
   }

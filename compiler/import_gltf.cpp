@@ -168,9 +168,10 @@ std::string image_token(std::size_t i) { return "diorama-image-" + std::to_strin
 
 // The copy of the document tinygltf parses: URIs replaced by tokens, placeholder buffers
 // given one byte (never read: validation refused every read of them), accessors of a type
-// glTF does not define (which validation allowed only unused) given a harmless one, and the
-// parts the import ignores (animations, skins, cameras) left out, since tinygltf 2.7 is
-// stricter about them than glTF (it requires animation.channels[].target.node, for one).
+// glTF does not define (which validation allowed only unused) given a harmless one, and
+// animations, skins and cameras left out: the import reads those from the validated JSON
+// itself, since tinygltf 2.7 is stricter about them than glTF (it requires
+// animation.channels[].target.node, for one).
 Json tinygltf_document(const Json& root, const gltf::Validated& v) {
   Json doc = root;
   for (const char* key :
@@ -455,7 +456,7 @@ std::optional<ImportedModel> import_impl(const ResolvedFile& file, ImportContext
     r.error(Code::ModelMalformed, "", "tinygltf refused it: " + err);
     return std::nullopt;
   }
-  return gltf::extract_model(model, *validated, state.images,
+  return gltf::extract_model(model, root, *validated, state.images,
                              gltf::total_pixel_budget(ctx.image_limits), r);
 }
 

@@ -42,6 +42,12 @@ std::vector<std::string> validator_files() {
 const std::map<std::string, std::pair<std::vector<Code>, std::string>, std::less<>> kDeliberate = {
     {"buffer/non_relative_uri.gltf",
      {{Code::UriScheme}, "an http: buffer: the compiler never reaches the network"}},
+    // Skinned meshes whose JOINTS/WEIGHTS accessors have no data, so every weight is 0: the
+    // validator does not look at the values, but no vertex of them can be posed (E0309).
+    {"node/valid.gltf", {{Code::SkinInvalid}, "skinned with all-zero weights"}},
+    {"skin/ignored_animated_transform.gltf", {{Code::SkinInvalid}, "skinned with all-zero weights"}},
+    {"skin/ignored_local_transform.gltf", {{Code::SkinInvalid}, "skinned with all-zero weights"}},
+    {"skin/ignored_parent_transform.gltf", {{Code::SkinInvalid}, "skinned with all-zero weights"}},
 };
 
 // Without the corpus the parameterised test below has no instances: this says so.

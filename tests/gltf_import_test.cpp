@@ -28,122 +28,6 @@ void write_bytes(const fs::path& p, std::span<const std::uint8_t> bytes) {
             static_cast<std::streamsize>(bytes.size()));
 }
 
-void write_text(const fs::path& p, std::string_view text) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-}
-
-// A test's folder with a scene/ folder inside, so files beside scene/ are "outside".
-class TempDir {
- public:
-  TempDir() { fs::create_directories(scene()); }
-  const fs::path& root() const { return dir_.path(); }
-  fs::path scene() const { return dir_.path() / "scene"; }
-
- private:
-  testing::TempDir dir_;
-};
-
-std::string base64(std::span<const std::uint8_t> bytes) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::uint32_t b0 = bytes[i], b1 = i + 1 < bytes.size() ? bytes[i + 1] : 0,
-                        b2 = i + 2 < bytes.size() ? bytes[i + 2] : 0;
-    const std::uint32_t v = b0 << 16 | b1 << 8 | b2;
-    out += kAlphabet[v >> 18 & 63];
-    out += kAlphabet[v >> 12 & 63];
-    out += i + 1 < bytes.size() ? kAlphabet[v >> 6 & 63] : '=';
-    out += i + 2 < bytes.size() ? kAlphabet[v & 63] : '=';
-  }
-  return out;
-}
-
-// Builds small glTF documents whose single buffer is a base64 data URI.
-class Builder {
- public:
-  Builder() { doc_ = {{"asset", {{"version", "2.0"}}}}; }
-  Json& doc() { return doc_; }
-
-  template <class T>
-  int accessor(const std::vector<T>& values, int component_type, std::string type, int count,
-               Json extra = Json::object()) {
-    while (bin_.size() % 4) bin_.push_back(0);
-    const std::size_t offset = bin_.size();
-    const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
-    bin_.insert(bin_.end(), p, p + values.size() * sizeof(T));
-    doc_["bufferViews"].push_back(
-        {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", values.size() * sizeof(T)}});
-    Json a = {{"bufferView", doc_["bufferViews"].size() - 1},
-              {"componentType", component_type},
-              {"type", type},
-              {"count", count}};
-    a.update(extra);
-    doc_["accessors"].push_back(a);
-    return static_cast<int>(doc_["accessors"].size() - 1);
-  }
-  int positions(const std::vector<float>& xyz) {
-    std::vector<float> lo(3, INFINITY), hi(3, -INFINITY);
-    for (std::size_t i = 0; i < xyz.size(); ++i) {
-      lo[i % 3] = std::min(lo[i % 3], xyz[i]);
-      hi[i % 3] = std::max(hi[i % 3], xyz[i]);
-    }
-    return accessor(xyz, 5126, "VEC3", static_cast<int>(xyz.size() / 3),
-                    {{"min", lo}, {"max", hi}});
-  }
-  // A mesh of one primitive; returns the mesh index.
-  int mesh(Json attributes, std::optional<int> indices = {}, std::optional<int> mode = {}) {
-    Json p = {{"attributes", attributes}};
-    if (indices) p["indices"] = *indices;
-    if (mode) p["mode"] = *mode;
-    doc_["meshes"].push_back({{"primitives", Json::array({p})}});
-    return static_cast<int>(doc_["meshes"].size() - 1);
-  }
-  int node(Json n) {
-    doc_["nodes"].push_back(n);
-    return static_cast<int>(doc_["nodes"].size() - 1);
-  }
-  void scene(std::vector<int> roots) {
-    doc_["scenes"] = Json::array({{{"nodes", roots}}});
-    doc_["scene"] = 0;
-  }
-  const std::vector<std::uint8_t>& bin() const { return bin_; }
-  std::string text_with_buffer_uri(const std::string& uri) const {
-    Json d = doc_;
-    d["buffers"] = Json::array({{{"byteLength", bin_.size()}, {"uri", uri}}});
-    return d.dump();
-  }
-  std::string text() const {
-    Json d = doc_;
-    if (!bin_.empty()) {
-      d["buffers"] =
-          Json::array({{{"byteLength", bin_.size()},
-                        {"uri", "data:application/octet-stream;base64," + base64(bin_)}}});
-    }
-    return d.dump();
-  }
-
- private:
-  Json doc_;
-  std::vector<std::uint8_t> bin_;
-};
-
-// One triangle placed by one node: the smallest document that imports.
-Builder triangle() {
-  Builder b;
-  const int pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
-  const int mesh = b.mesh({{"POSITION", pos}});
-  b.scene({b.node({{"mesh", mesh}})});
-  return b;
-}
-
-Result import_text(const std::string& text, std::size_t depth = 64) {
-  TempDir dir;
-  write_text(dir.scene() / "model.gltf", text);
-  return import_at(dir.scene() / "model.gltf", dir.scene(), depth);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Sample models
 
@@ -166,17 +50,25 @@ TEST(GltfSamples, CleanSamplesImportOrNameWhatIsUnsupported) {
   }
 }
 
-TEST(GltfSamples, IgnoredFeaturesWarn) {
+// Skins, morph targets, animations and cameras are imported now: no "ignored" warning for them.
+TEST(GltfSamples, MotionFeaturesNoLongerWarn) {
   DIORAMA_NEED_SHARED_ASSETS("gltf");
-  const Result morph = import_file(kAssets / "gltf/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf");
-  ASSERT_TRUE(morph.model) << morph.text();
-  EXPECT_TRUE(morph.diags.contains(Code::ModelIgnored));
-  EXPECT_TRUE(morph.message_contains("morph targets are ignored")) << morph.text();
-  EXPECT_TRUE(morph.message_contains("animations are ignored")) << morph.text();
+  for (const char* name : {"AnimatedMorphCube/glTF/AnimatedMorphCube.gltf", "SimpleMorph/glTF/SimpleMorph.gltf",
+                           "simple_skin/simple_skin.gltf", "simple_skin/quad_skin.glb"}) {
+    const Result r = import_file(kAssets / "gltf" / name);
+    ASSERT_TRUE(r.model) << name << "\n" << r.text();
+    for (const char* ignored : {"skins are ignored", "morph targets are ignored", "animations are ignored"})
+      EXPECT_FALSE(r.message_contains(ignored)) << name << "\n" << r.text();
+    EXPECT_TRUE(!r.model->clips.empty() || !r.model->skins.empty()) << name;
+  }
+  // quad_skin.glb gives 12 influences per vertex: folded, with a warning.
+  const Result quad = import_file(kAssets / "gltf/simple_skin/quad_skin.glb");
+  EXPECT_TRUE(quad.diags.contains(Code::WeightsFolded)) << quad.text();
   const Result transform = import_file(kAssets / "gltf/textureTransform/TextureTransformTest.gltf");
   EXPECT_TRUE(transform.message_contains("'KHR_texture_transform' is ignored")) << transform.text();
   const Result cameras = import_file(kAssets / "gltf/cameras/Cameras.gltf");
-  EXPECT_TRUE(cameras.message_contains("cameras are ignored")) << cameras.text();
+  EXPECT_FALSE(cameras.message_contains("cameras are ignored")) << cameras.text();
+  EXPECT_TRUE(cameras.message_contains("cameras[1]: orthographic cameras are not supported")) << cameras.text();
 }
 
 TEST(GltfSamples, BrokenSamplesAreRefused) {
@@ -610,8 +502,9 @@ TEST(GltfFeatures, SparseIndicesMustIncrease) {
   EXPECT_TRUE(r.message_contains("not above the one before")) << r.text();
 }
 
-// glTF lets a channel leave its target node out (for extensions); tinygltf 2.7 does not,
-// and the import does not need animations, so they never reach it.
+// glTF lets a channel leave its target node out (for extensions); tinygltf 2.7 does not, so
+// animations never reach it: the import reads them from the validated JSON. Such a channel
+// drives nothing, and its clip is kept (empty) under its name.
 TEST(GltfFeatures, AnimationsTinygltfWouldRefuseStillImport) {
   Builder b = triangle();
   const int times =
@@ -622,7 +515,9 @@ TEST(GltfFeatures, AnimationsTinygltfWouldRefuseStillImport) {
         {"channels", Json::array({{{"sampler", 0}, {"target", {{"path", "translation"}}}}})}}});
   const Result r = import_text(b.text());
   ASSERT_TRUE(r.model) << r.text();
-  EXPECT_TRUE(r.message_contains("animations are ignored")) << r.text();
+  ASSERT_EQ(r.model->clips.size(), 1u);
+  EXPECT_EQ(r.model->clips[0].name, "animation 0");
+  EXPECT_TRUE(r.model->clips[0].channels.empty());
 }
 
 TEST(GltfFeatures, AccessorsOfUnknownTypeAreFineUnlessUsed) {
@@ -729,14 +624,16 @@ TEST(GltfFeatures, LargeGraphsAreCheckedInLinearTime) {
   Json& nodes = b.doc()["nodes"];
   nodes[0]["children"] = {1};
   std::vector<int> joints;
+  // The most joints a skin may have, spread along the chain, each checked against the skeleton.
   for (int i = 1; i < kNodes; ++i) {
     nodes.push_back(i + 1 < kNodes ? Json{{"children", {i + 1}}} : Json::object());
-    joints.push_back(i);
+    if (i % (kNodes / static_cast<int>(pack::kMaxSkinJoints)) == 0 && joints.size() < pack::kMaxSkinJoints)
+      joints.push_back(i);
   }
   b.doc()["skins"] = Json::array({{{"joints", joints}, {"skeleton", 0}}});
   const Result chain = import_text(b.text());
   ASSERT_TRUE(chain.model) << chain.text();
-  EXPECT_TRUE(chain.message_contains("skins are ignored")) << chain.text();
+  EXPECT_FALSE(chain.diags.has_errors()) << chain.text();
 
   std::vector<int> kids;
   for (int i = 1; i < kNodes; ++i) kids.push_back(i);
