@@ -13,12 +13,13 @@ add_library(diorama_base STATIC diagnostics.cpp paths.cpp)
 target_include_directories(diorama_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_base PUBLIC diorama_common PRIVATE diorama_warnings)
 
-add_library(diorama_image STATIC image.cpp)
-target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png diorama_jpeg)
+add_library(diorama_image STATIC image.cpp image_pcx.cpp image_bmp_tga.cpp)
+target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png diorama_jpeg PkgConfig::STB)
 
 add_library(diorama_import STATIC
   import.cpp import_gltf.cpp gltf_validate.cpp gltf_validate_mesh.cpp gltf_validate_nodes.cpp
-  gltf_resources.cpp gltf_extract.cpp gltf_motion.cpp import_mesh.cpp mesh_formats.cpp mesh_format_ply.cpp obj_materials.cpp primitives.cpp mesh_util.cpp)
+  gltf_resources.cpp gltf_extract.cpp gltf_motion.cpp import_mesh.cpp mesh_formats.cpp mesh_format_ply.cpp obj_materials.cpp primitives.cpp mesh_util.cpp
+  import_md2.cpp import_md3.cpp quake_common.cpp md3_animation_cfg.cpp)
 target_link_libraries(diorama_import
   PUBLIC diorama_base diorama_image glm::glm
   PRIVATE diorama_warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OPENMESH)

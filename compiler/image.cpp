@@ -25,6 +25,7 @@
 #include <string>
 
 #include "common/jpeg_decode.h"
+#include "compiler/image_formats.h"
 #include "common/png_decode.h"
 #include "pack/pack_format.h"
 
@@ -279,6 +280,30 @@ std::optional<Image> decode_jpeg(std::span<const std::uint8_t> bytes, const Imag
   return image;
 }
 
+// BMP, PCX and TGA (compiler/image_formats.h), after the same limit check on their headers.
+std::optional<Image> decode_model_skin_format(ImageFormat format, std::span<const std::uint8_t> bytes,
+                                              const ImageLimits& limits, const SourceLoc& at,
+                                              const std::string& name, Diagnostics& diags) {
+  const char* label = format == ImageFormat::Bmp ? "BMP" : format == ImageFormat::Pcx ? "PCX" : "TGA";
+  const auto claimed = format == ImageFormat::Bmp   ? image_io::bmp_size(bytes)
+                       : format == ImageFormat::Pcx ? image_io::pcx_size(bytes)
+                                                    : image_io::tga_size(bytes);
+  if (claimed) {
+    if (const std::string why = limit_violation(Size{claimed->width, claimed->height}, limits); !why.empty()) {
+      diags.error(Code::ImageLimit, at, name + " " + why);
+      return std::nullopt;
+    }
+  }
+  image_io::Outcome out = format == ImageFormat::Bmp   ? image_io::decode_bmp(bytes, limits.max_pixels)
+                          : format == ImageFormat::Pcx ? image_io::decode_pcx(bytes, limits.max_pixels)
+                                                       : image_io::decode_tga(bytes, limits.max_pixels);
+  if (!out.image) {
+    diags.error(Code::ImageMalformed, at, name + " is a damaged or unsupported " + label + " file: " + out.error);
+    return std::nullopt;
+  }
+  return std::move(out.image);
+}
+
 bool well_formed(const Image& img) {
   return img.width > 0 && img.height > 0 &&
          img.rgba.size() == std::size_t(img.width) * img.height * 4;
@@ -292,14 +317,22 @@ ImageFormat sniff_image(std::span<const std::uint8_t> bytes) {
   return ImageFormat::Unknown;
 }
 
+ImageFormat sniff_any_image(std::span<const std::uint8_t> bytes) {
+  if (const ImageFormat f = sniff_image(bytes); f != ImageFormat::Unknown) return f;
+  if (image_io::looks_like_bmp(bytes)) return ImageFormat::Bmp;
+  if (image_io::looks_like_pcx(bytes)) return ImageFormat::Pcx;
+  if (image_io::looks_like_tga(bytes)) return ImageFormat::Tga;
+  return ImageFormat::Unknown;
+}
+
 std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const ImageLimits& limits,
                                   const SourceLoc& at, std::string_view what, Diagnostics& diags) {
   const std::string name(what);
   try {
-    const ImageFormat format = sniff_image(bytes);
+    const ImageFormat format = sniff_any_image(bytes);
     if (format == ImageFormat::Unknown) {
       diags.error(Code::ImageFormat, at,
-                  name + " is neither PNG nor JPEG: it looks like " + describe_unknown(bytes));
+                  name + " is not PNG, JPEG, BMP, PCX or TGA: it looks like " + describe_unknown(bytes));
       return std::nullopt;
     }
     if (bytes.size() > std::size_t(INT_MAX)) {
@@ -310,6 +343,8 @@ std::optional<Image> decode_image(std::span<const std::uint8_t> bytes, const Ima
       return std::nullopt;
     }
 
+    if (format == ImageFormat::Bmp || format == ImageFormat::Pcx || format == ImageFormat::Tga)
+      return decode_model_skin_format(format, bytes, limits, at, name, diags);
     // Limits are checked on the header's claim before any pixel is decoded: a few hundred
     // bytes can claim gigapixels.
     if (const auto claimed = claimed_size(format, bytes)) {

@@ -1,5 +1,6 @@
-// Image decoding and baking: PNG and JPEG only, recognised by their magic bytes (never by
-// file name), with dimensions read and capped before any pixel is decoded.
+// Image decoding and baking: PNG and JPEG, and the BMP, PCX and TGA images that model files
+// (MD2, MD3) use as skins, recognised by their leading bytes (never by file name), with
+// dimensions read and capped before any pixel is decoded.
 #pragma once
 
 #include <array>
@@ -13,10 +14,14 @@
 
 namespace diorama {
 
-enum class ImageFormat { Png, Jpeg, Unknown };
+enum class ImageFormat { Png, Jpeg, Unknown, Bmp, Pcx, Tga };
 
-// Looks only at the leading bytes.
+// Looks only at the leading bytes, for PNG and JPEG alone (the formats glTF allows): never
+// returns Bmp, Pcx or Tga.
 ImageFormat sniff_image(std::span<const std::uint8_t> bytes);
+// Every format decode_image reads. TGA has no signature: a header whose every field holds a
+// value TGA allows is taken as one.
+ImageFormat sniff_any_image(std::span<const std::uint8_t> bytes);
 
 struct ImageLimits {
   std::uint64_t max_pixels = 64ull << 20;  // 64 Mpx: 256 MiB of RGBA8

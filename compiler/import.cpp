@@ -12,23 +12,28 @@
 namespace diorama {
 namespace {
 
-constexpr std::string_view kSupported = ".gltf .glb .obj .off .ply .stl";
+constexpr std::string_view kSupported = ".gltf .glb .obj .off .ply .stl .md2 .md3";
 
-enum class Kind { Gltf, Mesh, Unknown };
+enum class Kind { Gltf, Mesh, Md2, Md3, Unknown };
 
 
 Kind kind_from_extension(const std::string& ext) {
   if (ext == ".gltf" || ext == ".glb") return Kind::Gltf;
   if (ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl") return Kind::Mesh;
+  if (ext == ".md2") return Kind::Md2;
+  if (ext == ".md3") return Kind::Md3;
   return Kind::Unknown;
 }
 
-// Recognises the formats whose content says what they are: GLB and glTF JSON, PLY, OFF and
+// Recognises the formats whose content says what they are: GLB and glTF JSON, MD2 and MD3
+// ("IDP2", "IDP3"), PLY, OFF and
 // STL (binary by its exact size, ASCII by "solid" ... "facet"). OBJ has no signature, so an
 // OBJ file needs its extension.
 Kind sniff(const std::vector<std::uint8_t>& bytes) {
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 4096));
   if (text.starts_with("glTF")) return Kind::Gltf;
+  if (text.starts_with("IDP2")) return Kind::Md2;
+  if (text.starts_with("IDP3")) return Kind::Md3;
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string_view::npos) return Kind::Unknown;
   const std::string_view body = text.substr(first);
@@ -133,6 +138,7 @@ std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc
     const auto file = resolve_file(ctx.policy, scene.root, model.file, model.file_loc, what, ctx.diags);
     if (!file) return std::nullopt;
     const std::string ext = lowercase_extension(model.file);
+    ctx.frame_rate = model.options.frame_rate;
     Kind kind = kind_from_extension(ext);
     if (kind == Kind::Unknown) {
       // An unknown extension may still hold a format we read (e.g. an extension-less
@@ -144,6 +150,8 @@ std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc
     switch (kind) {
       case Kind::Gltf: result = import_gltf(*file, ctx); break;
       case Kind::Mesh: result = import_openmesh(*file, ctx); break;
+      case Kind::Md2: result = import_md2(*file, ctx); break;
+      case Kind::Md3: result = import_md3(*file, ctx); break;
       case Kind::Unknown:
         ctx.diags.error(Code::ModelFormat, ctx.at,
                         what + ": " +

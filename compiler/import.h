@@ -171,6 +171,9 @@ struct ImportContext {
   // Every entity that uses the model overrides its material: importers need not read the
   // file's materials (an OBJ's .mtl files are then not opened).
   bool materials_unused = false;
+  // Vertex-frame models (MD2, and MD3 without animation.cfg): frames per second of the clips
+  // made from frame names (ImportOptions::frame_rate; import_model sets it from the model).
+  float frame_rate = 10.0f;
 };
 
 // Reports `model.material_warnings` (W0306, each key once) at ctx.at unless
