@@ -137,7 +137,8 @@ class Parser {
     if (!scene.camera.empty()) choose_camera(scene);
     const bool any_default = std::any_of(scene.cameras.begin(), scene.cameras.end(),
                                          [](const CameraDesc& c) { return c.is_default; });
-    if (!any_default && !scene.cameras.empty()) scene.cameras.front().is_default = true;
+    // With scene.camera the choice is made (here, or once a model's cameras are known).
+    if (!any_default && !scene.cameras.empty() && scene.camera.empty()) scene.cameras.front().is_default = true;
     // Warnings wait until here: `scene: {ignore_warnings}` may come after what it silences.
     for (Diagnostic& w : pending_) {
       if (!ignores_warning(scene, w.code)) diags_.warning(w.code, std::move(w.loc), std::move(w.message));
@@ -821,7 +822,8 @@ class Parser {
   void parse_path(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Path;
     YAML::Node orient(YAML::NodeType::Undefined);
-    std::vector<std::pair<YAML::Node, std::string>> handles;  // judged once interpolation is known
+    // Keys with handles, judged once the interpolation is known (it may come after the keys).
+    std::vector<std::pair<YAML::Node, std::string>> handles;
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
       if (f == "mode") choice(v, p, kPathModes, a.mode);
       if (f == "interpolation") choice(v, p, kInterpolations, a.interpolation);
@@ -850,15 +852,19 @@ class Parser {
           if (g == "easing") choice(x, q, kEasings, key.easing);
           if (g == "handle_in" || g == "handle_out") {
             vec3(x, q, g == "handle_in" ? key.handle_in : key.handle_out);
-            handles.emplace_back(x, q);
+            if (handles.empty() || !handles.back().first.is(k)) handles.emplace_back(k, join(p, i - 1) + "." + g);
           }
         });
         a.keys.push_back(std::move(key));
       }
     });
+    // Two values disagree (a key's handle, the path's interpolation): reported at the key, as
+    // a torus's radii are at the primitive.
     if (a.interpolation != pack::PathInterpolation::Bezier) {
-      for (const auto& [node, p] : handles) {
-        invalid(node, p + ": handles shape bezier curves; this path's interpolation is not bezier");
+      for (const auto& [key, p] : handles) {
+        invalid(key, p + " shapes a bezier curve, but the path's interpolation is " +
+                         std::string(kInterpolations[static_cast<std::size_t>(a.interpolation)].first) +
+                         "; give interpolation: bezier or leave the handles out");
       }
     }
     if (a.orient != pack::Orient::AlongPath) return;

@@ -72,6 +72,10 @@ add_dependencies(compile_test diorama-compile)
 diorama_test(pack_info_test pack_info_test.cpp)
 target_link_libraries(pack_info_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 
+# The scene format's motion keys, front end and baked records.
+diorama_test(scene_motion_test scene_motion_test.cpp)
+target_link_libraries(scene_motion_test PRIVATE diorama_compiler)
+
 diorama_test(authoring_test authoring_test.cpp warnings_test.cpp)
 target_link_libraries(authoring_test PRIVATE diorama_compiler)
 add_dependencies(authoring_test diorama-compile)

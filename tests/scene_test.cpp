@@ -686,7 +686,7 @@ TEST(SceneSchema, E0102EveryShapeOfErrorOnceInFileOrder) {
   EXPECT_TRUE(is_diag(e[5], Code::SceneSchema, 11, 3, "models.nothing: expected exactly one of 'file' or 'primitive', found none"));
   EXPECT_TRUE(is_diag(e[6], Code::SceneSchema, 12, 34, "primitive.radius: only allowed when 'type' is 'sphere' or 'cylinder' (here it is 'cube')"));
   EXPECT_TRUE(is_diag(e[7], Code::SceneSchema, 16, 13, "entities.box.rotate: expected Euler angles [x, y, z] in degrees or {quaternion: [x, y, z, w]}, found a string"));
-  EXPECT_TRUE(is_diag(e[8], Code::SceneSchema, 18, 9, "animators[0]: expected exactly one of 'oscillate', 'spin' or 'path', found none"));
+  EXPECT_TRUE(is_diag(e[8], Code::SceneSchema, 18, 9, "animators[0]: expected exactly one of 'oscillate', 'spin', 'path', 'expression' or 'ballistic', found none"));
   EXPECT_TRUE(is_diag(e[9], Code::SceneSchema, 19, 9, "found 'spin' and 'path'"));
   // An entity needs no model (a pivot), but a material needs one to apply to.
   EXPECT_TRUE(is_diag(e[10], Code::SceneSchema, 21, 10, "entities.lost.material: only allowed together with 'model'"));

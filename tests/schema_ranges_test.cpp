@@ -37,8 +37,9 @@ constexpr const char* kProbe = "@@PROBE@@";
 constexpr const char* kPathFile = "probe.png";  // every generated path names this file
 
 // What is defined by name elsewhere in the base scene, for the keys that refer to it.
+// (An expression's `value` is a formula; "t" is the simplest one.)
 const std::map<std::string, std::string> kNames = {
-    {"model", "m"}, {"material", "mat"}, {"diffuse_texture", "t"}, {"parent", "p"}};
+    {"model", "m"}, {"material", "mat"}, {"diffuse_texture", "t"}, {"parent", "p"}, {"to", "p"}, {"value", "t"}};
 
 json base_scene() {
   return json::parse(R"({
@@ -471,11 +472,18 @@ TEST(SchemaRanges, CompilerAndJsonSchemaAgreeAtEveryBound) {
     (void)load_and_validate(file, {}, diags);
     // The compiler refuses the value when it reports an error where the value is (or at the
     // array holding it: a colour is judged whole). Errors elsewhere are about other things (a
-    // torus's radii, near < far) that the schema does not claim to check.
+    // torus's radii, near < far) that the schema does not claim to check. So are names that
+    // resolve to nothing (a probe string as a camera name) and formulas that do not parse (a
+    // probe string as an expression): the schema checks neither.
     bool compiler_ok = true;
     std::string said;
     for (const Diagnostic& d : diags.items()) {
       if (d.severity != Severity::Error) continue;
+      if (d.code == Code::UnknownReference || d.code == Code::ExpressionSyntax || d.code == Code::ExpressionLimit ||
+          d.code == Code::ExpressionConstant) {
+        said += "    (not a range) " + format(d) + "\n";
+        continue;
+      }
       const bool here = (d.loc.line == c.value.line && d.loc.column == c.value.column) ||
                         (c.array && d.loc.line == c.array->line && d.loc.column == c.array->column);
       if (here) compiler_ok = false;
