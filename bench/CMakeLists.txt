@@ -12,3 +12,9 @@ add_executable(raw-gl-floor raw_gl_floor.cpp ${floor_shader_headers})
 target_include_directories(raw-gl-floor PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(raw-gl-floor PRIVATE
   diorama_pack diorama_pose diorama_glad diorama_common OpenGL::EGL glm::glm PkgConfig::STB diorama_warnings)
+
+# pose-bench: one frame of posing, 100,000 rigid animated entities and 1,000 skinned characters,
+# on one core, with Google Benchmark (Debian libbenchmark-dev).
+find_package(benchmark REQUIRED)
+add_executable(pose-bench pose_bench.cpp)
+target_link_libraries(pose-bench PRIVATE diorama_pose benchmark::benchmark diorama_warnings)

@@ -41,7 +41,7 @@ target_link_libraries(diorama_render
   PRIVATE diorama_warnings)
 
 # The program around them: options, pack loading, frame output, the run loop.
-add_library(diorama_player STATIC options.cpp pack_file.cpp frame_output.cpp video.cpp run.cpp)
+add_library(diorama_player STATIC options.cpp pack_file.cpp frame_output.cpp video.cpp run.cpp dump_pose.cpp)
 target_link_libraries(diorama_player
   PUBLIC diorama_render diorama_common
   PRIVATE diorama_warnings PNG::PNG)

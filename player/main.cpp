@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
               << diorama::pack::kVersionMinor << ")\n";
     return 0;
   }
-  const Status status = run_player(*options, std::cerr);
+  const Status status = run_player(*options, std::cerr, std::cout);
   if (!status) {
     std::cerr << format_error(status.error()) << "\n";
     return exit_status(status.error().code);

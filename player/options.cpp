@@ -45,6 +45,17 @@ std::optional<double> parse_seconds(std::string_view s) {
   return v;
 }
 
+// Any finite decimal, signed: "-1.5", "2", ".5", "1e3". No "+", no spaces, no inf or nan,
+// nothing out of double's range.
+std::optional<double> parse_signed_seconds(std::string_view s) {
+  const std::string_view digits = s.starts_with('-') ? s.substr(1) : s;
+  if (digits.empty() || !((digits[0] >= '0' && digits[0] <= '9') || digits[0] == '.')) return std::nullopt;
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 Result<Backend> parse_backend_flag(std::string_view flag, const std::string& value) {
   if (auto b = parse_backend(value)) return *b;
   return usage(std::string(flag), "expected egl, osmesa or glfw, got " + quoted(value));
@@ -120,6 +131,8 @@ constexpr FlagSpec kFlags[] = {
     {"--video", "", Arg::Value, "a video file such as out.mp4"},
     {"--quit-after", "", Arg::Value, "a time in seconds > 0"},
     {"--verbose", "", Arg::None, ""},
+    {"--dump-pose", "", Arg::Value, "a time in seconds such as 1.5"},
+    {"--json", "", Arg::None, ""},
     {"--help", "-h", Arg::None, ""},
     {"--version", "", Arg::None, ""},
 };
@@ -132,8 +145,13 @@ const FlagSpec* find_flag(std::string_view name) {
 }
 
 // Errors name the flag as it was typed ("-o" or "--output").
+struct Given {
+  bool time = false;
+  bool dump_pose = false;
+};
+
 Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::string& value, PlayOptions& o,
-                  bool& time_given) {
+                  Given& given) {
   const std::string_view n = spec.name;
   if (n == "--backend") {
     auto b = parse_backend_flag(typed, value);
@@ -156,7 +174,7 @@ Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::str
     const auto t = parse_seconds(value);
     if (!t) return usage(typed, "expected a time in seconds >= 0 such as 2.5, got " + quoted(value));
     o.time = *t;
-    time_given = true;
+    given.time = true;
   } else if (n == "--duration") {
     const auto d = parse_seconds(value);
     if (!d || *d <= 0.0) return usage(typed, "expected a duration in seconds > 0 such as 4, got " + quoted(value));
@@ -178,7 +196,32 @@ Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::str
     o.quit_after = *t;
   } else if (n == "--verbose") {
     o.verbose = true;
+  } else if (n == "--dump-pose") {
+    const auto t = parse_signed_seconds(value);
+    if (!t) return usage(typed, "expected a time in seconds such as 1.5 (negative allowed), got " + quoted(value));
+    o.dump_time = *t;
+    given.dump_pose = true;
+  } else if (n == "--json") {
+    o.json = true;
   }
+  return Ok{};
+}
+
+// --dump-pose prints text and opens nothing: flags about images, videos or windows are mistakes.
+Status choose_dump_pose(PlayOptions& o, const Given& given, const std::vector<std::string>& typed_flags) {
+  if (!given.dump_pose) {
+    if (o.json) return usage("--json", "--json applies to --dump-pose T only");
+    return Ok{};
+  }
+  for (const std::string& flag : typed_flags) {
+    for (const char* conflicting : {"-o", "--output", "--video", "--time", "--frames", "--duration", "--fullscreen",
+                                    "--quit-after"}) {
+      if (flag == conflicting) {
+        return usage(flag, flag + " cannot be combined with --dump-pose, which prints the pose and draws nothing");
+      }
+    }
+  }
+  o.mode = Mode::DumpPose;
   return Ok{};
 }
 
@@ -227,7 +270,8 @@ Status choose_mode(PlayOptions& o, bool time_given) {
 
 Result<PlayOptions> parse_options(const std::vector<std::string>& args) {
   PlayOptions o;
-  bool time_given = false;
+  Given given;
+  std::vector<std::string> typed_flags;  // as typed, in order: what a conflict names
   bool only_positionals = false;  // after "--"
   std::vector<const FlagSpec*> seen;
   for (std::size_t i = 1; i < args.size(); ++i) {
@@ -280,10 +324,13 @@ Result<PlayOptions> parse_options(const std::vector<std::string>& args) {
     } else if (inline_value) {
       return usage(typed, typed + " takes no value, got " + quoted(*inline_value));
     }
-    if (auto s = apply_flag(*spec, typed, value, o, time_given); !s) return s.error();
+    if (auto s = apply_flag(*spec, typed, value, o, given); !s) return s.error();
+    typed_flags.push_back(typed);
   }
   if (o.pack_path.empty()) return usage("PACK", "expected a pack file (diorama-play PACK [flags]), got none");
-  if (auto s = choose_mode(o, time_given); !s) return s.error();
+  if (auto s = choose_dump_pose(o, given, typed_flags); !s) return s.error();
+  if (o.mode == Mode::DumpPose) return o;
+  if (auto s = choose_mode(o, given.time); !s) return s.error();
   return o;
 }
 
@@ -293,6 +340,7 @@ std::string usage_text() {
          "       diorama-play PACK -o 'frame_%04d.png' --frames A:B[:STEP]    render numbered frames\n"
          "       diorama-play PACK --video OUT.mp4 [--frames A:B[:STEP]]      encode a video (needs ffmpeg)\n"
          "       diorama-play PACK --video OUT.mp4 --time T [--duration D]    encode from T, for D seconds\n"
+         "       diorama-play PACK --dump-pose T [--json]                     print the pose at time T\n"
          "       diorama-play --help | --version\n"
          "\n"
          "Plays a pack written by diorama-compile. Every flag that takes a value also accepts\n"
@@ -321,6 +369,10 @@ std::string usage_text() {
          "                      end in .png\n"
          "  --video PATH        write a video through ffmpeg: .mp4 or .mkv (H.264) or .webm (VP9)\n"
          "  --quit-after S      window only: close after S seconds of scene time (S > 0)\n"
+         "  --dump-pose T       print, at scene time T (seconds, any sign), the world matrix of\n"
+         "                      every entity, of every node of its model and of every joint of\n"
+         "                      its skins, without an OpenGL context (see docs/cli.md)\n"
+         "  --json              with --dump-pose: print one JSON object instead of text\n"
          "  --verbose           print details of the run to stderr\n"
          "  -h, --help          print this help\n"
          "  --version           print the version\n"

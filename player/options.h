@@ -26,6 +26,7 @@ enum class Mode {
   StillFrame,   // --time T -o frame.png (or -o alone: time 0)
   Sequence,     // --frames A:B[:STEP] -o 'out/frame_%04d.png'
   Video,        // --video out.mp4 [--frames A:B[:STEP] | --time T [--duration D]]
+  DumpPose,     // --dump-pose T [--json]: print the pose at T, no GL context
 };
 
 struct PlayOptions {
@@ -46,6 +47,8 @@ struct PlayOptions {
   std::string video;                  // --video PATH
   std::optional<double> quit_after;   // --quit-after SECONDS of scene time (window mode)
   bool verbose = false;               // --verbose
+  double dump_time = 0.0;             // --dump-pose T, any finite seconds (negative too)
+  bool json = false;                  // --json, with --dump-pose only
 };
 
 // argv[0] is skipped. Errors are PlayCode::Usage with `where` naming the flag as typed ("-o"
@@ -63,6 +66,8 @@ struct PlayOptions {
 //  - -o with --video, --time or --duration with --frames, --time or --frames without an
 //    output, --duration without --video, --fullscreen or --quit-after outside Window mode are
 //    errors;
+//  - --dump-pose gives DumpPose and takes no -o, --video, --time, --frames, --duration,
+//    --fullscreen or --quit-after (the error names that flag); --json needs --dump-pose;
 //  - the --video extension must pass check_video_path; the -o path (for a sequence, its name
 //    for the first frame) must end in .png, in any case.
 Result<PlayOptions> parse_options(const std::vector<std::string>& args);

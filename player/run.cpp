@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "player/camera.h"
+#include "player/dump_pose.h"
 #include "player/offscreen.h"
 #include "player/pack_file.h"
 #include "player/pose.h"
@@ -320,12 +321,23 @@ Status check_outputs(const PlayOptions& o) {
     case Mode::Window:
     case Mode::Help:
     case Mode::Version:
+    case Mode::DumpPose:
       break;
   }
   return Ok{};
 }
 
-Status run_player(const PlayOptions& o, std::ostream& log) {
+Status run_player(const PlayOptions& o, std::ostream& log, std::ostream& out) {
+  if (o.mode == Mode::DumpPose) {
+    const auto start = Clock::now();
+    auto pack = LoadedPack::open(o.pack_path);
+    if (!pack) return pack.error();
+    const std::string text = format_pose((*pack)->view(), o.dump_time, o.json);
+    out << text << std::flush;
+    if (o.verbose) log << "diorama-play: posed " << (*pack)->view().entities.size() << " entities in " << ms(ms_since(start)) << "\n";
+    if (!out) return PlayError{PlayCode::Output, "stdout", "the pose could not be written to standard output"};
+    return Ok{};
+  }
   if (auto st = check_outputs(o); !st) return st;
   auto session = start(o, log);
   if (!session) return session.error();
@@ -352,6 +364,7 @@ Status run_player(const PlayOptions& o, std::ostream& log) {
     }
     case Mode::Help:
     case Mode::Version:
+    case Mode::DumpPose:
       break;
   }
   return Ok{};

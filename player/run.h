@@ -38,7 +38,9 @@ Result<FrameSchedule> schedule_frames(const PlayOptions& options, const pack::Sc
 Status check_outputs(const PlayOptions& options);
 
 // `log` receives what the player says besides errors: which backend it uses and, with
-// --verbose, the GL renderer and the time spent in each step. Returns the first error.
-Status run_player(const PlayOptions& options, std::ostream& log);
+// --verbose, the GL renderer and the time spent in each step. `out` receives what the run
+// prints as its result: the pose, for --dump-pose (written whole, once the pack has loaded
+// and been posed, so a failed run prints nothing there). Returns the first error.
+Status run_player(const PlayOptions& options, std::ostream& log, std::ostream& out);
 
 }  // namespace diorama::play

@@ -89,9 +89,15 @@ add_dependencies(diff_test diorama-diff)
 diorama_test(content_store_test content_store_test.cpp)
 target_link_libraries(content_store_test PRIVATE diorama_compiler)
 
-diorama_test(pose_test pose_test.cpp)
+diorama_test(pose_test pose_test.cpp pose_scene_test.cpp)
 target_link_libraries(pose_test PRIVATE diorama_pose)
 add_dependencies(pose_test diorama-compile)
+
+# --dump-pose against the glTF specification (an evaluator of its own, in the test) and against
+# the posing library, through the real compiler and player.
+diorama_test(pose_dump_test pose_gltf_reference_test.cpp pose_dump_test.cpp)
+target_link_libraries(pose_dump_test PRIVATE diorama_pose nlohmann_json::nlohmann_json)
+add_dependencies(pose_dump_test diorama-compile diorama-play)
 
 diorama_test(gl_context_test gl_context_test.cpp gl_test_support.cpp LABELS gl)
 target_link_libraries(gl_context_test PRIVATE diorama_gl_context)

@@ -219,6 +219,36 @@ TEST(PlayOptions, ModeConflicts) {
   expect_usage({"s.pack", "--video", "a.mp4", "--quit-after=3"}, "--quit-after", "window only");
 }
 
+TEST(PlayOptions, DumpPoseTakesAnyFiniteTime) {
+  auto o = parse_ok({"s.pack", "--dump-pose", "1.25"});
+  EXPECT_EQ(o.mode, Mode::DumpPose);
+  EXPECT_EQ(o.dump_time, 1.25);
+  EXPECT_FALSE(o.json);
+  // Before the scene starts is a time like any other: poses there are defined too.
+  o = parse_ok({"s.pack", "--dump-pose", "-0.5", "--json"});
+  EXPECT_EQ(o.mode, Mode::DumpPose);
+  EXPECT_EQ(o.dump_time, -0.5);
+  EXPECT_TRUE(o.json);
+  EXPECT_EQ(parse_ok({"s.pack", "--dump-pose=1e3"}).dump_time, 1000.0);
+  EXPECT_EQ(parse_ok({"s.pack", "--dump-pose", ".5"}).dump_time, 0.5);
+  EXPECT_EQ(parse_ok({"--verbose", "s.pack", "--dump-pose", "0"}).mode, Mode::DumpPose);
+}
+
+TEST(PlayOptions, DumpPoseRefusesBadTimesAndOtherOutputs) {
+  for (const char* bad : {"", "x", "1s", "inf", "-inf", "nan", "+1", "1e400", "0x10", "1,5", " 1", "--"}) {
+    expect_usage({"s.pack", "--dump-pose", bad}, "--dump-pose", "expected a time in seconds");
+  }
+  expect_usage({"s.pack", "--dump-pose"}, "--dump-pose", "got nothing");
+  expect_usage({"s.pack", "--json"}, "--json", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "-o", "a.png"}, "-o", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--video", "a.mp4"}, "--video", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--time", "2"}, "--time", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--frames", "0:2"}, "--frames", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--fullscreen"}, "--fullscreen", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--quit-after", "2"}, "--quit-after", "--dump-pose");
+  expect_usage({"s.pack", "--dump-pose", "1", "--dump-pose", "2"}, "--dump-pose", "more than once");
+}
+
 TEST(PlayOptions, Positionals) {
   expect_usage({}, "PACK", "expected a pack file");
   expect_usage({"--verbose"}, "PACK", "expected a pack file");

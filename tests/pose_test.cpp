@@ -18,6 +18,7 @@
 #include <variant>
 #include <vector>
 
+#include "pack/expression.h"
 #include "pack/pack_reader.h"
 #include "player/camera.h"
 #include "tests/test_util.h"
@@ -133,8 +134,19 @@ AnimatorRecord spin(glm::vec3 axis, float degrees_per_second) {
   return a;
 }
 
-KeyframeRecord key(float time, glm::vec3 v) { return {time, {v.x, v.y, v.z, 0.0f}}; }
-KeyframeRecord key(float time, const glm::quat& q) { return {time, {q.x, q.y, q.z, q.w}}; }
+// Linear easing, no Bezier handles: what version 2 keys were.
+KeyframeRecord key(float time, glm::vec3 v) {
+  KeyframeRecord k{};
+  k.time = time;
+  k.value = {v.x, v.y, v.z, 0.0f};
+  return k;
+}
+KeyframeRecord key(float time, const glm::quat& q) {
+  KeyframeRecord k{};
+  k.time = time;
+  k.value = {q.x, q.y, q.z, q.w};
+  return k;
+}
 
 struct Builder {
   pack::PackView view;
@@ -495,6 +507,78 @@ TEST(Path, EachTrackUsesItsOwnKeyTimes) {
   const EntityPose p = b.pose(e, 3.5);  // translate: u = 3.5; scale: span 1, 1.5 in, u = 2.5
   EXPECT_FLOAT_EQ(p.translate.x, 3.5f);
   EXPECT_FLOAT_EQ(p.scale.x, 1.5f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Version 3 animators: the wiring into the animator list (their math is animator_math's, tested
+// in its own test). An expression's value replaces one component; one that is not finite leaves
+// the component as the animators before it left it.
+
+// 1 / sin(t), as postfix bytecode (pack/expression.h): Const 1, Time, Sin, Div.
+std::vector<std::uint8_t> one_over_sin_t() {
+  std::vector<std::uint8_t> code = {static_cast<std::uint8_t>(pack::ExprOp::Const)};
+  const float one = 1.0f;
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &one, 4);
+  for (int i = 0; i < 4; ++i) code.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+  for (pack::ExprOp op : {pack::ExprOp::Time, pack::ExprOp::Sin, pack::ExprOp::Div}) {
+    code.push_back(static_cast<std::uint8_t>(op));
+  }
+  return code;
+}
+
+AnimatorRecord expression_animator(Channel channel, std::uint32_t component, std::uint32_t size) {
+  AnimatorRecord a{};
+  a.kind = static_cast<std::uint32_t>(AnimatorKind::Expression);
+  a.channel = static_cast<std::uint32_t>(channel);
+  a.component = component;
+  a.expression_offset = 0;
+  a.expression_size = size;
+  a.track_first = {kNone, kNone, kNone};
+  return a;
+}
+
+TEST(Expression, ReplacesAComponentAndANonFiniteValueLeavesItAsItWas) {
+  Builder b;
+  const std::vector<std::uint8_t> code = one_over_sin_t();
+  b.view.expression_data = code;
+  const auto size = static_cast<std::uint32_t>(code.size());
+  // Before it, an oscillator sets y to 7; the expression then replaces y where it is finite.
+  const auto e = b.add(entity({1, 2, 3}), {set(Channel::Translate, 1, 7.0f), expression_animator(Channel::Translate, 1, size)});
+  EXPECT_TRUE(near(b.pose(e, kPi / 2).translate, {1, 1, 3}));
+  EXPECT_TRUE(near(b.pose(e, kPi / 6).translate, {1, 2, 3}));
+  EXPECT_TRUE(near(b.pose(e, 0.0).translate, {1, 7, 3}));  // 1 / sin(0) is infinite: y stays 7
+  // On a rotation: the Euler angle in degrees, and at t = 0 the rotation the entity had.
+  const auto r = b.add(entity({}, {0, 30, 0}), {expression_animator(Channel::Rotate, 2, size)});
+  EXPECT_TRUE(same_rotation(b.pose(r, kPi / 2).rotation, euler_matrix(0, 30, 1)));
+  EXPECT_TRUE(same_rotation(b.pose(r, 0.0).rotation, euler_matrix(0, 30, 0)));
+  // Headless and live use the same Poser: its world matrix agrees at the non-finite time.
+  std::vector<glm::mat4> world;
+  pose_entities(b.view, 0.0, world);
+  EXPECT_TRUE(near(point(world[e], {0, 0, 0}), {1, 7, 3}));
+}
+
+TEST(Ballistic, StartsFromTheTranslationBeforeItAndFollowsTheParabola) {
+  Builder b;
+  AnimatorRecord a{};
+  a.kind = static_cast<std::uint32_t>(AnimatorKind::Ballistic);
+  a.velocity = {1, 10, 0};
+  a.acceleration = {0, -10, 0};
+  a.start = 1.0f;
+  a.track_first = {kNone, kNone, kNone};
+  const auto e = b.add(entity({0, 5, 0}), {set(Channel::Translate, 2, -2.0f), a});
+  EXPECT_TRUE(near(b.pose(e, 0.5).translate, {0, 5, -2}));   // before its start: where it was put
+  EXPECT_TRUE(near(b.pose(e, 2.0).translate, {1, 10, -2}));  // e = 1: 5 + 10 - 5
+  EXPECT_TRUE(near(b.pose(e, 3.0).translate, {2, 5, -2}));   // e = 2: 5 + 20 - 20
+  // With a ground at y = 0 and no bounces allowed it lands and rests: 5 + 10e - 5e^2 = 0.
+  a.ground = 1;
+  a.ground_height = 0.0f;
+  a.restitution = 0.5f;
+  a.max_bounces = 0;
+  const auto g = b.add(entity({0, 5, 0}), {a});
+  const double land = 1.0 + 1.0 + std::sqrt(2.0);
+  EXPECT_NEAR(b.pose(g, land + 5.0).translate.y, 0.0f, 1e-5f);
+  EXPECT_NEAR(b.pose(g, land + 5.0).translate.x, float(land - 1.0), 1e-4f);
 }
 
 // ---------------------------------------------------------------------------------------------
