@@ -63,7 +63,7 @@ void apply_options(ImportedModel& model, const ImportOptions& options) {
   }
   if (options.scale != 1.0f) m = glm::scale(glm::mat4(1.0f), glm::vec3(options.scale)) * m;
   if (m != glm::mat4(1.0f)) {
-    for (ImportedPart& part : model.parts) part.transform = m * part.transform;
+    apply_model_transform(model, m);
   }
   if (options.recompute_normals) {
     for (MeshData& mesh : model.meshes) compute_normals(mesh);

@@ -199,6 +199,12 @@ MeshData make_primitive(const PrimitiveDesc& desc);
 std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDesc& scene,
                                           ImportContext& ctx);
 
+// Applies a model-level similarity m (uniform scale times a proper rotation, no translation:
+// ImportOptions' scale and up axis) to what places geometry: fixed part transforms, the
+// hierarchy's root nodes and the clip keys that drive them, cameras and tags; vertices and
+// skins are left alone (compiler/model_transform.cpp).
+void apply_model_transform(ImportedModel& model, const glm::mat4& m);
+
 // Mesh helpers (compiler/mesh_util.cpp).
 // Area-weighted smooth vertex normals from the triangles, shared by vertices at one position;
 // degenerate ones get (0, 1, 0).

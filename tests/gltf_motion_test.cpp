@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "compiler/import.h"
 #include "tests/gltf_test_util.h"
 #include "tests/test_util.h"
@@ -394,6 +396,63 @@ TEST(GltfMotion, KeptMatrixNodesAreDecomposed) {
   EXPECT_NEAR(std::abs(n.rotation.w), std::sqrt(0.5f), 1e-6f);
   ASSERT_EQ(r.model->parts.size(), 2u);
   EXPECT_EQ(r.model->parts[1].node, 1);
+}
+
+// The fuzzers' glTF seeds reach the motion code only while they import: the skinned, morphed
+// and animated ones must stay valid (the truncated ones are meant to fail).
+TEST(GltfMotion, FuzzSeedsWithMotionImport) {
+  std::size_t seen = 0;
+  for (const char* dir : {"fuzz/corpus/fuzz_model_gltf", "fuzz/corpus/fuzz_model_glb"}) {
+    for (const auto& e : fs::directory_iterator(fs::path(DIORAMA_SOURCE_DIR) / dir)) {
+      if (e.path().filename().string().find("truncated") != std::string::npos) continue;
+      // The fuzz target hands the bytes over as model.gltf / model.glb alone in a folder.
+      TempDir tmp;
+      const fs::path copy = tmp.scene() / ("model" + e.path().extension().string());
+      fs::copy_file(e.path(), copy);
+      const Result r = import_at(copy, tmp.scene());
+      EXPECT_TRUE(r.model) << e.path() << "\n" << r.text();
+      if (r.model && (!r.model->clips.empty() || !r.model->skins.empty())) ++seen;
+    }
+  }
+  EXPECT_GE(seen, 5u) << "the skinned and morphed seeds are missing";
+}
+
+// ImportOptions' scale and up axis on a posed model: the roots and their keys change, nothing
+// below them, and fixed parts, cameras and tags follow.
+TEST(ModelTransform, MovesRootsKeysCamerasAndTags) {
+  ImportedModel m;
+  m.nodes.push_back({"root", -1, {1, 0, 0}, glm::quat(1, 0, 0, 0), glm::vec3(1.0f), {}});
+  m.nodes.push_back({"child", 0, {0, 1, 0}, glm::quat(1, 0, 0, 0), glm::vec3(1.0f), {}});
+  ImportedPart fixed;
+  fixed.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 1));
+  ImportedPart hung;
+  hung.node = 1;
+  m.parts = {fixed, hung};
+  ImportedClip clip;
+  clip.channels.push_back({0, pack::ChannelPath::Translation, {pack::Interpolation::Linear, {0}, {0, 0, 1}, 3}});
+  clip.channels.push_back({0, pack::ChannelPath::Scale, {pack::Interpolation::Step, {0}, {1, 2, 3}, 3}});
+  clip.channels.push_back({1, pack::ChannelPath::Translation, {pack::Interpolation::Linear, {0}, {0, 0, 1}, 3}});
+  m.clips.push_back(clip);
+  m.cameras.push_back({"cam", {0, 0, 1}, glm::quat(1, 0, 0, 0), 50, 0.1f, 100});
+  m.tags.push_back({"tag_weapon", {{0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, 1}}});
+  // Z up to Y up ((x, y, z) -> (x, z, -y)), then scale 2.
+  const glm::mat4 zup(glm::vec4(1, 0, 0, 0), glm::vec4(0, 0, -1, 0), glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, 0, 1));
+  apply_model_transform(m, glm::scale(glm::mat4(1.0f), glm::vec3(2.0f)) * zup);
+  auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-6f; };
+  EXPECT_TRUE(near(m.nodes[0].translate, {2, 0, 0}));
+  EXPECT_TRUE(near(m.nodes[0].scale, glm::vec3(2.0f)));
+  EXPECT_TRUE(near(glm::mat3_cast(m.nodes[0].rotation) * glm::vec3(0, 0, 1), {0, 1, 0}));
+  EXPECT_TRUE(near(m.nodes[1].translate, {0, 1, 0})) << "below the roots nothing changes";
+  EXPECT_TRUE(near(glm::vec3(m.parts[0].transform[3]), {0, 2, 0}));
+  EXPECT_EQ(m.parts[1].transform, glm::mat4(1.0f));
+  const auto& keys = m.clips[0].channels;
+  EXPECT_TRUE(near({keys[0].sampler.values[0], keys[0].sampler.values[1], keys[0].sampler.values[2]}, {0, 2, 0}));
+  EXPECT_EQ(keys[1].sampler.values, (std::vector<float>{2, 4, 6}));
+  EXPECT_EQ(keys[2].sampler.values, (std::vector<float>{0, 0, 1}));
+  EXPECT_TRUE(near(m.cameras[0].position, {0, 2, 0}));
+  const auto& f = m.tags[0].frames[0];
+  EXPECT_TRUE(near({f[0], f[1], f[2]}, {0, 2, 0}));
+  EXPECT_TRUE(near({f[9], f[10], f[11]}, {0, 1, 0})) << "the z axis turns to +y and stays unit";
 }
 
 }  // namespace
