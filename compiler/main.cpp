@@ -33,8 +33,8 @@ constexpr const char* kUsage =
 constexpr const char* kHelp =
     "\n"
     "Compiles a Diorama scene file (YAML or JSON, see docs/scene-format.md) into one binary\n"
-    "pack for diorama-play. A model file (.gltf .glb .obj .off .ply .stl) given in place of a\n"
-    "scene compiles as a one-model scene with a camera that frames it.\n"
+    "pack for diorama-play. A model file (.gltf .glb .obj .off .ply .stl .md2 .md3) given in\n"
+    "place of a scene compiles as a one-model scene with a camera that frames it.\n"
     "\n"
     "options:\n"
     "  -o, --output PACK   the pack to write; written to a temporary file and renamed, so a\n"

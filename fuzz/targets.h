@@ -13,4 +13,10 @@
   X(fuzz_model_stl)             \
   X(fuzz_model_gltf)            \
   X(fuzz_model_glb)             \
-  X(fuzz_expression)
+  X(fuzz_expression)            \
+  X(fuzz_model_md2)             \
+  X(fuzz_model_md3)             \
+  X(fuzz_model_md3_animation_cfg) \
+  X(fuzz_image_pcx)             \
+  X(fuzz_image_bmp)             \
+  X(fuzz_image_tga)
