@@ -339,6 +339,8 @@ void check_meshes(Doc& d) {
         d.r.error(Code::ModelMalformed, mesh.at("weights"),
                   "holds " + std::to_string(weights->size()) + " weights for " +
                       std::to_string(d.mesh_targets[m]) + " morph targets");
+      } else {
+        mesh.numbers("weights", weights->size(), false);
       }
     }
   }

@@ -170,6 +170,8 @@ void check_nodes_and_scenes(Doc& d) {
         d.r.error(Code::ModelMalformed, o.at("weights"),
                   "holds " + std::to_string(w->size()) + " weights for " +
                       std::to_string(d.mesh_targets[*d.node_mesh[i]]) + " morph targets");
+      } else {
+        o.numbers("weights", w->size(), false);  // the import reads them as numbers
       }
     }
     const auto matrix = o.numbers("matrix", 16, false);
@@ -228,6 +230,7 @@ void check_skins(Doc& d) {
   for (std::size_t i = 0; i < n; ++i) {
     Object o(d.r, d.element("skins", i), item("skins", i));
     if (!o.valid()) continue;
+    o.string("name", false);
     auto list = o.indices("joints", d.count("nodes"), "nodes", true);
     const auto skeleton = o.index("skeleton", d.count("nodes"), "nodes", false);
     // Never clipped: a skin missing joints would pose its mesh wrongly without a word.
@@ -328,6 +331,7 @@ void check_cameras(Doc& d) {
   for (std::size_t i = 0; i < d.count("cameras"); ++i) {
     Object o(d.r, d.element("cameras", i), item("cameras", i));
     if (!o.valid()) continue;
+    o.string("name", false);
     const auto type = o.string("type", true);
     if (!type) continue;
     if (*type != "perspective" && *type != "orthographic") {

@@ -273,7 +273,9 @@ TEST(GltfMotion, NormalizedRotationKeysAreDecoded) {
   b.doc()["animations"][0]["samplers"][0]["output"] = out;
   const Result r = import_text(b.text());
   ASSERT_TRUE(r.model) << r.text();
-  EXPECT_EQ(r.model->clips[0].channels.at(0).sampler.values, (std::vector<float>{0, 0, 0, 1, 0, -1, 0, 0}));
+  ASSERT_EQ(r.model->clips.size(), 1u);
+  ASSERT_EQ(r.model->clips[0].channels.size(), 1u);
+  EXPECT_EQ(r.model->clips[0].channels[0].sampler.values, (std::vector<float>{0, 0, 0, 1, 0, -1, 0, 0}));
 }
 
 TEST(GltfMotion, ClipNamesAreUnique) {
@@ -396,6 +398,34 @@ TEST(GltfMotion, KeptMatrixNodesAreDecomposed) {
   EXPECT_NEAR(std::abs(n.rotation.w), std::sqrt(0.5f), 1e-6f);
   ASSERT_EQ(r.model->parts.size(), 2u);
   EXPECT_EQ(r.model->parts[1].node, 1);
+}
+
+// What the import reads from the JSON itself is type-checked first, with a located error.
+TEST(GltfMotion, NamesAndWeightsOfTheWrongTypeAreLocated) {
+  Builder cam = triangle();
+  cam.doc()["cameras"] = Json::array({{{"name", 7}, {"type", "perspective"}, {"perspective", {{"yfov", 1}, {"znear", 0.1}}}}});
+  cam.doc()["nodes"].push_back({{"camera", 0}});
+  cam.doc()["scenes"][0]["nodes"].push_back(1);
+  expect_refused(import_text(cam.text()), Code::ModelMalformed, "model.gltf: cameras[0].name: must be a string");
+
+  Builder w = triangle();
+  w.doc()["meshes"][0]["primitives"][0]["targets"] = Json::array({{{"POSITION", 0}}});
+  w.doc()["nodes"][0]["weights"] = {"heavy"};
+  expect_refused(import_text(w.text()), Code::ModelMalformed, "model.gltf: nodes[0].weights[0]: must be a number");
+}
+
+// A camera without zfar has an infinite far plane: it gets 10^4 times its near plane.
+TEST(GltfMotion, InfiniteFarPlaneBecomesFinite) {
+  Builder b = triangle();
+  b.doc()["cameras"] = Json::array({{{"name", "eye"}, {"type", "perspective"}, {"perspective", {{"yfov", 1}, {"znear", 0.5}}}}});
+  b.doc()["nodes"].push_back({{"camera", 0}, {"translation", {0, 0, 4}}});
+  b.doc()["scenes"][0]["nodes"].push_back(1);
+  const Result r = import_text(b.text());
+  ASSERT_TRUE(r.model) << r.text();
+  ASSERT_EQ(r.model->cameras.size(), 1u);
+  EXPECT_EQ(r.model->cameras[0].name, "eye");
+  EXPECT_FLOAT_EQ(r.model->cameras[0].far_plane, 5000.0f);
+  EXPECT_EQ(r.model->cameras[0].position, glm::vec3(0, 0, 4));
 }
 
 // The fuzzers' glTF seeds reach the motion code only while they import: the skinned, morphed
