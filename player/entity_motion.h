@@ -24,6 +24,19 @@ struct State {
 // The entity's own transform, before any animator.
 State own_state(const pack::EntityRecord& e);
 
+// Rotation by `degrees` about a unit axis.
+glm::dquat axis_rotation(double degrees, const glm::dvec3& axis);
+
+// An oscillator's value at t: amplitude * cos(2*pi*frequency*t + phase) + offset.
+double oscillation(const pack::AnimatorRecord& a, double t);
+
+// A spin's rotation at t of an entity turned by `before`, about its axis already normalised.
+glm::dquat spin_rotation(const pack::AnimatorRecord& a, const glm::dvec3& unit_axis, const glm::dquat& before,
+                         double t);
+
+// T * R * S with R given as a matrix (pose_matrix's form).
+glm::mat4 compose(const glm::vec3& translate, const glm::mat3& rotation, const glm::vec3& scale);
+
 // Runs animators [first, first + count) of `pack` (clamped to the section) in order on `s`.
 void animate(const pack::PackView& pack, std::uint64_t first, std::uint64_t count, double t, State& s);
 

@@ -19,6 +19,31 @@
 
 namespace diorama::play {
 namespace motion {
+
+// The angle is reduced first so that huge angles (a fast spin late in a long scene) keep their
+// fractional degrees.
+glm::dquat axis_rotation(double degrees, const glm::dvec3& axis) {
+  return glm::angleAxis(glm::radians(std::fmod(degrees, 360.0)), axis);
+}
+
+// Only the fraction of the cycle count matters to the cosine; taking it before scaling by 2*pi
+// keeps late times exact.
+double oscillation(const pack::AnimatorRecord& a, double t) {
+  const double cycles = std::fmod(double(a.frequency) * t, 1.0);
+  return double(a.amplitude) * std::cos(2.0 * std::numbers::pi * cycles + double(a.phase_radians)) +
+         double(a.offset);
+}
+
+glm::dquat spin_rotation(const pack::AnimatorRecord& a, const glm::dvec3& unit_axis, const glm::dquat& before,
+                         double t) {
+  return glm::normalize(axis_rotation(double(a.degrees_per_second) * t, unit_axis) * before);
+}
+
+glm::mat4 compose(const glm::vec3& translate, const glm::mat3& rotation, const glm::vec3& scale) {
+  return glm::mat4(glm::vec4(rotation[0] * scale.x, 0.0f), glm::vec4(rotation[1] * scale.y, 0.0f),
+                   glm::vec4(rotation[2] * scale.z, 0.0f), glm::vec4(translate, 1.0f));
+}
+
 namespace {
 
 using pack::AnimatorKind;
@@ -29,11 +54,6 @@ using pack::PathMode;
 
 glm::dvec3 dvec3(const std::array<float, 3>& v) { return {v[0], v[1], v[2]}; }
 
-// Rotation by `degrees` about a unit axis. The angle is reduced first so that huge angles
-// (a fast spin late in a long scene) keep their fractional degrees.
-glm::dquat axis_rotation(double degrees, const glm::dvec3& axis) {
-  return glm::angleAxis(glm::radians(std::fmod(degrees, 360.0)), axis);
-}
 
 // R = Rz * Ry * Rx: about x first, then y, then z, all about the parent's axes.
 glm::dquat euler_rotation(const glm::dvec3& degrees) {
@@ -48,13 +68,6 @@ glm::dvec3 euler_degrees_of(const glm::dquat& q) {
   return glm::degrees(glm::dvec3(x, y, z));
 }
 
-// amplitude * cos(2*pi*frequency*t + phase) + offset. Only the fraction of the cycle count
-// matters to the cosine; taking it before scaling by 2*pi keeps late times exact.
-double oscillation(const AnimatorRecord& a, double t) {
-  const double cycles = std::fmod(double(a.frequency) * t, 1.0);
-  return double(a.amplitude) * std::cos(2.0 * std::numbers::pi * cycles + double(a.phase_radians)) +
-         double(a.offset);
-}
 
 // Replaces component `a.component` of `a.channel` with `value` (Rotate: an Euler angle).
 void set_component(const AnimatorRecord& a, double value, State& s) {
@@ -84,7 +97,7 @@ void spin(const AnimatorRecord& a, double t, State& s) {
   const glm::dvec3 axis = dvec3(a.axis);
   const double length = glm::length(axis);
   if (!(length > 0.0)) return;
-  s.rotation = glm::normalize(axis_rotation(double(a.degrees_per_second) * t, axis / length) * s.rotation);
+  s.rotation = spin_rotation(a, axis / length, s.rotation, t);
   s.euler.reset();
 }
 
@@ -218,9 +231,11 @@ EntityPose local_pose(const pack::PackView& pack, std::uint32_t entity, double t
   return {glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)};
 }
 
+// Written out rather than as translate(I, t) * mat4_cast(q) * scale(I, s): the two matrix
+// products only ever add zeros to these same terms, so the values are the same (pose_test's
+// rigid checks hold them to it) for a fraction of the work.
 glm::mat4 pose_matrix(const EntityPose& pose) {
-  return glm::translate(glm::mat4(1.0f), pose.translate) * glm::mat4_cast(pose.rotation) *
-         glm::scale(glm::mat4(1.0f), pose.scale);
+  return motion::compose(pose.translate, glm::mat3_cast(pose.rotation), pose.scale);
 }
 
 void pose_entities(const pack::PackView& pack, double t, std::vector<glm::mat4>& world) {

@@ -233,6 +233,9 @@ class Poser {
   struct JointPlan;
   struct PartWeightPlan;
   struct SkinInstance;
+  struct LocalPlan;
+  struct OscillatePlan;
+  struct SpinPlan;
 
  private:
   const pack::PackView& pack_;
@@ -252,6 +255,12 @@ class Poser {
   std::vector<float> default_weights_;  // per model, its nodes' default weights; then static parts'
   std::vector<PartWeightPlan> part_weights_;  // per part slot with morphs
   std::vector<SkinInstance> skin_instances_;  // per entity, per skin its parts use
+  // The world pass's data, small and in entity order (scene_pose.cpp, LocalKind).
+  std::vector<LocalPlan> locals_;
+  std::vector<glm::mat4> fixed_locals_;
+  std::vector<OscillatePlan> oscillate_plans_;
+  std::vector<SpinPlan> spin_plans_;
+  std::vector<std::uint32_t> posed_entities_;  // entities with something to pose in their model
 };
 
 }  // namespace diorama::play

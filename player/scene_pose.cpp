@@ -20,14 +20,41 @@ namespace diorama::play {
 
 using pack::kNone;
 
-struct Poser::EntityPlan {
-  motion::State own;  // the entity's own transform, before its animators
-  glm::mat4 static_local{1.0f};  // its local matrix when it has no animators
+// How an entity's local matrix is made each frame. Fixed: never changes. A lone oscillator on a
+// translation or scale component, or a lone spin, is most of what large scenes animate; those
+// run the same operations as motion::animate() on precomputed parts (so the same values come
+// out) without its general state. Anything else goes through motion::animate().
+enum class LocalKind : std::uint8_t { Fixed, Oscillate, Spin, General };
+
+// What the world pass reads for every entity, kept small: with 100,000 entities the pass is
+// bound by how many bytes it touches. `payload` indexes fixed_locals_, oscillate_plans_ or
+// spin_plans_ as `kind` says (General reads the EntityPlan).
+struct Poser::LocalPlan {
+  LocalKind kind = LocalKind::General;
+  pack::AttachKind attach = pack::AttachKind::None;
+  std::uint32_t parent = kNone;        // < the entity's index, or kNone
+  std::uint32_t attach_index = kNone;  // Tag: index into pack.tags; Node: index into ScenePose::nodes
   std::uint32_t first_animator = 0;
   std::uint32_t animator_count = 0;
-  std::uint32_t parent = kNone;  // < the entity's index, or kNone
-  pack::AttachKind attach = pack::AttachKind::None;
-  std::uint32_t attach_index = kNone;  // Tag: index into pack.tags; Node: index into ScenePose::nodes
+  std::uint32_t payload = 0;
+};
+
+// The entity's own parts in float, as pose_matrix sees them.
+struct Poser::OscillatePlan {
+  glm::vec3 translate;
+  glm::vec3 scale;
+  glm::mat3 rotation;
+};
+
+struct Poser::SpinPlan {
+  glm::dquat rotation;  // the entity's own, in double as motion::animate() has it
+  glm::dvec3 axis;      // unit
+  glm::vec3 translate;
+  glm::vec3 scale;
+};
+
+struct Poser::EntityPlan {
+  motion::State own;  // the entity's own transform, before its animators
   std::uint32_t model = kNone;         // a model with something to pose inside, or kNone
   std::uint32_t clip = kNone;          // index into clip_plans_ (== pack.clips), or kNone
   std::uint32_t fade_clip = kNone;
@@ -273,18 +300,45 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
   // Entities: their own transform, clips, and their slots in a ScenePose.
   entities_.resize(pack.entities.size());
   entity_plans_.resize(pack.entities.size());
+  locals_.resize(pack.entities.size());
   std::uint32_t node_total = 0;
   for (std::size_t e = 0; e < pack.entities.size(); ++e) {
     const pack::EntityRecord& rec = pack.entities[e];
     EntityPlan& plan = entity_plans_[e];
+    LocalPlan& local = locals_[e];
     EntitySlots& slots = entities_[e];
     plan.own = motion::own_state(rec);
     if (inside(rec.first_animator, rec.animator_count, pack.animators.size())) {
-      plan.first_animator = rec.first_animator;
-      plan.animator_count = rec.animator_count;
+      local.first_animator = rec.first_animator;
+      local.animator_count = rec.animator_count;
     }
-    if (plan.animator_count == 0) plan.static_local = pose_matrix(local_pose(pack, static_cast<std::uint32_t>(e), 0.0));
-    plan.parent = rec.parent < e ? rec.parent : kNone;
+    if (local.animator_count == 0) {
+      local.kind = LocalKind::Fixed;
+      local.payload = static_cast<std::uint32_t>(fixed_locals_.size());
+      fixed_locals_.push_back(pose_matrix(local_pose(pack, static_cast<std::uint32_t>(e), 0.0)));
+    } else if (local.animator_count == 1) {
+      const pack::AnimatorRecord& a = pack.animators[local.first_animator];
+      const auto kind = static_cast<pack::AnimatorKind>(a.kind);
+      const auto channel = static_cast<pack::Channel>(a.channel);
+      const glm::vec3 translate(plan.own.translate), scale(plan.own.scale);
+      if (kind == pack::AnimatorKind::Oscillate && a.component <= 2 &&
+          (channel == pack::Channel::Translate || channel == pack::Channel::Scale)) {
+        local.kind = LocalKind::Oscillate;
+        local.payload = static_cast<std::uint32_t>(oscillate_plans_.size());
+        oscillate_plans_.push_back({translate, scale, glm::mat3_cast(glm::quat(plan.own.rotation))});
+      } else if (kind == pack::AnimatorKind::Spin) {
+        const glm::dvec3 axis(a.axis[0], a.axis[1], a.axis[2]);
+        const double length = glm::length(axis);
+        // A zero axis does not spin (General posing leaves the rotation); a real one takes the
+        // fast way.
+        if (length > 0.0) {
+          local.kind = LocalKind::Spin;
+          local.payload = static_cast<std::uint32_t>(spin_plans_.size());
+          spin_plans_.push_back({plan.own.rotation, axis / length, translate, scale});
+        }
+      }
+    }
+    local.parent = rec.parent < e ? rec.parent : kNone;
     if (rec.model >= pack.models.size()) continue;
     const pack::ModelRecord& model = pack.models[rec.model];
     const ModelPlan& mplan = model_plans_[rec.model];
@@ -307,6 +361,7 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
                                                                                                                 : kNone;
     };
     if (mplan.posed) {
+      posed_entities_.push_back(static_cast<std::uint32_t>(e));
       plan.model = rec.model;
       plan.clip = own_clip(rec.clip);
       plan.fade_clip = own_clip(rec.fade_clip);
@@ -374,7 +429,7 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
   // Attachments, once every entity's slots are known.
   for (std::size_t e = 0; e < pack.entities.size(); ++e) {
     const pack::EntityRecord& rec = pack.entities[e];
-    EntityPlan& plan = entity_plans_[e];
+    LocalPlan& plan = locals_[e];
     if (plan.parent == kNone) continue;
     const std::uint32_t parent_model = pack.entities[plan.parent].model;
     if (parent_model >= pack.models.size()) continue;
@@ -516,9 +571,8 @@ void Poser::pose(double t, ScenePose& out) const {
 
   // Inside the models: nodes, joints, weights and frames. No world matrix is needed here, so
   // this runs before the world pass, which then finds every parent's tags and nodes posed.
-  for (std::size_t e = 0; e < entity_plans_.size(); ++e) {
+  for (const std::uint32_t e : posed_entities_) {
     const EntityPlan& plan = entity_plans_[e];
-    if (plan.model == kNone) continue;
     const ModelPlan& mp = model_plans_[plan.model];
     const EntitySlots& slots = entities_[e];
     Target a{out.scratch_a.data(), out.scratch_weights.data(), {}};
@@ -585,15 +639,33 @@ void Poser::pose(double t, ScenePose& out) const {
   }
 
   // World matrices, parents first.
-  for (std::size_t e = 0; e < entity_plans_.size(); ++e) {
-    const EntityPlan& plan = entity_plans_[e];
+  for (std::size_t e = 0; e < locals_.size(); ++e) {
+    const LocalPlan& plan = locals_[e];
     glm::mat4 local;
-    if (plan.animator_count == 0) {
-      local = plan.static_local;
-    } else {
-      motion::State s = plan.own;
-      motion::animate(pack_, plan.first_animator, plan.animator_count, t, s);
-      local = pose_matrix(EntityPose{glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)});
+    switch (plan.kind) {
+      case LocalKind::Fixed: local = fixed_locals_[plan.payload]; break;
+      case LocalKind::Oscillate: {
+        const OscillatePlan& o = oscillate_plans_[plan.payload];
+        const pack::AnimatorRecord& a = pack_.animators[plan.first_animator];
+        glm::vec3 translate = o.translate, scale = o.scale;
+        const float value = static_cast<float>(motion::oscillation(a, t));
+        (static_cast<pack::Channel>(a.channel) == pack::Channel::Translate ? translate : scale)[a.component] = value;
+        local = motion::compose(translate, o.rotation, scale);
+        break;
+      }
+      case LocalKind::Spin: {
+        const SpinPlan& sp = spin_plans_[plan.payload];
+        const pack::AnimatorRecord& a = pack_.animators[plan.first_animator];
+        const glm::dquat q = motion::spin_rotation(a, sp.axis, sp.rotation, t);
+        local = motion::compose(sp.translate, glm::mat3_cast(glm::quat(q)), sp.scale);
+        break;
+      }
+      case LocalKind::General: {
+        motion::State s = entity_plans_[e].own;
+        motion::animate(pack_, plan.first_animator, plan.animator_count, t, s);
+        local = pose_matrix(EntityPose{glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)});
+        break;
+      }
     }
     if (plan.parent == kNone) {
       out.world[e] = local;

@@ -437,7 +437,9 @@ TEST_P(GltfReference, DumpPoseMatchesTheSpecification) {
   ASSERT_EQ(compiled.exit_code, 0) << compiled.err;
 
   const Reference ref(file);
-  if (sample.animated) ASSERT_GT(ref.duration(), 0.0) << "the sample has no animation to sample";
+  if (sample.animated) {
+    ASSERT_GT(ref.duration(), 0.0) << "the sample has no animation to sample";
+  }
   // Every key, the midpoints between keys, a third of the way, before 0, the end and past it.
   std::vector<double> times = {-1.0, -0.25, 0.0};
   const std::vector<double> keys(ref.key_times().begin(), ref.key_times().end());
@@ -493,8 +495,12 @@ TEST_P(GltfReference, DumpPoseMatchesTheSpecification) {
   }
   // The comparison must have compared something.
   EXPECT_GT(node_checks, 0u);
-  if (sample.skinned) EXPECT_GT(joint_checks, 0u);
-  if (!sample.skinned && sample.animated) EXPECT_GT(weight_checks, 0u);
+  if (sample.skinned) {
+    EXPECT_GT(joint_checks, 0u);
+  }
+  if (!sample.skinned && sample.animated) {
+    EXPECT_GT(weight_checks, 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, GltfReference,
@@ -502,7 +508,7 @@ INSTANTIATE_TEST_SUITE_P(Samples, GltfReference,
                                            Sample{"quad_skin_glb", "simple_skin/quad_skin.glb", false, true},
                                            Sample{"AnimatedMorphCube", "AnimatedMorphCube/glTF/AnimatedMorphCube.gltf", true, false},
                                            Sample{"SimpleMorph", "SimpleMorph/glTF/SimpleMorph.gltf", true, false}),
-                         [](const ::testing::TestParamInfo<Sample>& info) { return std::string(info.param.name); });
+                         [](const ::testing::TestParamInfo<Sample>& p) { return std::string(p.param.name); });
 
 // RecursiveNodes makes node 0 its own grandparent: there is no pose to compare, and the
 // compiler must refuse it, writing nothing, rather than hand the player a cycle.

@@ -674,9 +674,26 @@ TEST(ScenePoseRigid, WorldMatricesEqualPoseEntitiesExactly) {
   bob.component = 1;
   bob.amplitude = 0.3f;
   bob.frequency = 0.7f;
-  s.view.animators = {spin, bob};
+  pack::AnimatorRecord grow = bob;
+  grow.channel = static_cast<std::uint32_t>(pack::Channel::Scale);
+  grow.component = 2;
+  grow.offset = 1.5f;
+  pack::AnimatorRecord zero_spin = spin;
+  zero_spin.axis = {0, 0, 0};
+  s.view.animators = {spin, bob, spin, bob, grow, zero_spin};
   s.view.entities[child].first_animator = 0;
   s.view.entities[child].animator_count = 2;
+  // One animator each: the ways the Poser takes for lone oscillators and spins.
+  for (std::uint32_t a = 2; a < 6; ++a) {
+    const auto e = s.entity("lone" + std::to_string(a), kNone, {0.25f * float(a), 0, 1}, a % 2 ? root : kNone);
+    pack::EntityRecord& lone = s.view.entities[e];
+    lone.rotation_mode = static_cast<std::uint32_t>(a == 3 ? pack::RotationMode::EulerXYZ : pack::RotationMode::Quaternion);
+    lone.euler_degrees = {5, -40, 75};
+    lone.rotation = {0.2f, 0.4f, 0.1f, 0.9f};
+    lone.scale = {1, 2, 0.5f};
+    lone.first_animator = a;
+    lone.animator_count = 1;
+  }
   Posed p(s.pack());
   std::vector<glm::mat4> expected;
   for (const double t : {0.0, 0.1, 1.0 / 3.0, 2.5, 12345.678, 1e6 + 0.125}) {

@@ -208,6 +208,25 @@ TEST(EntityTransform, IsTranslateRotateScale) {
       m, glm::translate(glm::mat4(1.0f), {1, 2, 3}) * rot(90, kX) * glm::scale(glm::mat4(1.0f), {2, 3, 4})));
 }
 
+TEST(EntityTransform, PoseMatrixIsExactlyTheProductOfTranslateRotateScale) {
+  // pose_matrix writes the product out; it must give the values the three matrices multiplied
+  // by glm give, bit for bit (the goldens were rendered with those).
+  std::uint32_t seed = 12345;
+  const auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return float(seed >> 8) / float(1 << 24) * 20.0f - 10.0f;
+  };
+  for (int i = 0; i < 2000; ++i) {
+    EntityPose p;
+    p.translate = {next(), next(), next()};
+    p.rotation = glm::normalize(glm::quat(next(), next(), next(), next()));
+    p.scale = {next(), next(), i % 7 == 0 ? 0.0f : next()};
+    const glm::mat4 expected = glm::translate(glm::mat4(1.0f), p.translate) * glm::mat4_cast(p.rotation) *
+                               glm::scale(glm::mat4(1.0f), p.scale);
+    ASSERT_EQ(pose_matrix(p), expected) << "case " << i;
+  }
+}
+
 TEST(EntityTransform, EulerAnglesRotateAboutXThenYThenZ) {
   Builder b;
   const auto e = b.add(entity({}, {90, 90, 90}));
