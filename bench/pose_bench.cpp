@@ -188,7 +188,7 @@ pack::PackView skinned_scene(std::uint32_t count) {
 void run(benchmark::State& state, const pack::PackView& v) {
   const play::Poser poser(v);
   play::ScenePose pose = poser.make_pose();
-  std::int64_t frame = 0;
+  std::int64_t frame = 12345;  // well into the scene: no key or angle is at a trivial value
   for (auto _ : state) {
     poser.pose(play::frame_time(frame++, 30.0), pose);
     benchmark::DoNotOptimize(pose.world.data());
@@ -213,7 +213,7 @@ void BM_PoseSkinned1000x20(benchmark::State& state) {
 void BM_PoseEntitiesRigid100k(benchmark::State& state) {
   static const pack::PackView v = rigid_scene(100'000);
   std::vector<glm::mat4> world;
-  std::int64_t frame = 0;
+  std::int64_t frame = 12345;  // well into the scene: no key or angle is at a trivial value
   for (auto _ : state) {
     play::pose_entities(v, play::frame_time(frame++, 30.0), world);
     benchmark::DoNotOptimize(world.data());

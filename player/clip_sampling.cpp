@@ -115,12 +115,9 @@ glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float f) {
 
 glm::quat sample_rotation(const Keys& keys, const Spot& spot) {
   if (keys.components != 4) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
-  if (spot.k0 == spot.k1 || keys.interpolation == pack::Interpolation::Step) {
-    return normalised(key_quat(keys, spot.k0));
-  }
-  if (keys.interpolation == pack::Interpolation::Linear) {
-    return slerp_shortest(normalised(key_quat(keys, spot.k0)), normalised(key_quat(keys, spot.k1)), spot.s);
-  }
+  const auto unit_key = [&](std::uint32_t k) { return keys.unit ? key_quat(keys, k) : normalised(key_quat(keys, k)); };
+  if (spot.k0 == spot.k1 || keys.interpolation == pack::Interpolation::Step) return unit_key(spot.k0);
+  if (keys.interpolation == pack::Interpolation::Linear) return slerp_shortest(unit_key(spot.k0), unit_key(spot.k1), spot.s);
   float v[4];
   sample(keys, spot, v);
   return normalised(glm::quat(v[3], v[0], v[1], v[2]));

@@ -25,6 +25,7 @@ struct Keys {
   std::uint32_t count = 0;       // >= 1
   std::uint32_t components = 0;  // >= 1
   pack::Interpolation interpolation = pack::Interpolation::Linear;
+  bool unit = false;  // rotation keys already normalised (the Poser keeps such a copy)
 };
 
 // Where clip time c falls among the keys: between key k0 and k1 = k0 + 1 at fraction s in

@@ -24,6 +24,9 @@ struct State {
 // The entity's own transform, before any animator.
 State own_state(const pack::EntityRecord& e);
 
+// std::fmod(x, y), bit for bit, faster (x finite; y > 0 takes the fast way).
+double exact_fmod(double x, double y);
+
 // Rotation by `degrees` about a unit axis.
 glm::dquat axis_rotation(double degrees, const glm::dvec3& axis);
 

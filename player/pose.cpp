@@ -20,16 +20,35 @@
 namespace diorama::play {
 namespace motion {
 
+// glibc's fmod finds the remainder bit by bit, about as slow as a cosine; this takes the
+// quotient from one division and the remainder from one fused multiply-add, which is exact
+// once the quotient is right (x - n y is then representable), and corrects a quotient that the
+// division rounded up onto the next integer. Zero keeps x's sign, as fmod's does.
+double exact_fmod(double x, double y) {
+  const double q = x / y;
+  if (!(std::abs(q) < 0x1p52) || !(y > 0.0)) return std::fmod(x, y);
+  double n = std::trunc(q);
+  double r = std::fma(-n, y, x);
+  if (x >= 0.0 ? r < 0.0 : r > 0.0) {
+    n -= x >= 0.0 ? 1.0 : -1.0;
+    r = std::fma(-n, y, x);
+  } else if (std::abs(r) >= y) {
+    n += x >= 0.0 ? 1.0 : -1.0;
+    r = std::fma(-n, y, x);
+  }
+  return r == 0.0 ? std::copysign(0.0, x) : r;
+}
+
 // The angle is reduced first so that huge angles (a fast spin late in a long scene) keep their
 // fractional degrees.
 glm::dquat axis_rotation(double degrees, const glm::dvec3& axis) {
-  return glm::angleAxis(glm::radians(std::fmod(degrees, 360.0)), axis);
+  return glm::angleAxis(glm::radians(exact_fmod(degrees, 360.0)), axis);
 }
 
 // Only the fraction of the cycle count matters to the cosine; taking it before scaling by 2*pi
 // keeps late times exact.
 double oscillation(const pack::AnimatorRecord& a, double t) {
-  const double cycles = std::fmod(double(a.frequency) * t, 1.0);
+  const double cycles = exact_fmod(double(a.frequency) * t, 1.0);
   return double(a.amplitude) * std::cos(2.0 * std::numbers::pi * cycles + double(a.phase_radians)) +
          double(a.offset);
 }
@@ -106,9 +125,9 @@ double local_track_time(PathMode mode, double t0, double tn, double t) {
   const double span = tn - t0;
   switch (mode) {
     case PathMode::Once: return std::clamp(t, t0, tn);
-    case PathMode::Loop: return t >= t0 ? t0 + std::fmod(t - t0, span) : t0;
+    case PathMode::Loop: return t >= t0 ? t0 + exact_fmod(t - t0, span) : t0;
     case PathMode::PingPong:
-      return t >= t0 ? t0 + span - std::abs(std::fmod(t - t0, 2.0 * span) - span) : t0;
+      return t >= t0 ? t0 + span - std::abs(exact_fmod(t - t0, 2.0 * span) - span) : t0;
   }
   return t0;
 }

@@ -261,6 +261,7 @@ class Poser {
   std::vector<OscillatePlan> oscillate_plans_;
   std::vector<SpinPlan> spin_plans_;
   std::vector<std::uint32_t> posed_entities_;  // entities with something to pose in their model
+  std::vector<float> unit_rotation_keys_;      // Step and Linear rotation keys, normalised once
 };
 
 }  // namespace diorama::play

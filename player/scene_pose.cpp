@@ -243,6 +243,7 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
     for (std::uint32_t c = 0; c < rec.clip_count; ++c) clip_model[rec.first_clip + c] = static_cast<std::uint32_t>(m);
   }
   clip_plans_.resize(pack.clips.size());
+  std::vector<std::pair<std::size_t, std::size_t>> unit_offsets;  // channel plan, offset into unit keys
   for (std::size_t c = 0; c < pack.clips.size(); ++c) {
     const pack::ClipRecord& rec = pack.clips[c];
     ClipPlan& plan = clip_plans_[c];
@@ -272,6 +273,15 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
       ChannelPlan plan_ch;
       plan_ch.keys = {anim + s.input_offset, anim + s.output_offset, s.key_count, s.components, interpolation};
       plan_ch.path = path;
+      if (path == pack::ChannelPath::Rotation && interpolation != pack::Interpolation::CubicSpline) {
+        // Normalised here once rather than twice per sample; pointed at once the copy is complete.
+        unit_offsets.emplace_back(channel_plans_.size(), unit_rotation_keys_.size());
+        for (std::uint32_t key = 0; key < s.key_count; ++key) {
+          const float* q = anim + s.output_offset + std::size_t(key) * 4;
+          const glm::quat u = glm::quat(unit_quaternion({q[0], q[1], q[2], q[3]}));
+          unit_rotation_keys_.insert(unit_rotation_keys_.end(), {u.x, u.y, u.z, u.w});
+        }
+      }
       if (path != pack::ChannelPath::VertexFrame) {
         if (!(ch.node >= model_first_node && ch.node - model_first_node < model_node_count)) continue;
         plan_ch.node = ch.node - model_first_node;
@@ -279,6 +289,11 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
       channel_plans_.push_back(plan_ch);
     }
     plan.channel_count = static_cast<std::uint32_t>(channel_plans_.size()) - plan.first_channel;
+  }
+
+  for (const auto& [channel, offset] : unit_offsets) {
+    channel_plans_[channel].keys.values = unit_rotation_keys_.data() + offset;
+    channel_plans_[channel].keys.unit = true;
   }
 
   // Joints, relative to their skin's model.

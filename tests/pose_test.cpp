@@ -21,6 +21,7 @@
 #include "pack/expression.h"
 #include "pack/pack_reader.h"
 #include "player/camera.h"
+#include "player/entity_motion.h"
 #include "tests/test_util.h"
 
 namespace diorama::play {
@@ -224,6 +225,31 @@ TEST(EntityTransform, PoseMatrixIsExactlyTheProductOfTranslateRotateScale) {
     const glm::mat4 expected = glm::translate(glm::mat4(1.0f), p.translate) * glm::mat4_cast(p.rotation) *
                                glm::scale(glm::mat4(1.0f), p.scale);
     ASSERT_EQ(pose_matrix(p), expected) << "case " << i;
+  }
+}
+
+TEST(ExactFmod, IsStdFmodBitForBit) {
+  std::uint64_t seed = 99;
+  const auto bits = [&seed] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return seed;
+  };
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::vector<std::pair<double, double>> cases = {
+      {0.0, 1.0}, {-0.0, 1.0}, {720.0, 360.0}, {-720.0, 360.0}, {359.99999999999994, 360.0}, {1e15, 360.0},
+      {1e300, 360.0}, {-3.0, 1.0}, {0.30000000000000004, 0.1}, {5.0, 0.1}, {1e16 + 2, 3.0}, {7.5, 2.5}};
+  for (int i = 0; i < 200000; ++i) {
+    // Times and rates of any size, and values a hair either side of multiples of y.
+    const double y = std::vector<double>{1.0, 360.0, 2.0, 0.7, 3.25, 1e-3}[bits() % 6];
+    const double scale = std::ldexp(1.0, int(bits() % 80) - 20);
+    double x = (double(bits() >> 11) / double(1ull << 53) - 0.5) * scale;
+    if (i % 3 == 0) x = std::nextafter(std::round(x / y) * y, (bits() & 1) ? 1e308 : -1e308);
+    cases.emplace_back(x, y);
+  }
+  for (const auto& [x, y] : cases) {
+    ASSERT_TRUE(same(motion::exact_fmod(x, y), std::fmod(x, y)))
+        << std::setprecision(17) << "fmod(" << x << ", " << y << ") is " << std::fmod(x, y) << ", got "
+        << motion::exact_fmod(x, y);
   }
 }
 
