@@ -99,25 +99,42 @@ glm::quat key_quat(const Keys& keys, std::uint32_t k) {
 
 }  // namespace
 
-glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float f) {
+std::array<float, 3> slerp_segment(const glm::quat& a, const glm::quat& b) {
   float d = glm::dot(a, b);
-  glm::quat to = b;
-  if (d < 0.0f) {
-    to = -b;
-    d = -d;
-  }
+  const float sign = d < 0.0f ? -1.0f : 1.0f;
+  d = std::abs(d);
   // Nearly the same rotation: sin(angle) would divide by almost 0, and the lerp is exact enough.
-  if (d > 0.9995f) return normalised(a + (to - a) * f);
+  if (d > 0.9995f) return {sign, 0.0f, 0.0f};
   const float angle = std::acos(std::min(d, 1.0f));
-  const float sin_angle = std::sin(angle);
-  return normalised(a * (std::sin((1.0f - f) * angle) / sin_angle) + to * (std::sin(f * angle) / sin_angle));
+  return {sign, angle, 1.0f / std::sin(angle)};
+}
+
+namespace {
+
+glm::quat slerp_with(const glm::quat& a, const glm::quat& b, const std::array<float, 3>& seg, float f) {
+  const glm::quat to = b * seg[0];
+  if (seg[2] == 0.0f) return normalised(a + (to - a) * f);
+  const float angle = seg[1];
+  return normalised(a * (std::sin((1.0f - f) * angle) * seg[2]) + to * (std::sin(f * angle) * seg[2]));
+}
+
+}  // namespace
+
+glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float f) {
+  return slerp_with(a, b, slerp_segment(a, b), f);
 }
 
 glm::quat sample_rotation(const Keys& keys, const Spot& spot) {
   if (keys.components != 4) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
   const auto unit_key = [&](std::uint32_t k) { return keys.unit ? key_quat(keys, k) : normalised(key_quat(keys, k)); };
   if (spot.k0 == spot.k1 || keys.interpolation == pack::Interpolation::Step) return unit_key(spot.k0);
-  if (keys.interpolation == pack::Interpolation::Linear) return slerp_shortest(unit_key(spot.k0), unit_key(spot.k1), spot.s);
+  if (keys.interpolation == pack::Interpolation::Linear) {
+    if (keys.segments) {
+      const float* seg = keys.segments + std::size_t(spot.k0) * 3;
+      return slerp_with(unit_key(spot.k0), unit_key(spot.k1), {seg[0], seg[1], seg[2]}, spot.s);
+    }
+    return slerp_shortest(unit_key(spot.k0), unit_key(spot.k1), spot.s);
+  }
   float v[4];
   sample(keys, spot, v);
   return normalised(glm::quat(v[3], v[0], v[1], v[2]));

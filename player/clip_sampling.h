@@ -2,6 +2,7 @@
 // rules are pose.h's ("Clips") and pack_format.h's (EntityRecord playback, SamplerRecord).
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -26,7 +27,15 @@ struct Keys {
   std::uint32_t components = 0;  // >= 1
   pack::Interpolation interpolation = pack::Interpolation::Linear;
   bool unit = false;  // rotation keys already normalised (the Poser keeps such a copy)
+  // Linear unit rotation keys: per key k < count - 1, the slerp to key k + 1 worked out once
+  // by slerp_segment() (3 floats), or null to work it out per sample.
+  const float* segments = nullptr;
 };
+
+// The part of slerp_shortest(a, b, f) that does not depend on f: the sign b takes (+-1), the
+// angle between a and that b, and 1 / sin(angle) (0 when they are so close that the blend is a
+// normalised lerp).
+std::array<float, 3> slerp_segment(const glm::quat& a, const glm::quat& b);
 
 // Where clip time c falls among the keys: between key k0 and k1 = k0 + 1 at fraction s in
 // [0, 1), or on one key (k1 == k0, s = 0) before the first key, at or after the last, or for a

@@ -262,6 +262,7 @@ class Poser {
   std::vector<SpinPlan> spin_plans_;
   std::vector<std::uint32_t> posed_entities_;  // entities with something to pose in their model
   std::vector<float> unit_rotation_keys_;      // Step and Linear rotation keys, normalised once
+  std::vector<float> rotation_segments_;       // Linear ones' slerp segments (clips::slerp_segment)
 };
 
 }  // namespace diorama::play

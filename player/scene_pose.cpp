@@ -291,9 +291,25 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
     plan.channel_count = static_cast<std::uint32_t>(channel_plans_.size()) - plan.first_channel;
   }
 
+  std::vector<std::size_t> segment_offsets;
   for (const auto& [channel, offset] : unit_offsets) {
-    channel_plans_[channel].keys.values = unit_rotation_keys_.data() + offset;
-    channel_plans_[channel].keys.unit = true;
+    clips::Keys& keys = channel_plans_[channel].keys;
+    keys.values = unit_rotation_keys_.data() + offset;
+    keys.unit = true;
+    segment_offsets.push_back(rotation_segments_.size());
+    if (keys.interpolation != pack::Interpolation::Linear) continue;
+    for (std::uint32_t k = 0; k + 1 < keys.count; ++k) {
+      const float* a = keys.values + std::size_t(k) * 4;
+      const float* b = a + 4;
+      const auto seg = clips::slerp_segment({a[3], a[0], a[1], a[2]}, {b[3], b[0], b[1], b[2]});
+      rotation_segments_.insert(rotation_segments_.end(), seg.begin(), seg.end());
+    }
+  }
+  for (std::size_t i = 0; i < unit_offsets.size(); ++i) {
+    clips::Keys& keys = channel_plans_[unit_offsets[i].first].keys;
+    if (keys.interpolation == pack::Interpolation::Linear && keys.count > 1) {
+      keys.segments = rotation_segments_.data() + segment_offsets[i];
+    }
   }
 
   // Joints, relative to their skin's model.
