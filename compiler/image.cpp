@@ -57,7 +57,6 @@ std::string describe_unknown(std::span<const std::uint8_t> bytes) {
     return "a JPEG signature cut off after " + std::to_string(bytes.size()) + " bytes";
   if (has_text_at(bytes, 1, "PNG")) return "a PNG file with a damaged signature";
   if (has_text_at(bytes, 0, "GIF87a") || has_text_at(bytes, 0, "GIF89a")) return "a GIF image";
-  if (has_text_at(bytes, 0, "BM")) return "a BMP image";
   if (has_text_at(bytes, 0, "RIFF") && has_text_at(bytes, 8, "WEBP")) return "a WebP image";
   if (starts_with(bytes, {0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB})) return "a KTX2 texture";
   if (starts_with(bytes, {0xAB, 'K', 'T', 'X', ' ', '1', '1', 0xBB})) return "a KTX texture";

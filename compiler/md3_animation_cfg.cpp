@@ -30,10 +30,12 @@ std::vector<Token> tokenize(std::string_view s) {
   std::size_t i = 0;
   while (i < s.size()) {
     const char c = s[i];
+    // As COM_Parse: every byte up to ' ' separates (a control byte too); bytes from 0x80 on
+    // are word characters, compared unsigned (a plain char is signed here).
     if (c == '\n') {
       ++line;
       ++i;
-    } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+    } else if (static_cast<unsigned char>(c) <= ' ') {
       ++i;
     } else if (c == '/' && i + 1 < s.size() && s[i + 1] == '/') {
       while (i < s.size() && s[i] != '\n') ++i;
@@ -43,7 +45,9 @@ std::vector<Token> tokenize(std::string_view s) {
       i = std::min(s.size(), i + 2);
     } else {
       const std::size_t start = i;
-      while (i < s.size() && s[i] > ' ' && !(s[i] == '/' && i + 1 < s.size() && (s[i + 1] == '/' || s[i + 1] == '*'))) ++i;
+      while (i < s.size() && static_cast<unsigned char>(s[i]) > ' ' &&
+             !(s[i] == '/' && i + 1 < s.size() && (s[i + 1] == '/' || s[i + 1] == '*')))
+        ++i;
       out.push_back({s.substr(start, i - start), line});
     }
   }

@@ -227,6 +227,14 @@ TEST(Bmp, EveryTruncationIsRefused) {
   }
 }
 
+TEST(Bmp, AFileCutOffInItsHeaderIsADamagedBmpNotAnUnknownFormat) {
+  const Decoded d = decode(Bytes{'B', 'M', 0x3A, 0, 0, 0, 0, 0});
+  EXPECT_EQ(d.code(), "E0401");
+  EXPECT_NE(d.messages().find("is a damaged or unsupported BMP file: the file is 8 bytes, too short for a BMP header"),
+            std::string::npos)
+      << d.messages();
+}
+
 TEST(Bmp, BadHeadersAndSizesOverTheLimitsAreRefused) {
   const Bytes b = make_bmp(4, 4, 24);
   Bytes huge = b;

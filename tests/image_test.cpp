@@ -204,7 +204,6 @@ TEST(DecodeImage, NamesWhatUnknownBytesLookLike) {
   const Case cases[] = {
       {{}, "empty file"},
       {{'G', 'I', 'F', '8', '9', 'a', 1, 0, 1, 0}, "GIF"},
-      {{'B', 'M', 0x3A, 0, 0, 0, 0, 0}, "BMP"},
       {{'R', 'I', 'F', 'F', 0x24, 0, 0, 0, 'W', 'E', 'B', 'P', 'V', 'P', '8', ' '}, "WebP"},
       {{0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB, 0x0D, 0x0A, 0x1A, 0x0A}, "KTX2"},
       {{'D', 'D', 'S', ' ', 124, 0, 0, 0}, "DDS"},

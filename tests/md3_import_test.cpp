@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "compiler/md3_animation_cfg.h"
 #include "tests/quake_test_util.h"
 
 namespace diorama {
@@ -212,6 +213,17 @@ TEST(Md3Crafted, AnimationCfgGivesTheLegsAndTheTorsoTheirOwnClips) {
   bad = import_quake(dir.path(), "lower.md3");
   EXPECT_EQ(bad.error_code(), "E0301");
   EXPECT_NE(bad.messages().find("animation.cfg: line 3: BOTH_DEAD1"), std::string::npos) << bad.messages();
+}
+
+TEST(Md3Crafted, ControlAndNonAsciiBytesInAnimationCfgAreAnErrorNotAHang) {
+  // The tokenizer once took a byte below ' ' that is not a space, or any byte >= 0x80 (a
+  // negative char), for neither a separator nor part of a word, and added empty tokens at the
+  // same place for ever (found by fuzz_model_md3_animation_cfg).
+  for (const char* text : {"sex m\n\x01 0 1 0 20\n", "sex m\n0 1\xff 0 20\n", "\x7f"}) {
+    std::string error;
+    EXPECT_FALSE(quake::parse_animation_cfg(text, error));
+    EXPECT_FALSE(error.empty());
+  }
 }
 
 struct Hostile {
