@@ -27,6 +27,10 @@
 
 namespace diorama::play {
 
+namespace motion {
+struct State;  // player/entity_motion.h
+}
+
 // The one clock: frame n of a scene at `frame_rate` frames per second is at n / frame_rate
 // seconds, in the window and headless alike. Computed in double so long runs do not drift.
 // `frame_rate` > 0, as a verified pack's is.
@@ -260,6 +264,7 @@ class Poser {
   std::vector<glm::mat4> fixed_locals_;
   std::vector<OscillatePlan> oscillate_plans_;
   std::vector<SpinPlan> spin_plans_;
+  std::vector<motion::State> general_own_;  // General: the entity's own transform
   std::vector<std::uint32_t> posed_entities_;  // entities with something to pose in their model
   std::vector<float> unit_rotation_keys_;      // Step and Linear rotation keys, normalised once
   std::vector<float> rotation_segments_;       // Linear ones' slerp segments (clips::slerp_segment)

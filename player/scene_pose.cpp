@@ -369,6 +369,10 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
         }
       }
     }
+    if (local.kind == LocalKind::General) {
+      local.payload = static_cast<std::uint32_t>(general_own_.size());
+      general_own_.push_back(plan.own);
+    }
     local.parent = rec.parent < e ? rec.parent : kNone;
     if (rec.model >= pack.models.size()) continue;
     const pack::ModelRecord& model = pack.models[rec.model];
@@ -692,7 +696,7 @@ void Poser::pose(double t, ScenePose& out) const {
         break;
       }
       case LocalKind::General: {
-        motion::State s = entity_plans_[e].own;
+        motion::State s = general_own_[plan.payload];
         motion::animate(pack_, plan.first_animator, plan.animator_count, t, s);
         local = pose_matrix(EntityPose{glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)});
         break;

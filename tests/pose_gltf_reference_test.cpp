@@ -10,8 +10,9 @@
 // model compiled alone plays its first animation in a loop from 0 at speed 1, so clip time is
 // 0 before 0 and t mod D after, D being the largest key time of that animation.
 //
-// Tolerance: 1e-5, relative to the element's size where that is above 1 (AnimatedMorphCube is
-// scaled by 100, and a float holds 100 only to about 1e-5).
+// Tolerance: 1e-5, relative to the size of the element's column where that is above 1
+// (AnimatedMorphCube and quad_skin are scaled by 100, and a float holds 100 only to about
+// 1e-5; a column's rounding errors scale with its largest element).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -395,7 +396,9 @@ std::map<int, int> match_nodes(const json& dumped, const Reference& ref) {
   if (!dumped.is_array() || dumped.size() != 16) return ::testing::AssertionFailure() << "not 16 numbers: " << dumped;
   for (int k = 0; k < 16; ++k) {
     const double got = dumped[k].is_number() ? dumped[k].get<double>() : NAN;
-    const double tolerance = 1e-5 * std::max(1.0, std::abs(expected[k]));
+    double column = 1.0;
+    for (int r = 0; r < 4; ++r) column = std::max(column, std::abs(expected[k / 4 * 4 + r]));
+    const double tolerance = 1e-5 * column;
     if (!(std::abs(got - expected[k]) <= tolerance)) {
       std::string all;
       for (int j = 0; j < 16; ++j) all += " " + std::to_string(expected[j]);
