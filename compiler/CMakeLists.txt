@@ -38,7 +38,7 @@ target_link_libraries(diorama_scene
   PUBLIC diorama_base glm::glm yaml-cpp
   PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json)
 
-add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_scene.cpp pack_info.cpp)
+add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_motion.cpp bake_scene.cpp pack_info.cpp)
 target_link_libraries(diorama_compiler
   PUBLIC diorama_scene diorama_import diorama_pack
   PRIVATE diorama_warnings PkgConfig::XXHASH nlohmann_json::nlohmann_json)

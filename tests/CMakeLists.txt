@@ -46,6 +46,10 @@ add_dependencies(png_decode_test diorama-compile diorama-diff)
 diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp gltf_motion_test.cpp primitives_test.cpp)
 target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 
+# glTF motion compiled into packs and read back.
+diorama_test(gltf_pack_test gltf_pack_test.cpp)
+target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
+
 # MD2 and MD3 models and the BMP, PCX and TGA images they use as skins.
 diorama_test(quake_test md2_import_test.cpp md3_import_test.cpp image_formats_test.cpp)
 target_link_libraries(quake_test PRIVATE diorama_import)
