@@ -159,6 +159,36 @@ TEST(GltfPack, SameModelSameBytes) {
   EXPECT_GT(first.view().models.at(0).clip_count + first.view().models.at(0).skin_count, 0u);
 }
 
+// Vertex-frame clips (MD2) go through the same baking: one VertexFrame channel per clip, on no
+// node, keys holding frame indices within the mesh's frames, at the clip's frame rate.
+TEST(MotionPack, VertexFrameClips) {
+  DIORAMA_NEED_SHARED_ASSETS("md2");
+  testing::TempDir tmp;
+  const Compiled c = compile_model(tmp, kAssets / "md2/faerie.md2");
+  ASSERT_TRUE(c.bytes) << c.messages();
+  const pack::PackView v = c.view();
+  const pack::ModelRecord& m = v.models.at(0);
+  EXPECT_EQ(m.node_count, 0u);
+  ASSERT_GT(m.clip_count, 0u);
+  const pack::MeshRecord& mesh = v.meshes.at(v.parts.at(m.first_part).mesh);
+  ASSERT_GT(mesh.frame_count, 1u);
+  for (std::uint32_t k = 0; k < m.clip_count; ++k) {
+    const pack::ClipRecord& clip = v.clips[m.first_clip + k];
+    EXPECT_GT(clip.frame_rate, 0.0f) << v.str(clip.name);
+    ASSERT_EQ(clip.channel_count, 1u) << v.str(clip.name);
+    const pack::ChannelRecord& ch = v.channels[clip.first_channel];
+    EXPECT_EQ(ch.path, static_cast<std::uint32_t>(pack::ChannelPath::VertexFrame));
+    EXPECT_EQ(ch.node, pack::kNone);
+    const pack::SamplerRecord& s = v.samplers[ch.sampler];
+    EXPECT_EQ(s.components, 1u);
+    EXPECT_FLOAT_EQ(clip.duration, v.anim_data[s.input_offset + s.key_count - 1]);
+    for (float f : anim(v, s.output_offset, s.key_count)) {
+      EXPECT_GE(f, 0.0f);
+      EXPECT_LT(f, static_cast<float>(mesh.frame_count));
+    }
+  }
+}
+
 TEST(GltfPack, BrokenMotionWritesNothing) {
   testing::TempDir tmp;
   Builder b = gltf_test_util::triangle();
