@@ -120,6 +120,7 @@ void check_vertex_alignment(Doc& d, const std::string& place, std::size_t index)
 struct PrimitiveFacts {
   std::map<std::string, std::size_t> attributes;  // valid names -> accessor
   std::size_t targets = 0;
+  std::size_t joint_sets = 0;
   std::optional<std::size_t> material;
 };
 
@@ -170,6 +171,7 @@ PrimitiveFacts check_primitive(Doc& d, Object& p, std::size_t mesh_index,
                 base + " sets must be numbered from 0 without gaps");
     }
   }
+  facts.joint_sets = sets["JOINTS"].size();
   if (sets["JOINTS"].size() != sets["WEIGHTS"].size()) {
     d.r.error(Code::ModelMalformed, attrs.place(),
               std::to_string(sets["JOINTS"].size()) + " JOINTS sets but " +
@@ -309,7 +311,7 @@ void check_meshes(Doc& d) {
     Object mesh(d.r, d.element("meshes", m), item("meshes", m));
     if (!mesh.valid()) continue;
     const Json* prims = mesh.array("primitives", true);
-    std::optional<std::size_t> targets;
+    std::optional<std::size_t> targets, joint_sets;
     for (std::size_t k = 0; prims && k < prims->size(); ++k) {
       Object p(d.r, &(*prims)[k], item(mesh.at("primitives"), k));
       if (!p.valid()) continue;
@@ -320,6 +322,13 @@ void check_meshes(Doc& d) {
                       std::to_string(*targets));
       }
       targets = facts.targets;
+      // A skin poses every primitive of its mesh, so each needs the same joint sets.
+      if (joint_sets && *joint_sets != facts.joint_sets) {
+        d.r.error(Code::ModelMalformed, p.place(),
+                  "has " + std::to_string(facts.joint_sets) + " JOINTS sets, other primitives " +
+                      std::to_string(*joint_sets));
+      }
+      joint_sets = facts.joint_sets;
       if (facts.attributes.count("JOINTS_0") && facts.attributes.count("WEIGHTS_0")) {
         d.mesh_skinned[m] = true;
       }

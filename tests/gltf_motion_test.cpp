@@ -225,6 +225,14 @@ TEST(GltfMotion, SkinErrorsAreLocated) {
   expect_refused(import_text(loop.text()), Code::SkinInvalid, "skins[0].joints[0]: nodes[1] is part of a node loop");
 }
 
+// A skin poses every primitive of its mesh: one without JOINTS/WEIGHTS cannot be posed.
+TEST(GltfMotion, EveryPrimitiveOfASkinnedMeshHasTheSameJointSets) {
+  Builder b = skinned({0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, {0.5f, 0.5f, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
+  b.doc()["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}});
+  expect_refused(import_text(b.text()), Code::ModelMalformed,
+                 "model.gltf: meshes[0].primitives[1]: has 0 JOINTS sets, other primitives 1");
+}
+
 // A triangle whose node 0 is animated by one sampler; the caller fills in the keys.
 Builder animated(const std::vector<float>& times, const std::vector<float>& values, const std::string& type,
                  const std::string& path, const std::string& interpolation = "LINEAR") {
