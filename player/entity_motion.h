@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -39,6 +41,25 @@ glm::dquat spin_rotation(const pack::AnimatorRecord& a, const glm::dvec3& unit_a
 
 // T * R * S with R given as a matrix (pose_matrix's form).
 glm::mat4 compose(const glm::vec3& translate, const glm::mat3& rotation, const glm::vec3& scale);
+
+// A path animator prepared once: its tracks, its rotate keys normalised, and for each rotate
+// segment what glm::slerp works out before it looks at the fraction. path_cached() gives the
+// values animate() gives for that animator, bit for bit, with less work per frame.
+struct PathCache {
+  const pack::AnimatorRecord* animator = nullptr;
+  std::span<const pack::KeyframeRecord> translate, scale, rotate;
+  bool legacy_translate = true;  // Linear without easing: the version 2 code
+  std::vector<glm::dquat> unit;  // per rotate key
+  struct Segment {
+    glm::dquat z{1.0, 0.0, 0.0, 0.0};  // the next key, negated when that is the shorter way
+    bool lerp = false;                 // so close that glm::slerp mixes linearly
+    double angle = 0.0;
+    double sin_angle = 0.0;
+  };
+  std::vector<Segment> segments;  // per rotate key but the last
+};
+PathCache make_path_cache(const pack::PackView& pack, const pack::AnimatorRecord& a);
+void path_cached(const PathCache& cache, double t, State& s);
 
 // Runs animators [first, first + count) of `pack` (clamped to the section) in order on `s`.
 void animate(const pack::PackView& pack, std::uint64_t first, std::uint64_t count, double t, State& s);

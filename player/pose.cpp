@@ -134,23 +134,36 @@ double local_track_time(PathMode mode, double t0, double tn, double t) {
 
 glm::dvec3 key_vector(const KeyframeRecord& k) { return {k.value[0], k.value[1], k.value[2]}; }
 
+// Where a track is at scene time t: key `a` alone, or blended towards key a + 1 by f.
+struct TrackSpot {
+  std::size_t a = 0;
+  double f = 0.0;
+  bool blend = false;
+};
+
+TrackSpot track_spot(std::span<const KeyframeRecord> keys, PathMode mode, double t) {
+  if (keys.size() == 1) return {};
+  const double u = local_track_time(mode, keys.front().time, keys.back().time, t);
+  // First key after u; a NaN u compares false everywhere and lands on the last key.
+  const auto next = std::upper_bound(keys.begin(), keys.end(), u,
+                                     [](double time, const KeyframeRecord& k) { return time < double(k.time); });
+  if (next == keys.begin()) return {};
+  if (next == keys.end()) return {keys.size() - 1, 0.0, false};
+  const KeyframeRecord& a = *(next - 1);
+  const KeyframeRecord& b = *next;
+  const auto index = static_cast<std::size_t>(next - keys.begin()) - 1;
+  if (u == double(a.time)) return {index, 0.0, false};
+  return {index, (u - double(a.time)) / (double(b.time) - double(a.time)), true};
+}
+
 // A track's value at scene time t: the key at or just before the local time, blended with
 // the next one. A local time exactly on a key gives that key's value untouched.
 template <class Value, class Blend>
 Value track_value(std::span<const KeyframeRecord> keys, PathMode mode, double t,
                   Value (*value)(const KeyframeRecord&), Blend blend) {
-  if (keys.size() == 1) return value(keys.front());
-  const double u = local_track_time(mode, keys.front().time, keys.back().time, t);
-  // First key after u; a NaN u compares false everywhere and lands on the last key.
-  const auto next = std::upper_bound(keys.begin(), keys.end(), u,
-                                     [](double time, const KeyframeRecord& k) { return time < double(k.time); });
-  if (next == keys.begin()) return value(keys.front());
-  if (next == keys.end()) return value(keys.back());
-  const KeyframeRecord& a = *(next - 1);
-  const KeyframeRecord& b = *next;
-  if (u == double(a.time)) return value(a);
-  const double f = (u - double(a.time)) / (double(b.time) - double(a.time));
-  return blend(value(a), value(b), f);
+  const TrackSpot spot = track_spot(keys, mode, t);
+  if (!spot.blend) return value(keys[spot.a]);
+  return blend(value(keys[spot.a]), value(keys[spot.a + 1]), spot.f);
 }
 
 glm::dquat key_quaternion(const KeyframeRecord& k) { return unit_quaternion(k.value); }
@@ -203,7 +216,88 @@ void path(const pack::PackView& pack, const AnimatorRecord& a, double t, State& 
   }
 }
 
+const auto kLerp = [](const glm::dvec3& x, const glm::dvec3& y, double f) {
+  return glm::dvec3(std::lerp(x.x, y.x, f), std::lerp(x.y, y.y, f), std::lerp(x.z, y.z, f));
+};
+
 }  // namespace
+
+PathCache make_path_cache(const pack::PackView& pack, const AnimatorRecord& a) {
+  PathCache c;
+  c.animator = &a;
+  const std::span<const KeyframeRecord> all(pack.keyframes);
+  auto track = [&](Channel ch) -> std::span<const KeyframeRecord> {
+    const auto i = static_cast<std::size_t>(ch);
+    const std::uint64_t first = a.track_first[i];
+    const std::uint64_t count = a.track_count[i];
+    if (count == 0 || first + count > all.size()) return {};
+    return all.subspan(first, count);
+  };
+  c.translate = track(Channel::Translate);
+  c.scale = track(Channel::Scale);
+  c.rotate = track(Channel::Rotate);
+  const bool eased = std::any_of(c.translate.begin(), c.translate.end(), [](const KeyframeRecord& k) {
+    return static_cast<pack::Easing>(k.easing) != pack::Easing::Linear;
+  });
+  c.legacy_translate = static_cast<pack::PathInterpolation>(a.interpolation) == pack::PathInterpolation::Linear && !eased;
+  for (const KeyframeRecord& k : c.rotate) c.unit.push_back(key_quaternion(k));
+  // What glm::slerp(x, y, f) works out before it looks at f.
+  for (std::size_t i = 0; i + 1 < c.unit.size(); ++i) {
+    PathCache::Segment g;
+    const glm::dquat& x = c.unit[i];
+    g.z = c.unit[i + 1];
+    double cos_theta = glm::dot(x, g.z);
+    if (cos_theta < 0.0) {
+      g.z = -g.z;
+      cos_theta = -cos_theta;
+    }
+    g.lerp = cos_theta > 1.0 - glm::epsilon<double>();
+    if (!g.lerp) {
+      g.angle = std::acos(cos_theta);
+      g.sin_angle = std::sin(g.angle);
+    }
+    c.segments.push_back(g);
+  }
+  return c;
+}
+
+void path_cached(const PathCache& c, double t, State& s) {
+  const AnimatorRecord& a = *c.animator;
+  const auto mode = static_cast<PathMode>(a.path_mode);
+  const auto interpolation = static_cast<pack::PathInterpolation>(a.interpolation);
+  if (!c.translate.empty()) {
+    if (c.legacy_translate) {
+      s.translate = track_value(c.translate, mode, t, key_vector, kLerp);
+    } else {
+      const TrackTime u = track_time(mode, c.translate.front().time, c.translate.back().time, t);
+      s.translate = path_translation(c.translate, interpolation, u.u);
+    }
+  }
+  if (!c.scale.empty()) s.scale = track_value(c.scale, mode, t, key_vector, kLerp);
+  if (!c.rotate.empty()) {
+    const TrackSpot spot = track_spot(c.rotate, mode, t);
+    if (!spot.blend) {
+      s.rotation = c.unit[spot.a];
+    } else {
+      // glm::slerp's arithmetic on its precomputed parts, then the normalisation path() applies.
+      const glm::dquat& x = c.unit[spot.a];
+      const PathCache::Segment& g = c.segments[spot.a];
+      const double f = spot.f;
+      const glm::dquat r = g.lerp ? glm::dquat(glm::mix(x.w, g.z.w, f), glm::mix(x.x, g.z.x, f), glm::mix(x.y, g.z.y, f),
+                                               glm::mix(x.z, g.z.z, f))
+                                  : (std::sin((1.0 - f) * g.angle) * x + std::sin(f * g.angle) * g.z) / g.sin_angle;
+      s.rotation = glm::normalize(r);
+    }
+    s.euler.reset();
+  }
+  if (static_cast<pack::Orient>(a.orient) == pack::Orient::AlongPath && !c.translate.empty()) {
+    const TrackTime u = track_time(mode, c.translate.front().time, c.translate.back().time, t);
+    if (const auto q = path_orientation(c.translate, interpolation, u.u, u.direction)) {
+      s.rotation = *q;
+      s.euler.reset();
+    }
+  }
+}
 
 State own_state(const pack::EntityRecord& e) {
   State s;

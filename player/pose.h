@@ -240,6 +240,7 @@ class Poser {
   struct LocalPlan;
   struct OscillatePlan;
   struct SpinPlan;
+  struct PathPlan;
 
  private:
   const pack::PackView& pack_;
@@ -264,6 +265,7 @@ class Poser {
   std::vector<glm::mat4> fixed_locals_;
   std::vector<OscillatePlan> oscillate_plans_;
   std::vector<SpinPlan> spin_plans_;
+  std::vector<PathPlan> path_plans_;
   std::vector<motion::State> general_own_;  // General: the entity's own transform
   std::vector<std::uint32_t> posed_entities_;  // entities with something to pose in their model
   std::vector<float> unit_rotation_keys_;      // Step and Linear rotation keys, normalised once

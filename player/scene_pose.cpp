@@ -21,10 +21,11 @@ namespace diorama::play {
 using pack::kNone;
 
 // How an entity's local matrix is made each frame. Fixed: never changes. A lone oscillator on a
-// translation or scale component, or a lone spin, is most of what large scenes animate; those
-// run the same operations as motion::animate() on precomputed parts (so the same values come
-// out) without its general state. Anything else goes through motion::animate().
-enum class LocalKind : std::uint8_t { Fixed, Oscillate, Spin, General };
+// translation or scale component, a lone spin or a lone path is most of what large scenes
+// animate; those run the same operations as motion::animate() on precomputed parts (so the
+// same values come out) without its general state. Anything else goes through
+// motion::animate().
+enum class LocalKind : std::uint8_t { Fixed, Oscillate, Spin, Path, General };
 
 // What the world pass reads for every entity, kept small: with 100,000 entities the pass is
 // bound by how many bytes it touches. `payload` indexes fixed_locals_, oscillate_plans_ or
@@ -51,6 +52,11 @@ struct Poser::SpinPlan {
   glm::dvec3 axis;      // unit
   glm::vec3 translate;
   glm::vec3 scale;
+};
+
+struct Poser::PathPlan {
+  motion::State own;
+  motion::PathCache cache;
 };
 
 struct Poser::EntityPlan {
@@ -368,6 +374,12 @@ Poser::Poser(const pack::PackView& pack) : pack_(pack) {
           spin_plans_.push_back({plan.own.rotation, axis / length, translate, scale});
         }
       }
+    }
+    if (local.animator_count == 1 && static_cast<pack::AnimatorKind>(pack.animators[local.first_animator].kind) ==
+                                         pack::AnimatorKind::Path) {
+      local.kind = LocalKind::Path;
+      local.payload = static_cast<std::uint32_t>(path_plans_.size());
+      path_plans_.push_back({plan.own, motion::make_path_cache(pack, pack.animators[local.first_animator])});
     }
     if (local.kind == LocalKind::General) {
       local.payload = static_cast<std::uint32_t>(general_own_.size());
@@ -693,6 +705,13 @@ void Poser::pose(double t, ScenePose& out) const {
         const pack::AnimatorRecord& a = pack_.animators[plan.first_animator];
         const glm::dquat q = motion::spin_rotation(a, sp.axis, sp.rotation, t);
         local = motion::compose(sp.translate, glm::mat3_cast(glm::quat(q)), sp.scale);
+        break;
+      }
+      case LocalKind::Path: {
+        const PathPlan& path = path_plans_[plan.payload];
+        motion::State s = path.own;
+        motion::path_cached(path.cache, t, s);
+        local = pose_matrix(EntityPose{glm::vec3(s.translate), glm::quat(s.rotation), glm::vec3(s.scale)});
         break;
       }
       case LocalKind::General: {

@@ -680,9 +680,38 @@ TEST(ScenePoseRigid, WorldMatricesEqualPoseEntitiesExactly) {
   grow.offset = 1.5f;
   pack::AnimatorRecord zero_spin = spin;
   zero_spin.axis = {0, 0, 0};
+  std::vector<pack::AnimatorRecord> paths;
   s.view.animators = {spin, bob, spin, bob, grow, zero_spin};
   s.view.entities[child].first_animator = 0;
   s.view.entities[child].animator_count = 2;
+  // Lone paths: translate, scale and rotate tracks, rotate keys on both sides of the sphere and
+  // two so close that glm::slerp mixes them linearly; one path eases, one loops.
+  const auto key = [](float time, glm::vec4 v) {
+    pack::KeyframeRecord k{};
+    k.time = time;
+    k.value = {v.x, v.y, v.z, v.w};
+    return k;
+  };
+  const glm::quat q1 = glm::angleAxis(glm::radians(100.0f), glm::normalize(glm::vec3(1, 2, 3)));
+  const glm::quat q2 = -glm::angleAxis(glm::radians(170.0f), kY);
+  const glm::quat q3 = glm::angleAxis(glm::radians(170.01f), kY);
+  s.view.keyframes = {key(0, {0, 0, 0, 0}), key(1.5f, {2, 1, 0, 0}), key(4, {-1, 3, 2, 0}),  // translate 0-2
+                      key(0.5f, {1, 1, 1, 0}), key(2, {2, 0.5f, 1, 0}),                     // scale 3-4
+                      key(0, {0, 0, 0, 1}), key(1, {q1.x, q1.y, q1.z, q1.w}), key(2.5f, {q2.x, q2.y, q2.z, q2.w}),
+                      key(3, {q3.x, q3.y, q3.z, q3.w})};  // rotate 5-8
+  s.view.keyframes[1].easing = static_cast<std::uint32_t>(pack::Easing::EaseInOut);
+  for (const auto mode : {PathMode::PingPong, PathMode::Loop}) {
+    pack::AnimatorRecord path{};
+    path.kind = static_cast<std::uint32_t>(pack::AnimatorKind::Path);
+    path.path_mode = static_cast<std::uint32_t>(mode);
+    path.track_first = {0, 5, 3};
+    path.track_count = {3, 4, 2};
+    if (mode == PathMode::Loop) path.track_first[0] = kNone, path.track_count[0] = 0;
+    const auto e = s.entity("path", kNone, {0, 0, 0}, mode == PathMode::Loop ? root : kNone);
+    s.view.entities[e].first_animator = static_cast<std::uint32_t>(6 + paths.size());
+    s.view.entities[e].animator_count = 1;
+    paths.push_back(path);
+  }
   // One animator each: the ways the Poser takes for lone oscillators and spins.
   for (std::uint32_t a = 2; a < 6; ++a) {
     const auto e = s.entity("lone" + std::to_string(a), kNone, {0.25f * float(a), 0, 1}, a % 2 ? root : kNone);
@@ -694,9 +723,10 @@ TEST(ScenePoseRigid, WorldMatricesEqualPoseEntitiesExactly) {
     lone.first_animator = a;
     lone.animator_count = 1;
   }
+  for (const auto& path : paths) s.view.animators.push_back(path);
   Posed p(s.pack());
   std::vector<glm::mat4> expected;
-  for (const double t : {0.0, 0.1, 1.0 / 3.0, 2.5, 12345.678, 1e6 + 0.125}) {
+  for (const double t : {0.0, 0.1, 1.0 / 3.0, 1.0, 2.5, 2.75, 2.9999, 3.7, 12345.678, 1e6 + 0.125}) {
     pose_entities(s.pack(), t, expected);
     p.at(t);
     ASSERT_EQ(p.pose.world.size(), expected.size());
