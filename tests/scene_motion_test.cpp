@@ -15,6 +15,7 @@
 #include "compiler/scene_stages.h"
 #include "compiler/yaml_scalar.h"
 #include "pack/expression.h"
+#include "tests/quake_test_util.h"
 
 namespace diorama {
 namespace {
@@ -777,6 +778,79 @@ TEST(SceneMotionBake, AModelCompiledAlonePlaysItsFirstClipForOneCycle) {
   ASSERT_TRUE(s.bytes) << s.messages();
   EXPECT_EQ(s.view().entities.at(0).clip, pack::kNone);
   EXPECT_EQ(s.view().scene.duration, 10.0f);
+}
+
+// A two-frame MD3 with one triangle and the tag "tag_weapon", every frame named alike (so one
+// clip, "all"): the layout of md3_import_test.cpp's crafted file.
+std::string tiny_md3() {
+  testing::Writer w;
+  const std::uint32_t nf = 2;
+  const std::uint32_t ofs_frames = 108, ofs_tags = ofs_frames + 56 * nf, ofs_surfaces = ofs_tags + 112 * nf;
+  const std::uint32_t surface_size = 108 + 12 + 68 + 3 * 8 + 3 * 8 * nf;
+  w.text("IDP3", 4);
+  w.u32(15);
+  w.text("test.md3", 64);
+  for (std::uint32_t v : {0u, nf, 1u, 1u, 0u, ofs_frames, ofs_tags, ofs_surfaces, ofs_surfaces + surface_size}) w.u32(v);
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    for (float v : {0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 1.0f, 0.0f, 0.0f, 0.0f, 2.0f}) w.f32(v);
+    w.text("(from ASE)", 16);
+  }
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    w.text("tag_weapon", 64);
+    for (float v : {1.0f, 2.0f, 3.0f + float(f)}) w.f32(v);
+    for (float v : {0.0f, 1.0f, 0.0f, -1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f}) w.f32(v);
+  }
+  w.text("IDP3", 4);
+  w.text("body", 64);
+  for (std::uint32_t v : {0u, nf, 1u, 3u, 1u, 108u, 120u, 188u, 212u, surface_size}) w.u32(v);
+  for (std::uint32_t i : {0u, 2u, 1u}) w.u32(i);
+  w.text("body.tga", 64);
+  w.u32(0);
+  for (float v : {0.0f, 0.0f, 1.0f, 0.0f, 1.0f, 1.0f}) w.f32(v);
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    const std::int32_t up = 64 * std::int32_t(f);
+    const std::int32_t xyz[3][3] = {{0, 0, up}, {64, 0, up}, {64, 0, 64 + up}};
+    for (const auto& q : xyz) {
+      for (std::int32_t c : q) w.u16(std::uint32_t(c) & 0xFFFF);
+      w.u16(192u << 8 | 64u);
+    }
+  }
+  return w.str();
+}
+
+TEST(SceneMotionBake, AttachingToAnMd3TagAndItsFrameRate) {
+  TempDir dir;
+  dir.write("lower.md3", tiny_md3());
+  const auto c = authoring::compile_scene(dir, R"(models:
+  legs: {file: lower.md3, import: {frame_rate: 4}}
+  box: {primitive: {type: cube}}
+entities:
+  legs: {model: legs, animation: all}
+  gun: {model: box, attach: {to: legs, tag: tag_weapon}, translate: [0, 0.1, 0]}
+)");
+  ASSERT_TRUE(c.bytes) << c.messages();
+  const pack::PackView v = c.view();
+  const auto* legs = authoring::named(v, v.entities, "legs");
+  const auto* gun = authoring::named(v, v.entities, "gun");
+  ASSERT_TRUE(legs && gun);
+  EXPECT_EQ(gun->parent, static_cast<std::uint32_t>(legs - v.entities.data()));
+  EXPECT_EQ(gun->attach_kind, static_cast<std::uint32_t>(pack::AttachKind::Tag));
+  ASSERT_LT(gun->attach_index, v.tags.size());
+  EXPECT_EQ(v.str(v.tags[gun->attach_index].name), "tag_weapon");
+  const pack::ModelRecord& m = v.models.at(legs->model);
+  EXPECT_GE(gun->attach_index, m.first_tag);
+  EXPECT_LT(gun->attach_index, m.first_tag + m.tag_count);
+  // The model's frame_rate reaches the importer: the clip is built at 4 frames per second.
+  EXPECT_EQ(clip_name(v, legs->clip), "all");
+  ASSERT_LT(legs->clip, v.clips.size());
+  EXPECT_EQ(v.clips[legs->clip].frame_rate, 4.0f);
+  // An unknown tag suggests the model's own.
+  TempDir other;
+  other.write("lower.md3", tiny_md3());
+  expect_compile_error(authoring::compile_scene(other, "models:\n  legs: {file: lower.md3}\n  box: {primitive: {type: cube}}\n"
+                                                       "entities:\n  legs: {model: legs}\n"
+                                                       "  gun: {model: box, attach: {to: legs, tag: tag_weapn}}\n"),
+                       Code::UnknownReference, 6, 45, "tag 'tag_weapn' of entity 'legs', which its model 'legs' does not have (did you mean 'tag_weapon'?)");
 }
 
 // ---------------------------------------------------------------------------------------------
