@@ -526,6 +526,34 @@ authoring::Compiled compile_with_rig(const TempDir& dir, const std::string& scen
   return authoring::compile_scene(dir, scene);
 }
 
+// The bake stage's records before they are written: what bake_scene_records made of the scene,
+// independent of the writer and the verifier.
+struct Baked {
+  Diagnostics diags;
+  std::optional<pack::PackContents> contents;
+  std::string messages() const {
+    std::string s;
+    for (const Diagnostic& d : diags.items()) s += format(d) + "\n";
+    return s;
+  }
+};
+
+Baked bake_with_rig(const TempDir& dir, const std::string& scene_text) {
+  dir.write("rig.gltf", rig_gltf());
+  Baked b;
+  const std::optional<SceneDesc> scene = load_and_validate(dir.write("s.yaml", scene_text), SceneLimits{}, b.diags);
+  if (!scene) return b;
+  const PathPolicy policy = policy_for_scene(scene->file);
+  std::vector<ImportedModel> models;
+  for (const ModelDesc& m : scene->models) {
+    ImportContext ctx{policy, ImageLimits{}, 64, m.file_loc, b.diags};
+    auto imported = import_model(m, *scene, ctx);
+    models.push_back(imported ? std::move(*imported) : ImportedModel{});
+  }
+  if (!b.diags.has_errors()) b.contents = bake(*scene, models, policy, ImageLimits{}, b.diags);
+  return b;
+}
+
 std::string clip_name(const pack::PackView& v, std::uint32_t clip) {
   return clip < v.clips.size() ? std::string(v.str(v.clips[clip].name)) : "(none)";
 }
@@ -646,12 +674,12 @@ TEST(SceneMotionBake, UnknownJointsAndTagsAreE0104) {
 TEST(SceneMotionBake, ExpressionCodeIsStoredInThePack) {
   TempDir dir;
   const std::string formula = "0.5 * abs(cos(2 * t)) + 1";
-  const auto c = compile_with_rig(dir, kRigScene + "entities:\n  b:\n    model: box\n    animators:\n"
-                                                   "      - spin: {}\n"
-                                                   "      - expression: {target: scale.x, value: \"" + formula + "\"}\n"
-                                                   "      - expression: {target: translate.z, value: \"t\"}\n");
-  ASSERT_TRUE(c.bytes) << c.messages();
-  const pack::PackView v = c.view();
+  const Baked c = bake_with_rig(dir, kRigScene + "entities:\n  b:\n    model: box\n    animators:\n"
+                                                "      - spin: {}\n"
+                                                "      - expression: {target: scale.x, value: \"" + formula + "\"}\n"
+                                                "      - expression: {target: translate.z, value: \"t\"}\n");
+  ASSERT_TRUE(c.contents) << c.messages();
+  const pack::PackContents& v = *c.contents;
   ASSERT_EQ(v.animators.size(), 3u);
   const pack::AnimatorRecord& a = v.animators[1];
   EXPECT_EQ(a.kind, static_cast<std::uint32_t>(pack::AnimatorKind::Expression));
@@ -674,7 +702,7 @@ TEST(SceneMotionBake, ExpressionCodeIsStoredInThePack) {
 
 TEST(SceneMotionBake, BallisticAndPathFieldsAreBaked) {
   TempDir dir;
-  const auto c = compile_with_rig(dir, kRigScene + R"(entities:
+  const Baked c = bake_with_rig(dir, kRigScene + R"(entities:
   ball:
     model: box
     animators:
@@ -690,8 +718,8 @@ TEST(SceneMotionBake, BallisticAndPathFieldsAreBaked) {
             - {time: 2, translate: [4, 0, 0], scale: 2}
       - path: {interpolation: step, keys: [{time: 0, translate: [0, 0, 0]}, {time: 1, translate: [1, 0, 0]}]}
 )");
-  ASSERT_TRUE(c.bytes) << c.messages();
-  const pack::PackView v = c.view();
+  ASSERT_TRUE(c.contents) << c.messages();
+  const pack::PackContents& v = *c.contents;
   ASSERT_EQ(v.animators.size(), 4u);
   const pack::AnimatorRecord& b = v.animators[0];
   EXPECT_EQ(b.kind, static_cast<std::uint32_t>(pack::AnimatorKind::Ballistic));
