@@ -29,13 +29,17 @@ target_link_libraries(diorama_import
 # silenced for the one file that instantiates OpenMesh's mesh, and nowhere else.
 set_source_files_properties(import_mesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
+# Formulas of t for expression animators, parsed into the pack's bytecode (expression_parse.h).
+add_library(diorama_expression STATIC expression_parse.cpp)
+target_link_libraries(diorama_expression PUBLIC diorama_base diorama_pack PRIVATE diorama_warnings)
+
 add_library(diorama_scene STATIC
   scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp
   yaml_scalar.cpp yaml_valijson_adapter.cpp
   ${schema_header})
 target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_scene
-  PUBLIC diorama_base glm::glm yaml-cpp
+  PUBLIC diorama_base diorama_expression glm::glm yaml-cpp
   PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json)
 
 add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_motion.cpp bake_scene.cpp pack_info.cpp)
