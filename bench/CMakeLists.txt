@@ -13,6 +13,11 @@ target_include_directories(raw-gl-floor PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gene
 target_link_libraries(raw-gl-floor PRIVATE
   diorama_pack diorama_pose diorama_glad diorama_common OpenGL::EGL glm::glm PkgConfig::STB diorama_warnings)
 
+# render-bench: N animated cubes drawn instanced, one draw per cube, and as one static mesh of
+# the same triangles, side by side in one process (bench/render_bench.cpp).
+add_executable(render-bench render_bench.cpp)
+target_link_libraries(render-bench PRIVATE diorama_render diorama_pack glm::glm diorama_warnings)
+
 # pose-bench: one frame of posing, 100,000 rigid animated entities and 1,000 skinned characters,
 # on one core, with Google Benchmark (Debian libbenchmark-dev).
 find_package(benchmark REQUIRED)

@@ -1,13 +1,17 @@
 #include "player/renderer.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <string>
+#include <tuple>
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "player/camera.h"
-#include "player/pose.h"
+#include "player/gl_util.h"
 #include "shader_mesh_vert.h"
 #include "shader_shading_frag.h"
 #include "shader_sky_frag.h"
@@ -30,17 +34,34 @@ constexpr ShaderSource kSkyFrag{"player/shaders/sky.frag", embedded::kShader_sky
 
 glm::vec3 vec3_of(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
 
-// Texture units: the diffuse texture and the environment never share one.
+// Texture units: the diffuse texture, the environment and the two texture buffers never share one.
 constexpr GLint kDiffuseUnit = 0;
 constexpr GLint kEnvironmentUnit = 1;
+constexpr GLint kMorphUnit = 2;
+constexpr GLint kJointUnit = 3;
+
+// MAX_MORPHS in mesh.vert.
+constexpr std::uint32_t kMaxMorphs = pack::kMaxActiveMorphTargets;
+
+// A scale animated through zero flattens a part to nothing; its normals are undefined and it
+// is not drawn.
+bool degenerate(const glm::mat3& linear) { return std::abs(glm::determinant(linear)) < 1e-12f; }
 
 }  // namespace
 
-Result<std::unique_ptr<Renderer>> Renderer::create(const GladGLContext& gl, const pack::PackView& pack) {
+Result<std::unique_ptr<Renderer>> Renderer::create(const GladGLContext& gl, const pack::PackView& pack,
+                                                   const RendererOptions& options) {
   if (pack.lights.size() > kMaxLights) {
     return PlayError{PlayCode::Unsupported, "lights", "the pack has " + std::to_string(pack.lights.size()) +
                                                           " lights; this player shades with at most " +
                                                           std::to_string(kMaxLights)};
+  }
+  GLint max_attributes = 0;
+  gl.GetIntegerv(GL_MAX_VERTEX_ATTRIBS, &max_attributes);
+  if (max_attributes < static_cast<GLint>(attribute::kCount)) {
+    return PlayError{PlayCode::Unsupported, "vertex attributes",
+                     "this OpenGL driver has " + std::to_string(max_attributes) + " vertex attributes; the player needs " +
+                         std::to_string(attribute::kCount)};
   }
   const auto upload_start = Clock::now();
   auto scene = GpuScene::upload(gl, pack);
@@ -48,81 +69,182 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const GladGLContext& gl, cons
   gl.Finish();  // so the upload time includes the driver's copy
   const double upload_seconds = seconds_since(upload_start);
 
-  const auto shader_start = Clock::now();
-  std::vector<ShaderProgram> shading;
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    auto p = ShaderProgram::build(gl, kMeshVert, kShadingFrag, "#define SHADING " + std::to_string(s) + "\n");
-    if (!p) return p.error();
-    shading.push_back(std::move(*p));
-  }
-  auto sky = ShaderProgram::build(gl, kSkyVert, kSkyFrag, "#define SKY " + std::to_string(pack.scene.sky_kind) + "\n");
-  if (!sky) return sky.error();
-  const double shader_seconds = seconds_since(shader_start);
-
-  std::unique_ptr<Renderer> r(new Renderer(gl, pack, std::move(*scene), std::move(shading), std::move(*sky)));
+  std::unique_ptr<Renderer> r(new Renderer(gl, pack, std::move(*scene)));
   r->upload_seconds_ = upload_seconds;
-  r->shader_seconds_ = shader_seconds;
+  r->plan(options.instancing);
+  if (auto fits = r->check_joint_capacity(); !fits) return fits.error();
+  const auto shader_start = Clock::now();
+  if (auto built = r->build_programs(); !built) return built.error();
+  r->shader_seconds_ = seconds_since(shader_start);
   return r;
 }
 
-Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene,
-                   std::vector<ShaderProgram> shading, ShaderProgram sky)
-    : gl_(gl), pack_(pack), scene_(std::move(scene)), shading_(std::move(shading)), sky_(std::move(sky)) {
+Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene)
+    : gl_(gl), pack_(pack), scene_(std::move(scene)), poser_(pack), pose_(poser_.make_pose()) {
   gl_.GenVertexArrays(1, &empty_vertex_array_);
-  for (const ShaderProgram& p : shading_) {
-    shading_uniforms_.push_back(ShadingUniforms{
-        p.uniform("u_view_projection"), p.uniform("u_eye"), p.uniform("u_model"), p.uniform("u_normal_matrix"),
-        p.uniform("u_diffuse"), p.uniform("u_specular"), p.uniform("u_shininess"), p.uniform("u_reflectivity"),
-        p.uniform("u_has_diffuse_texture"), p.uniform("u_emissive"), p.uniform("u_uv_row0"),
-        p.uniform("u_uv_row1")});
-  }
-  sky_inverse_view_projection_ = sky_.uniform("u_inverse_view_projection");
-  set_constant_uniforms();
+  gl_.GenBuffers(1, &instance_buffer_);
+  gl_.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer_texels_);
+  // Generic attribute values are context state: what a mesh without the stream reads.
+  gl_.VertexAttrib4f(attribute::kColor, 1.0f, 1.0f, 1.0f, 1.0f);
+  gl_.VertexAttribI4ui(attribute::kJoints, 0, 0, 0, 0);
+  gl_.VertexAttrib4f(attribute::kWeights, 1.0f, 0.0f, 0.0f, 0.0f);
+}
 
+Renderer::~Renderer() {
+  if (joint_texture_) gl_.DeleteTextures(1, &joint_texture_);
+  if (joint_buffer_) gl_.DeleteBuffers(1, &joint_buffer_);
+  if (instance_buffer_) gl_.DeleteBuffers(1, &instance_buffer_);
+  if (empty_vertex_array_) gl_.DeleteVertexArrays(1, &empty_vertex_array_);
+}
+
+// The draw list: per shading model, entities and their parts in pack order; a rigid part joins
+// the instanced batch of its (mesh, material), made where the first such part is met.
+void Renderer::plan(bool instancing) {
+  std::vector<std::vector<std::uint32_t>> part_members;  // per batch, while planning
+  const std::span<const PartSlot> slots = poser_.parts();
   for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
+    std::map<std::pair<std::uint32_t, const pack::MaterialRecord*>, std::size_t> open;  // -> batch
     for (std::uint32_t e = 0; e < pack_.entities.size(); ++e) {
       const pack::EntityRecord& entity = pack_.entities[e];
+      const EntitySlots& ranges = poser_.entity(e);
       if (entity.model == pack::kNone) continue;  // a pivot: posed for its children, not drawn
-      const pack::ModelRecord& model = pack_.models[entity.model];
-      for (std::uint32_t k = 0; k < model.part_count; ++k) {
-        const pack::PartRecord& part = pack_.parts[model.first_part + k];
+      for (std::uint32_t k = 0; k < ranges.part_count; ++k) {
+        const std::uint32_t slot = ranges.first_part + k;
+        const pack::PartRecord& part = pack_.parts[slots[slot].part];
         const std::uint32_t m = entity.material != pack::kNone ? entity.material : part.material;
-        const pack::MaterialRecord& material = m != pack::kNone ? pack_.materials[m] : default_material_;
-        if (material.shading == s) draws_.push_back(Draw{e, s, &part, &material});
+        const pack::MaterialRecord* material = m != pack::kNone ? &pack_.materials[m] : &default_material_;
+        if (material->shading != s) continue;
+        const pack::MeshRecord& mesh = pack_.meshes[part.mesh];
+        const bool rigid = part.skin == pack::kNone && mesh.morph_count == 0 && mesh.frame_count == 0;
+        // Without instancing a rigid part is a draw of its own with its matrices in
+        // uniforms: the renderer as it was before instancing, for comparing the two.
+        if (rigid && instancing) {
+          const auto key = std::make_pair(part.mesh, material);
+          auto [at, inserted] = open.try_emplace(key, batches_.size());
+          if (inserted) {
+            batches_.push_back(Batch{s, Path::Instanced, part.mesh, material, 0, 0});
+            part_members.emplace_back();
+          }
+          part_members[at->second].push_back(slot);
+        } else {
+          batches_.push_back(Batch{s, Path::Posed, part.mesh, material, 0, 0});
+          part_members.push_back({slot});
+        }
       }
     }
   }
+  // Each batch's members contiguous, in batch order.
+  for (std::size_t b = 0; b < batches_.size(); ++b) {
+    batches_[b].first_member = static_cast<std::uint32_t>(members_.size());
+    batches_[b].member_count = static_cast<std::uint32_t>(part_members[b].size());
+    members_.insert(members_.end(), part_members[b].begin(), part_members[b].end());
+  }
+
+  // Instanced batches read their matrices from the instance buffer: those attributes advance
+  // per instance in every vertex array that is drawn instanced.
+  std::vector<bool> done(scene_.mesh_count(), false);
+  for (const Batch& b : batches_) {
+    if (b.path != Path::Instanced || done[b.mesh]) continue;
+    done[b.mesh] = true;
+    gl_.BindVertexArray(scene_.mesh(b.mesh).vertex_array);
+    for (GLuint a = 0; a < 7; ++a) {
+      gl_.EnableVertexAttribArray(attribute::kInstanceModel + a);
+      gl_.VertexAttribDivisor(attribute::kInstanceModel + a, 1);
+    }
+  }
+  gl_.BindVertexArray(0);
+}
+
+// The joint matrices of one frame must fit one texture buffer (4 texels a matrix).
+Result<bool> Renderer::check_joint_capacity() const {
+  const std::uint64_t texels = 4ull * pose_.joints.size();
+  if (texels > static_cast<std::uint64_t>(std::max(max_texture_buffer_texels_, 0))) {
+    return PlayError{PlayCode::Unsupported, "skins",
+                     "the pack's skinned parts need " + std::to_string(texels) +
+                         " texels of joint matrices a frame; this OpenGL driver's texture buffers hold at most " +
+                         std::to_string(max_texture_buffer_texels_)};
+  }
+  return true;
+}
+
+Result<bool> Renderer::build_programs() {
+  programs_.resize(pack::kShadingCount * kPathCount);
+  uniforms_.resize(programs_.size());
+  std::vector<bool> used(programs_.size(), false);
+  for (const Batch& b : batches_) used[program_index(b.shading, b.path)] = true;
+  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
+    for (std::uint32_t path = 0; path < kPathCount; ++path) {
+      const std::uint32_t i = s * kPathCount + path;
+      if (!used[i]) continue;
+      std::string defines = "#define SHADING " + std::to_string(s) + "\n";
+      if (static_cast<Path>(path) == Path::Instanced) defines += "#define VERTEX_INSTANCED 1\n";
+      auto p = ShaderProgram::build(gl_, kMeshVert, kShadingFrag, defines);
+      if (!p) return p.error();
+      programs_[i].emplace(std::move(*p));
+      const ShaderProgram& q = *programs_[i];
+      ShadingUniforms& u = uniforms_[i];
+      u.view_projection = q.uniform("u_view_projection");
+      u.eye = q.uniform("u_eye");
+      u.model = q.uniform("u_model");
+      u.normal_matrix = q.uniform("u_normal_matrix");
+      u.diffuse = q.uniform("u_diffuse");
+      u.specular = q.uniform("u_specular");
+      u.shininess = q.uniform("u_shininess");
+      u.reflectivity = q.uniform("u_reflectivity");
+      u.has_diffuse_texture = q.uniform("u_has_diffuse_texture");
+      u.emissive = q.uniform("u_emissive");
+      u.uv_row0 = q.uniform("u_uv_row0");
+      u.uv_row1 = q.uniform("u_uv_row1");
+      u.vertex_color = q.uniform("u_vertex_color");
+      u.frames = q.uniform("u_frames");
+      u.frame_blend = q.uniform("u_frame_blend");
+      u.morph_count = q.uniform("u_morph_count");
+      u.morph_offset = q.uniform("u_morph_offset[0]");
+      u.morph_weight = q.uniform("u_morph_weight[0]");
+      u.morph_vertex_count = q.uniform("u_morph_vertex_count");
+      u.skinned = q.uniform("u_skinned");
+      u.joint_base = q.uniform("u_joint_base");
+      set_constant_uniforms(q);
+    }
+  }
+  auto sky = ShaderProgram::build(gl_, kSkyVert, kSkyFrag, "#define SKY " + std::to_string(pack_.scene.sky_kind) + "\n");
+  if (!sky) return sky.error();
+  sky_program_.emplace(std::move(*sky));
+  const ShaderProgram& k = *sky_program_;
+  sky_inverse_view_projection_ = k.uniform("u_inverse_view_projection");
+  gl_.UseProgram(k.id());
+  gl_.Uniform3fv(k.uniform("u_sky_color"), 1, pack_.scene.sky_color.data());
+  gl_.Uniform3fv(k.uniform("u_sky_top"), 1, pack_.scene.sky_top.data());
+  gl_.Uniform3fv(k.uniform("u_sky_bottom"), 1, pack_.scene.sky_bottom.data());
+  gl_.Uniform1i(k.uniform("u_environment"), kEnvironmentUnit);
+  gl_.UseProgram(0);
+  return true;
 }
 
 // Uniform values live in the program object, so what the pack fixes is set once.
-void Renderer::set_constant_uniforms() {
-  for (const ShaderProgram& p : shading_) {
-    gl_.UseProgram(p.id());
-    gl_.Uniform3fv(p.uniform("u_ambient_top"), 1, pack_.scene.ambient_top.data());
-    gl_.Uniform3fv(p.uniform("u_ambient_bottom"), 1, pack_.scene.ambient_bottom.data());
-    gl_.Uniform1i(p.uniform("u_light_count"), static_cast<GLint>(pack_.lights.size()));
-    for (std::size_t i = 0; i < pack_.lights.size(); ++i) {
-      const pack::LightRecord& l = pack_.lights[i];
-      const std::string at = "[" + std::to_string(i) + "]";
-      const glm::vec3 radiance = vec3_of(l.color) * l.intensity;
-      gl_.Uniform1i(p.uniform(("u_light_kind" + at).c_str()), static_cast<GLint>(l.kind));
-      gl_.Uniform3fv(p.uniform(("u_light_radiance" + at).c_str()), 1, glm::value_ptr(radiance));
-      gl_.Uniform3fv(p.uniform(("u_light_position" + at).c_str()), 1, l.position.data());
-      gl_.Uniform3fv(p.uniform(("u_light_direction" + at).c_str()), 1, l.direction.data());
-      gl_.Uniform3fv(p.uniform(("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
-    }
-    gl_.Uniform1i(p.uniform("u_diffuse_texture"), kDiffuseUnit);
-    gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
+void Renderer::set_constant_uniforms(const ShaderProgram& p) {
+  gl_.UseProgram(p.id());
+  gl_.Uniform3fv(p.uniform("u_ambient_top"), 1, pack_.scene.ambient_top.data());
+  gl_.Uniform3fv(p.uniform("u_ambient_bottom"), 1, pack_.scene.ambient_bottom.data());
+  gl_.Uniform1i(p.uniform("u_light_count"), static_cast<GLint>(pack_.lights.size()));
+  for (std::size_t i = 0; i < pack_.lights.size(); ++i) {
+    const pack::LightRecord& l = pack_.lights[i];
+    const std::string at = "[" + std::to_string(i) + "]";
+    const glm::vec3 radiance = vec3_of(l.color) * l.intensity;
+    gl_.Uniform1i(p.uniform(("u_light_kind" + at).c_str()), static_cast<GLint>(l.kind));
+    gl_.Uniform3fv(p.uniform(("u_light_radiance" + at).c_str()), 1, glm::value_ptr(radiance));
+    gl_.Uniform3fv(p.uniform(("u_light_position" + at).c_str()), 1, l.position.data());
+    gl_.Uniform3fv(p.uniform(("u_light_direction" + at).c_str()), 1, l.direction.data());
+    gl_.Uniform3fv(p.uniform(("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
   }
-  gl_.UseProgram(sky_.id());
-  gl_.Uniform3fv(sky_.uniform("u_sky_color"), 1, pack_.scene.sky_color.data());
-  gl_.Uniform3fv(sky_.uniform("u_sky_top"), 1, pack_.scene.sky_top.data());
-  gl_.Uniform3fv(sky_.uniform("u_sky_bottom"), 1, pack_.scene.sky_bottom.data());
-  gl_.Uniform1i(sky_.uniform("u_environment"), kEnvironmentUnit);
+  gl_.Uniform1i(p.uniform("u_diffuse_texture"), kDiffuseUnit);
+  gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
+  gl_.Uniform1i(p.uniform("u_morph_deltas"), kMorphUnit);
+  gl_.Uniform1i(p.uniform("u_joint_matrices"), kJointUnit);
   gl_.UseProgram(0);
 }
 
-void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord& m) {
+void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord& m, const GpuMesh& mesh) {
   gl_.Uniform3fv(u.diffuse, 1, m.diffuse.data());
   gl_.Uniform3fv(u.specular, 1, m.specular.data());
   gl_.Uniform1f(u.shininess, m.shininess);
@@ -130,6 +252,7 @@ void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord
   gl_.Uniform3fv(u.emissive, 1, m.emissive.data());
   gl_.Uniform3fv(u.uv_row0, 1, m.uv_transform.data());
   gl_.Uniform3fv(u.uv_row1, 1, m.uv_transform.data() + 3);
+  gl_.Uniform1i(u.vertex_color, mesh.has_color ? 1 : 0);
   const bool textured = m.diffuse_texture != pack::kNone;
   gl_.Uniform1i(u.has_diffuse_texture, textured ? 1 : 0);
   gl_.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
@@ -140,7 +263,7 @@ void Renderer::draw_sky(const glm::mat4& view, const glm::mat4& projection) {
   // The sky is infinitely far: only the camera's rotation matters.
   const glm::mat4 rotation_only = glm::mat4(glm::mat3(view));
   const glm::mat4 inverse = glm::inverse(projection * rotation_only);
-  gl_.UseProgram(sky_.id());
+  gl_.UseProgram(sky_program_->id());
   gl_.UniformMatrix4fv(sky_inverse_view_projection_, 1, GL_FALSE, glm::value_ptr(inverse));
   // Drawn last, where nothing else was: depth 1.0 passes only on cleared pixels.
   gl_.DepthFunc(GL_LEQUAL);
@@ -151,8 +274,114 @@ void Renderer::draw_sky(const glm::mat4& view, const glm::mat4& projection) {
   gl_.DepthFunc(GL_LESS);
 }
 
+// World-from-part: the entity's world matrix times model-from-part (the part's posed node and
+// its own transform; the identity for a skinned part, which its joints place).
+glm::mat4 Renderer::part_matrix(const PartSlot& slot) const {
+  return pose_.world[slot.entity] * poser_.part_matrix(pose_, slot);
+}
+
+// Every instanced batch's matrices for this frame, one buffer for all batches.
+void Renderer::fill_instances() {
+  instances_.clear();
+  for (Batch& b : batches_) {
+    if (b.path != Path::Instanced) continue;
+    b.first_instance = static_cast<std::uint32_t>(instances_.size());
+    for (std::uint32_t k = 0; k < b.member_count; ++k) {
+      const glm::mat4 model = part_matrix(poser_.parts()[members_[b.first_member + k]]);
+      const glm::mat3 linear(model);
+      if (degenerate(linear)) continue;
+      const glm::mat3 normal = glm::inverseTranspose(linear);
+      Instance& i = instances_.emplace_back();
+      std::copy_n(glm::value_ptr(model), 16, i.model.begin());
+      std::copy_n(glm::value_ptr(normal), 9, i.normal.begin());
+    }
+    b.instance_count = static_cast<std::uint32_t>(instances_.size()) - b.first_instance;
+  }
+  gl_.BindBuffer(GL_ARRAY_BUFFER, instance_buffer_);
+  gl_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances_.size() * sizeof(Instance)),
+                 instances_.empty() ? nullptr : instances_.data(), GL_STREAM_DRAW);
+}
+
+void Renderer::draw_instanced(const Batch& b, const ShadingUniforms& u) {
+  if (b.instance_count == 0) return;
+  const GpuMesh& mesh = scene_.mesh(b.mesh);
+  set_material(u, *b.material, mesh);
+  gl_.BindVertexArray(mesh.vertex_array);
+  gl_.BindBuffer(GL_ARRAY_BUFFER, instance_buffer_);
+  constexpr auto stride = static_cast<GLsizei>(sizeof(Instance));
+  const std::uintptr_t base = std::uintptr_t{b.first_instance} * sizeof(Instance);
+  for (GLuint c = 0; c < 4; ++c) {
+    gl_.VertexAttribPointer(attribute::kInstanceModel + c, 4, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<const void*>(base + offsetof(Instance, model) + c * 4 * sizeof(float)));
+  }
+  for (GLuint c = 0; c < 3; ++c) {
+    gl_.VertexAttribPointer(attribute::kInstanceNormal + c, 3, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<const void*>(base + offsetof(Instance, normal) + c * 3 * sizeof(float)));
+  }
+  gl_.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT,
+                            reinterpret_cast<const void*>(mesh.index_offset), static_cast<GLsizei>(b.instance_count));
+  ++stats_.draw_calls;
+  stats_.instances += b.instance_count;
+}
+
+void Renderer::draw_posed(const Batch& b, const ShadingUniforms& u) {
+  const PartSlot& slot = poser_.parts()[members_[b.first_member]];
+  const glm::mat4 model = part_matrix(slot);
+  const glm::mat3 linear(model);
+  if (degenerate(linear)) return;
+  const GpuMesh& mesh = scene_.mesh(b.mesh);
+  set_material(u, *b.material, mesh);
+  const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
+  gl_.UniformMatrix4fv(u.model, 1, GL_FALSE, glm::value_ptr(model));
+  gl_.UniformMatrix3fv(u.normal_matrix, 1, GL_FALSE, glm::value_ptr(normal_matrix));
+  gl_.BindVertexArray(mesh.vertex_array);
+
+  // Vertex frames: two frames of the mesh and the fraction between them.
+  const bool frames = !mesh.frames.empty() && slot.frames != pack::kNone;
+  gl_.Uniform1i(u.frames, frames ? 1 : 0);
+  if (frames) {
+    const FrameBlend& f = pose_.frames[slot.frames];
+    const auto last = static_cast<std::uint32_t>(mesh.frames.size() - 1);
+    scene_.bind_frames(mesh, std::min(f.a, last), std::min(f.b, last));
+    gl_.Uniform1f(u.frame_blend, f.fraction);
+    ++stats_.frame_blended;
+  }
+
+  // Morph targets: the pose's active ones (at most kMaxMorphs, zero weights left out).
+  std::uint32_t active = 0;
+  if (mesh.morph_count > 0 && slot.morphs != pack::kNone) {
+    const ActiveMorphs& m = pose_.morphs[slot.morphs];
+    std::array<GLint, kMaxMorphs> offsets{};
+    std::array<float, kMaxMorphs> weights{};
+    for (std::uint32_t i = 0; i < std::min(m.count, kMaxMorphs); ++i) {
+      if (m.index[i] >= mesh.morph_count || m.weight[i] == 0.0f || !std::isfinite(m.weight[i])) continue;
+      offsets[active] = static_cast<GLint>(mesh.morph_base + 2 * m.index[i] * mesh.vertex_count);
+      weights[active] = m.weight[i];
+      ++active;
+    }
+    if (active > 0) {
+      gl_.Uniform1iv(u.morph_offset, static_cast<GLsizei>(active), offsets.data());
+      gl_.Uniform1fv(u.morph_weight, static_cast<GLsizei>(active), weights.data());
+      gl_.Uniform1i(u.morph_vertex_count, static_cast<GLint>(mesh.vertex_count));
+      ++stats_.morphed;
+    }
+  }
+  gl_.Uniform1i(u.morph_count, static_cast<GLint>(active));
+
+  const bool skinned = slot.joints != pack::kNone && mesh.has_joints;
+  gl_.Uniform1i(u.skinned, skinned ? 1 : 0);
+  if (skinned) {
+    gl_.Uniform1i(u.joint_base, static_cast<GLint>(slot.joints));
+    ++stats_.skinned;
+  }
+  gl_.DrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, reinterpret_cast<const void*>(mesh.index_offset));
+  ++stats_.draw_calls;
+  ++stats_.instances;
+}
+
 void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   const GladGLContext& gl = gl_;
+  stats_ = DrawStats{};
   gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   gl.Viewport(0, 0, request.width, request.height);
   gl.Enable(GL_FRAMEBUFFER_SRGB);
@@ -173,28 +402,42 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   gl.ActiveTexture(GL_TEXTURE0 + kEnvironmentUnit);
   gl.BindTexture(GL_TEXTURE_CUBE_MAP,
                  pack_.scene.environment != pack::kNone ? scene_.texture(pack_.scene.environment).id : 0);
+  gl.ActiveTexture(GL_TEXTURE0 + kMorphUnit);
+  gl.BindTexture(GL_TEXTURE_BUFFER, scene_.morph_deltas());
 
-  pose_entities(pack_, request.time, world_);
-  std::uint32_t current = pack::kShadingCount;  // no program yet
-  for (const Draw& d : draws_) {
-    const glm::mat4 model_matrix = world_[d.entity] * glm::make_mat4(d.part->transform.data());
-    const glm::mat3 linear(model_matrix);
-    // A scale animated through zero flattens the part to nothing; its normals are undefined.
-    if (std::abs(glm::determinant(linear)) < 1e-12f) continue;
-    const ShadingUniforms& u = shading_uniforms_[d.shading];
-    if (d.shading != current) {
-      gl.UseProgram(shading_[d.shading].id());
+  poser_.pose(request.time, pose_);
+  fill_instances();
+
+  // Every skinned part's joint matrices (model space: joint_model * inverse_bind), one
+  // texture buffer for the frame.
+  gl.ActiveTexture(GL_TEXTURE0 + kJointUnit);
+  if (!pose_.joints.empty()) {
+    if (joint_buffer_ == 0) {
+      gl.GenBuffers(1, &joint_buffer_);
+      gl.GenTextures(1, &joint_texture_);
+    }
+    gl.BindBuffer(GL_TEXTURE_BUFFER, joint_buffer_);
+    gl.BufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(pose_.joints.size() * sizeof(glm::mat4)),
+                  pose_.joints.data(), GL_STREAM_DRAW);
+    gl.BindTexture(GL_TEXTURE_BUFFER, joint_texture_);
+    gl.TexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, joint_buffer_);
+    gl.BindBuffer(GL_TEXTURE_BUFFER, 0);
+  } else {
+    gl.BindTexture(GL_TEXTURE_BUFFER, 0);
+  }
+
+  std::uint32_t current = static_cast<std::uint32_t>(programs_.size());  // no program yet
+  for (const Batch& b : batches_) {
+    const std::uint32_t p = program_index(b.shading, b.path);
+    const ShadingUniforms& u = uniforms_[p];
+    if (p != current) {
+      gl.UseProgram(programs_[p]->id());
       gl.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
       gl.Uniform3fv(u.eye, 1, glm::value_ptr(cam.position));
-      current = d.shading;
+      current = p;
     }
-    set_material(u, *d.material);
-    const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
-    gl.UniformMatrix4fv(u.model, 1, GL_FALSE, glm::value_ptr(model_matrix));
-    gl.UniformMatrix3fv(u.normal_matrix, 1, GL_FALSE, glm::value_ptr(normal_matrix));
-    const GpuMesh& mesh = scene_.mesh(d.part->mesh);
-    gl.BindVertexArray(mesh.vertex_array);
-    gl.DrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, reinterpret_cast<const void*>(mesh.index_offset));
+    if (b.path == Path::Instanced) draw_instanced(b, u);
+    else draw_posed(b, u);
   }
   draw_sky(cam.view, cam.projection);
   gl.BindVertexArray(0);

@@ -2,6 +2,14 @@
 // shading model. An entity without a model (a pivot or group) is posed, so its children follow
 // it, and draws nothing. The renderer sees only the GL function table and the pack; it does not know
 // which context backend it runs on, or whether the image goes to a window or a file.
+//
+// Draw calls (docs/rendering.md):
+//  - rigid parts (no skin, no morph targets, no vertex frames) that share a mesh, a material
+//    and so a shading model are one instanced draw, their world and normal matrices in a
+//    per-instance buffer rewritten once per frame;
+//  - every other part is a draw of its own, posed in the vertex shader: vertex frames blended,
+//    morph targets added (the kMaxActiveMorphTargets largest weights), then skinned by its
+//    joints' matrices, which are uploaded once per frame into a texture buffer.
 #pragma once
 
 #include <array>
@@ -16,6 +24,7 @@
 #include "pack/pack_contents.h"
 #include "player/gpu_scene.h"
 #include "player/play_error.h"
+#include "player/pose.h"
 #include "player/shader_program.h"
 
 namespace diorama::play {
@@ -31,11 +40,30 @@ struct FrameRequest {
   int height = 0;
 };
 
+struct RendererOptions {
+  // false: every part is a draw call of its own, as before instancing; for measuring what
+  // instancing saves (bench/) and for tests that compare the two. Pixels are the same.
+  bool instancing = true;
+};
+
+// What the last draw() issued, for --verbose, the benchmark and tests.
+struct DrawStats {
+  std::uint32_t draw_calls = 0;
+  std::uint32_t instances = 0;  // parts drawn, instanced or not
+  std::uint32_t skinned = 0;
+  std::uint32_t morphed = 0;
+  std::uint32_t frame_blended = 0;
+};
+
 class Renderer {
  public:
-  // Uploads the pack and builds the programs. `pack` (and the bytes it views) must outlive
-  // the renderer: entities are posed from it every frame.
-  static Result<std::unique_ptr<Renderer>> create(const GladGLContext& gl, const pack::PackView& pack);
+  // Uploads the pack and builds the programs it needs. `pack` (and the bytes it views) must
+  // outlive the renderer: entities are posed from it every frame.
+  static Result<std::unique_ptr<Renderer>> create(const GladGLContext& gl, const pack::PackView& pack,
+                                                  const RendererOptions& options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
 
   // Draws into `framebuffer` (0: the window's), which must be sRGB-capable.
   void draw(GLuint framebuffer, const FrameRequest& request);
@@ -43,42 +71,84 @@ class Renderer {
   std::uint64_t uploaded_bytes() const { return scene_.uploaded_bytes(); }
   double upload_seconds() const { return upload_seconds_; }
   double shader_seconds() const { return shader_seconds_; }
+  const DrawStats& last_stats() const { return stats_; }
 
  private:
-  Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene,
-           std::vector<ShaderProgram> shading, ShaderProgram sky);
-  // Where a shading program takes what changes between frames and draws; the uniforms that
-  // never change (lights, ambient, samplers) are set once when the renderer is made.
+  // How a batch's vertices reach world space: mesh.vert without or with VERTEX_INSTANCED.
+  enum class Path : std::uint32_t { Posed = 0, Instanced = 1 };
+  static constexpr std::uint32_t kPathCount = 2;
+
+  // Where a program takes what changes between frames and draws; the uniforms that never
+  // change (lights, ambient, samplers) are set once when the renderer is made.
   struct ShadingUniforms {
-    GLint view_projection, eye, model, normal_matrix;
-    GLint diffuse, specular, shininess, reflectivity, has_diffuse_texture;
-    GLint emissive, uv_row0, uv_row1;
+    GLint view_projection = -1, eye = -1, model = -1, normal_matrix = -1;
+    GLint diffuse = -1, specular = -1, shininess = -1, reflectivity = -1, has_diffuse_texture = -1;
+    GLint emissive = -1, uv_row0 = -1, uv_row1 = -1, vertex_color = -1;
+    GLint frames = -1, frame_blend = -1;
+    GLint morph_count = -1, morph_offset = -1, morph_weight = -1, morph_vertex_count = -1;
+    GLint skinned = -1, joint_base = -1;
   };
-  // One part of one entity, with what the pack says it is drawn with. The list is fixed by the
-  // pack, so it is built once, sorted by shading model (few program switches) and in pack order
-  // within each (the same frame always rasterises the same way).
-  struct Draw {
-    std::uint32_t entity;
+  // One draw call: an instanced batch of rigid parts sharing mesh and material (members
+  // [first_member, first_member + member_count) of members_, each an index into
+  // Poser::parts()), or one posed part (member_count 1). The
+  // list is fixed by the pack, so it is built once: sorted by shading model (few program
+  // switches), and within each in pack order of each batch's first part (the same frame always
+  // rasterises the same way).
+  struct Batch {
     std::uint32_t shading;
-    const pack::PartRecord* part;
+    Path path;
+    std::uint32_t mesh;
     const pack::MaterialRecord* material;
+    std::uint32_t first_member;
+    std::uint32_t member_count;
+    std::uint32_t first_instance = 0;  // per frame: into instances_
+    std::uint32_t instance_count = 0;
+  };
+  // Per-instance attributes (attribute::kInstanceModel, kInstanceNormal), tightly packed.
+  struct Instance {
+    std::array<float, 16> model;   // world-from-model, column-major
+    std::array<float, 9> normal;   // inverse transpose of its upper 3x3, column-major
   };
 
-  void set_constant_uniforms();
+  Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene);
+  static std::uint32_t program_index(std::uint32_t shading, Path path) {
+    return shading * kPathCount + static_cast<std::uint32_t>(path);
+  }
+
+  void plan(bool instancing);
+  Result<bool> check_joint_capacity() const;
+  Result<bool> build_programs();
+  void set_constant_uniforms(const ShaderProgram& p);
   void draw_sky(const glm::mat4& view, const glm::mat4& projection);
-  void set_material(const ShadingUniforms& u, const pack::MaterialRecord& m);
+  void set_material(const ShadingUniforms& u, const pack::MaterialRecord& m, const GpuMesh& mesh);
+  glm::mat4 part_matrix(const PartSlot& slot) const;
+  void fill_instances();
+  void draw_instanced(const Batch& b, const ShadingUniforms& u);
+  void draw_posed(const Batch& b, const ShadingUniforms& u);
 
   const GladGLContext& gl_;
   const pack::PackView& pack_;
   GpuScene scene_;
-  std::vector<ShaderProgram> shading_;  // indexed by pack::Shading
-  std::vector<ShadingUniforms> shading_uniforms_;  // likewise
-  ShaderProgram sky_;
+  std::vector<std::optional<ShaderProgram>> programs_;  // by program_index(); built when used
+  std::vector<ShadingUniforms> uniforms_;               // likewise
+  ShaderProgram* sky_ = nullptr;
+  std::optional<ShaderProgram> sky_program_;
   GLint sky_inverse_view_projection_ = -1;
   pack::MaterialRecord default_material_ = pack::default_material();
-  std::vector<Draw> draws_;
+  Poser poser_;
+  std::vector<std::uint32_t> members_;  // indices into poser_.parts(), batch by batch
+  std::vector<Batch> batches_;
   GLuint empty_vertex_array_ = 0;  // core profile needs one bound to draw the sky triangle
-  std::vector<glm::mat4> world_;   // per entity, reused each frame
+  GLuint instance_buffer_ = 0;
+  GLuint joint_buffer_ = 0;
+  GLuint joint_texture_ = 0;
+  GLint max_texture_buffer_texels_ = 0;
+
+  // Reused each frame.
+  ScenePose pose_;
+  std::vector<Instance> instances_;
+  DrawStats stats_;
+
   double upload_seconds_ = 0.0;
   double shader_seconds_ = 0.0;
 };

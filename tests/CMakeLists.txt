@@ -125,6 +125,11 @@ diorama_test(golden_test golden_test.cpp LABELS gl)
 target_link_libraries(golden_test PRIVATE diorama_diff nlohmann_json::nlohmann_json)
 add_dependencies(golden_test diorama-play diorama-compile)
 
+# The renderer in process: instancing, skinning, morph targets, vertex colours, frame blending.
+diorama_test(render_motion_test render_motion_test.cpp gl_test_support.cpp LABELS gl)
+target_link_libraries(render_motion_test PRIVATE diorama_render diorama_pack)
+add_dependencies(render_motion_test diorama-compile)
+
 diorama_test(player_render_test player_render_test.cpp shading_test.cpp LABELS gl)
 target_link_libraries(player_render_test PRIVATE diorama_diff diorama_pack nlohmann_json::nlohmann_json)
 add_dependencies(player_render_test diorama-play diorama-compile)

@@ -1,16 +1,64 @@
 // Transforms a pack vertex to clip space and hands the fragment shader world-space position,
-// normal and texture coordinates: all shading in Diorama happens in world space.
+// normal, texture coordinates and vertex colour: all shading in Diorama happens in world space.
+//
+// Two ways in, chosen by the player's defines:
+//  - VERTEX_INSTANCED: a rigid mesh drawn once per instance, each instance's world-from-model
+//    matrix and normal matrix read from per-instance attributes (divisor 1). The matrices are
+//    the ones the uniform path would get, computed on the CPU the same way, and the arithmetic
+//    below is the same, so an instanced draw lights exactly as one draw per entity did.
+//  - otherwise: one entity per draw, its matrices in uniforms, and the mesh optionally posed
+//    in model space first, in this order: vertex frames blended (MD2, MD3), morph targets
+//    added (glTF), then linear-blend skinning (glTF). With every pose uniform at its default
+//    (0 / false) this is exactly the rigid transform.
 //
 // The material's uv transform is applied here, per vertex: it is affine, and interpolation
 // (perspective-correct or not) is a weighted mean with weights summing to one, so transforming
 // before or after interpolating is the same, and the identity leaves every coordinate as it was.
 
-layout(location = 0) in vec3 a_position;
+// Attribute locations: keep in step with player/gpu_scene.h (attribute namespace).
+layout(location = 0) in vec3 a_position;  // a vertex-animated mesh: frame a's
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
+layout(location = 3) in vec4 a_color;     // the constant (1, 1, 1, 1) when the mesh has no colours
+
+#ifdef VERTEX_INSTANCED
+layout(location = 8) in mat4 i_model;          // locations 8..11
+layout(location = 12) in mat3 i_normal_matrix;  // locations 12..14
+#else
+layout(location = 4) in uvec4 a_joints;   // indices into the draw's joint matrices
+layout(location = 5) in vec4 a_weights;   // sum to 1
+layout(location = 6) in vec3 a_position_b;  // frame b's, for frame blending
+layout(location = 7) in vec3 a_normal_b;
 
 uniform mat4 u_model;            // world-from-model
 uniform mat3 u_normal_matrix;    // inverse transpose of u_model's upper 3x3
+
+// Frame blending: position = mix(frame a, frame b, u_frame_blend), the normal renormalised.
+uniform bool u_frames;
+uniform float u_frame_blend;
+
+// Morph targets: target i's position deltas are texels u_morph_offset[i] + vertex of
+// u_morph_deltas, its normal deltas u_morph_vertex_count texels further on.
+#define MAX_MORPHS 8
+uniform int u_morph_count;  // 0..MAX_MORPHS
+uniform int u_morph_offset[MAX_MORPHS];
+uniform float u_morph_weight[MAX_MORPHS];
+uniform int u_morph_vertex_count;
+uniform samplerBuffer u_morph_deltas;  // RGBA32F, w unused
+
+// Skinning: joint j's model-from-bind matrix is the four texels (columns) at
+// 4 * (u_joint_base + j) of u_joint_matrices.
+uniform bool u_skinned;
+uniform int u_joint_base;
+uniform samplerBuffer u_joint_matrices;  // RGBA32F
+
+mat4 joint_matrix(uint j) {
+  int at = 4 * (u_joint_base + int(j));
+  return mat4(texelFetch(u_joint_matrices, at), texelFetch(u_joint_matrices, at + 1),
+              texelFetch(u_joint_matrices, at + 2), texelFetch(u_joint_matrices, at + 3));
+}
+#endif
+
 uniform mat4 u_view_projection;  // clip-from-world
 // pack::MaterialRecord::uv_transform's two rows: uv' = (dot(row0, (u, v, 1)), dot(row1, (u, v, 1)))
 uniform vec3 u_uv_row0;
@@ -19,12 +67,45 @@ uniform vec3 u_uv_row1;
 out vec3 v_world_position;
 out vec3 v_world_normal;
 out vec2 v_uv;
+out vec4 v_color;
 
 void main() {
-  vec4 world = u_model * vec4(a_position, 1.0);
+#ifdef VERTEX_INSTANCED
+  vec4 world = i_model * vec4(a_position, 1.0);
+  v_world_normal = i_normal_matrix * a_normal;
+#else
+  vec3 position = a_position;
+  vec3 normal = a_normal;
+  if (u_frames) {
+    position = mix(a_position, a_position_b, u_frame_blend);
+    normal = normalize(mix(a_normal, a_normal_b, u_frame_blend));
+  }
+  if (u_morph_count > 0) {
+    vec3 dp = vec3(0.0);
+    vec3 dn = vec3(0.0);
+    for (int i = 0; i < u_morph_count; ++i) {
+      int at = u_morph_offset[i] + gl_VertexID;
+      dp += u_morph_weight[i] * texelFetch(u_morph_deltas, at).xyz;
+      dn += u_morph_weight[i] * texelFetch(u_morph_deltas, at + u_morph_vertex_count).xyz;
+    }
+    position += dp;
+    normal += dn;
+  }
+  if (u_skinned) {
+    mat4 skin = a_weights.x * joint_matrix(a_joints.x) + a_weights.y * joint_matrix(a_joints.y) +
+                a_weights.z * joint_matrix(a_joints.z) + a_weights.w * joint_matrix(a_joints.w);
+    position = (skin * vec4(position, 1.0)).xyz;
+    // Normals by the inverse transpose, so a joint that scales unevenly still gives surface
+    // normals; a skin matrix that flattens the vertex to nothing keeps the normal as it was.
+    mat3 linear = mat3(skin);
+    if (abs(determinant(linear)) > 1e-12) normal = transpose(inverse(linear)) * normal;
+  }
+  vec4 world = u_model * vec4(position, 1.0);
+  v_world_normal = u_normal_matrix * normal;
+#endif
   v_world_position = world.xyz;
-  v_world_normal = u_normal_matrix * a_normal;
   vec3 uv1 = vec3(a_uv, 1.0);
   v_uv = vec2(dot(u_uv_row0, uv1), dot(u_uv_row1, uv1));
+  v_color = a_color;
   gl_Position = u_view_projection * world;
 }

@@ -15,6 +15,7 @@
 in vec3 v_world_position;
 in vec3 v_world_normal;
 in vec2 v_uv;
+in vec4 v_color;  // the mesh's vertex colour (glTF COLOR_0), linear RGBA
 
 uniform vec3 u_eye;  // world position of the camera
 
@@ -29,6 +30,10 @@ uniform vec3 u_ambient_top;     // Ltop
 uniform vec3 u_ambient_bottom;  // Lbottom
 
 uniform vec3 u_diffuse;          // rho_d, or the factor the texture is multiplied by
+// Whether the mesh has vertex colours, which multiply rho_d as glTF's COLOR_0 does. A mesh
+// without them skips the multiplication rather than multiplying by an interpolated 1, which
+// perspective-correct interpolation need not give back exactly.
+uniform bool u_vertex_color;
 uniform bool u_has_diffuse_texture;
 uniform sampler2D u_diffuse_texture;  // sRGB texture: sampled values are already linear
 uniform vec3 u_specular;         // rho_s
@@ -64,6 +69,7 @@ void main() {
   vec3 wo = normalize(u_eye - v_world_position);
   vec3 rho_d = u_diffuse;
   if (u_has_diffuse_texture) rho_d *= texture(u_diffuse_texture, v_uv).rgb;
+  if (u_vertex_color) rho_d *= v_color.rgb;
 
 #if SHADING == 4
   vec3 L = rho_d;
