@@ -90,9 +90,12 @@ class ContentStore {
 // Fills cameras, lights, the scene record (sky fields except the environment texture, which
 // the caller sets), entities, animators and keyframes. `material_index` maps scene material
 // names to record indices; `model_bounds` is indexed like scene.models.
+// `models` are the imported models, indexed like scene.models: their cameras become scene
+// cameras named MODEL/CAMERA. Clip, tag and joint names resolve against the model records
+// already in `out` (ModelRecord first_clip, first_tag, first_node); an unknown one is an E0104.
 void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std::uint32_t>& material_index,
-                        const std::vector<Bounds>& model_bounds, pack::PackContents& out,
-                        pack::StringTable& strings, Diagnostics& diags);
+                        const std::vector<Bounds>& model_bounds, const std::vector<ImportedModel>& models,
+                        pack::PackContents& out, pack::StringTable& strings, Diagnostics& diags);
 
 // World-from-local of a scene entity at t = 0 (animators not applied), composing parents.
 glm::mat4 local_matrix(const EntityDesc& e);
