@@ -312,9 +312,18 @@ class Reference {
       const json& sampler = animation["samplers"][channel["sampler"].get<int>()];
       const std::string interpolation = sampler.value("interpolation", "LINEAR");
       const std::vector<double> times = g_.read(sampler["input"]);
-      const std::vector<double> values = g_.read(sampler["output"]);
+      std::vector<double> values = g_.read(sampler["output"]);
       const bool cubic = interpolation == "CUBICSPLINE";
       const std::size_t n = values.size() / times.size() / (cubic ? 3 : 1);
+      // The specification's rotation keys are unit quaternions and its slerp assumes them;
+      // simple_skin writes 0.707 for sqrt(1/2), so keys are normalised before they are blended
+      // (a cubic spline's values and tangents are blended as stored, then normalised).
+      if (path == "rotation" && !cubic) {
+        for (std::size_t i = 0; i + 3 < values.size(); i += 4) {
+          const Quat q = normalize({values[i], values[i + 1], values[i + 2], values[i + 3]});
+          values[i] = q.x, values[i + 1] = q.y, values[i + 2] = q.z, values[i + 3] = q.w;
+        }
+      }
       // Component k of key i: its value, or (cubic) its in-tangent (part 0) / out-tangent (2).
       const auto v = [&](std::size_t i, std::size_t k, int part = 1) {
         return cubic ? values[(i * 3 + part) * n + k] : values[i * n + k];
@@ -445,7 +454,16 @@ TEST_P(GltfReference, DumpPoseMatchesTheSpecification) {
   }
   // Every key, the midpoints between keys, a third of the way, before 0, the end and past it.
   std::vector<double> times = {-1.0, -0.25, 0.0};
-  const std::vector<double> keys(ref.key_times().begin(), ref.key_times().end());
+  // Every key of a short clip; of a long one (AnimatedMorphCube has 127) 24 spread over it,
+  // the first and the last among them, so a run costs seconds rather than a minute.
+  const std::vector<double> all_keys(ref.key_times().begin(), ref.key_times().end());
+  std::vector<double> keys;
+  constexpr std::size_t kMaxKeys = 24;
+  for (std::size_t i = 0; i < all_keys.size(); ++i) {
+    if (all_keys.size() <= kMaxKeys || i % ((all_keys.size() + kMaxKeys - 1) / kMaxKeys) == 0 || i + 1 == all_keys.size()) {
+      keys.push_back(all_keys[i]);
+    }
+  }
   for (std::size_t i = 0; i < keys.size(); ++i) {
     times.push_back(keys[i]);
     if (i + 1 < keys.size()) {
