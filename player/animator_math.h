@@ -35,7 +35,8 @@ namespace diorama::play {
 //     any max_bounces costs the same.
 //   - an entity that starts below the ground starts on it (y0 = h).
 //   - acc.y >= 0 (nothing pulls it down): a bounce, if it is allowed, lasts forever.
-// Every returned value is finite when the record's floats are and translate0 is.
+// The result is finite whenever the record's floats, translate0 and the free flight
+// x0 + v e + acc e^2 / 2 are (it never is larger than that flight's reach).
 glm::dvec3 ballistic_translation(const pack::AnimatorRecord& a, const glm::dvec3& translate0, double t);
 
 // ---------------------------------------------------------------------------------------------
