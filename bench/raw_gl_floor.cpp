@@ -48,6 +48,7 @@
 #include "floor_shader_sky_frag.h"
 #include "floor_shader_sky_vert.h"
 #include "pack/pack_reader.h"
+#include "pack/pack_streams.h"
 #include "player/camera.h"
 #include "player/pose.h"
 
@@ -335,13 +336,22 @@ int main(int argc, char** argv) {
       gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.index_data.size()), v.index_data.data(),
                     GL_STATIC_DRAW);
     }
-    const auto base = static_cast<std::uintptr_t>(v.meshes[m].vertex_offset);
-    const auto stride = static_cast<GLsizei>(sizeof(pack::Vertex));
-    const std::uintptr_t offsets[3] = {offsetof(pack::Vertex, position), offsetof(pack::Vertex, normal),
-                                       offsetof(pack::Vertex, uv)};
+    // Position, Normal and TexCoord set 0 streams, as the player binds them (locations 0, 1, 2);
+    // a mesh without coordinates gets the constant (0, 0).
+    const pack::MeshRecord& mesh = v.meshes[m];
+    const pack::StreamSemantic semantics[3] = {pack::StreamSemantic::Position, pack::StreamSemantic::Normal,
+                                               pack::StreamSemantic::TexCoord};
     for (GLuint a = 0; a < 3; ++a) {
+      const std::uint32_t k = pack::find_stream(v.streams, mesh.first_stream, mesh.stream_count, semantics[a]);
+      if (k == pack::kNone) {
+        gl.DisableVertexAttribArray(a);
+        gl.VertexAttrib4f(a, 0, 0, 0, 1);
+        continue;
+      }
       gl.EnableVertexAttribArray(a);
-      gl.VertexAttribPointer(a, a == 2 ? 2 : 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(base + offsets[a]));
+      gl.VertexAttribPointer(a, static_cast<GLint>(v.streams[k].components), GL_FLOAT, GL_FALSE,
+                             static_cast<GLsizei>(pack::stream_stride(v.streams[k])),
+                             reinterpret_cast<const void*>(static_cast<std::uintptr_t>(v.streams[k].offset)));
     }
   }
   GLuint empty_vertex_array = 0;

@@ -6,6 +6,9 @@
 #include <new>
 #include <optional>
 #include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 #include <tuple>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -13,6 +16,7 @@
 
 #include "compiler/bake_internal.h"
 #include "compiler/compile.h"
+#include "pack/pack_streams.h"
 
 namespace diorama {
 namespace {
@@ -20,7 +24,7 @@ namespace {
 using bake_detail::Bounds;
 using bake_detail::ContentStore;
 
-// The vertex, index and texel blobs are copied as host bytes; the pack is little-endian.
+// The vertex stream, index and texel blobs are copied as host bytes; the pack is little-endian.
 static_assert(std::endian::native == std::endian::little, "the pack writer assumes a little-endian host");
 
 std::array<float, 3> arr(const glm::vec3& v) { return {v.x, v.y, v.z}; }
@@ -169,33 +173,282 @@ bool same_bytes(const std::uint8_t* a, std::span<const std::uint8_t> b) {
   return b.empty() || std::memcmp(a, b.data(), b.size()) == 0;
 }
 
+// A mesh as the streams it is stored as: what add_mesh() hashes, compares and appends.
+struct StreamData {
+  pack::StreamSemantic semantic;
+  std::uint32_t set;
+  pack::ComponentType format;
+  std::uint32_t components;
+  std::vector<std::uint8_t> bytes;
+};
+struct MorphData {
+  std::string name;
+  float default_weight;
+  std::vector<StreamData> streams;
+};
+struct FrameData {
+  std::string name;
+  std::vector<StreamData> streams;  // Position, Normal
+  glm::vec3 lo{0.0f}, hi{0.0f};
+};
+struct EncodedMesh {
+  std::vector<StreamData> streams;
+  std::vector<MorphData> morphs;
+  std::vector<FrameData> frames;
+};
+
+// A stream of `components` values per vertex, taken from `values` (one T per vertex) as raw
+// little-endian bytes of their component type.
+template <class T>
+StreamData stream_of(pack::StreamSemantic semantic, std::uint32_t set, pack::ComponentType format,
+                     std::uint32_t components, const std::vector<T>& values) {
+  StreamData s{semantic, set, format, components, {}};
+  s.bytes.resize(values.size() * sizeof(T));
+  if (!values.empty()) std::memcpy(s.bytes.data(), values.data(), s.bytes.size());
+  return s;
+}
+
+template <class T> void check_count(const std::vector<T>& v, std::size_t n, const char* what) {
+  if (!v.empty() && v.size() != n) {
+    throw std::invalid_argument(std::string("an importer gave a mesh ") + std::to_string(v.size()) + " " + what +
+                                " for " + std::to_string(n) + " vertices");
+  }
+}
+
+std::vector<glm::vec4> with_w(const std::vector<glm::vec3>& v, float w) {
+  std::vector<glm::vec4> out;
+  out.reserve(v.size());
+  for (const glm::vec3& x : v) out.emplace_back(x, w);
+  return out;
+}
+
+// The mesh's streams. The base ones: Position and Normal always; TexCoord set 0 only when the
+// mesh has coordinates (has_uvs, or any non-zero uv), since the player binds (0, 0) for a mesh
+// without one, which is exactly what the interleaved form held; then only the optional
+// streams the mesh has. Joint indices are stored as Uint8 when every one fits, else Uint16.
+EncodedMesh encode(const MeshData& mesh) {
+  using pack::ComponentType;
+  using pack::StreamSemantic;
+  const std::size_t n = mesh.vertices.size();
+  check_count(mesh.colors, n, "colours");
+  check_count(mesh.tangents, n, "tangents");
+  check_count(mesh.uv1, n, "second texture coordinates");
+  check_count(mesh.joints, n, "joint sets");
+  check_count(mesh.weights, n, "weight sets");
+  if (mesh.joints.empty() != mesh.weights.empty()) {
+    throw std::invalid_argument("an importer gave a mesh joints without weights or weights without joints");
+  }
+  EncodedMesh e;
+  std::vector<std::array<float, 3>> positions(n), normals(n);
+  std::vector<std::array<float, 2>> uvs(n);
+  bool any_uv = mesh.has_uvs;
+  for (std::size_t i = 0; i < n; ++i) {
+    positions[i] = mesh.vertices[i].position;
+    normals[i] = mesh.vertices[i].normal;
+    uvs[i] = mesh.vertices[i].uv;
+    any_uv = any_uv || uvs[i][0] != 0.0f || uvs[i][1] != 0.0f;
+  }
+  e.streams.push_back(stream_of(StreamSemantic::Position, 0, ComponentType::Float32, 3, positions));
+  e.streams.push_back(stream_of(StreamSemantic::Normal, 0, ComponentType::Float32, 3, normals));
+  if (!mesh.tangents.empty()) {
+    e.streams.push_back(stream_of(StreamSemantic::Tangent, 0, ComponentType::Float32, 4, mesh.tangents));
+  }
+  if (any_uv) e.streams.push_back(stream_of(StreamSemantic::TexCoord, 0, ComponentType::Float32, 2, uvs));
+  if (!mesh.uv1.empty()) e.streams.push_back(stream_of(StreamSemantic::TexCoord, 1, ComponentType::Float32, 2, mesh.uv1));
+  if (!mesh.colors.empty()) {
+    e.streams.push_back(stream_of(StreamSemantic::Color, 0, ComponentType::Float32, 4, mesh.colors));
+  }
+  if (!mesh.joints.empty()) {
+    bool small = true;
+    for (const auto& j : mesh.joints)
+      for (std::uint16_t k : j) small = small && k < 256;
+    if (small) {
+      std::vector<std::array<std::uint8_t, 4>> j8;
+      j8.reserve(n);
+      for (const auto& j : mesh.joints) {
+        j8.push_back({std::uint8_t(j[0]), std::uint8_t(j[1]), std::uint8_t(j[2]), std::uint8_t(j[3])});
+      }
+      e.streams.push_back(stream_of(StreamSemantic::Joints, 0, ComponentType::Uint8, 4, j8));
+    } else {
+      e.streams.push_back(stream_of(StreamSemantic::Joints, 0, ComponentType::Uint16, 4, mesh.joints));
+    }
+    e.streams.push_back(stream_of(StreamSemantic::Weights, 0, ComponentType::Float32, 4, mesh.weights));
+  }
+  for (const MeshData::MorphTarget& t : mesh.morphs) {
+    check_count(t.positions, n, "morph position deltas");
+    check_count(t.normals, n, "morph normal deltas");
+    check_count(t.tangents, n, "morph tangent deltas");
+    MorphData m{t.name, t.default_weight, {}};
+    if (!t.positions.empty()) m.streams.push_back(stream_of(StreamSemantic::Position, 0, ComponentType::Float32, 3, t.positions));
+    if (!t.normals.empty()) m.streams.push_back(stream_of(StreamSemantic::Normal, 0, ComponentType::Float32, 3, t.normals));
+    // A tangent delta moves xyz only; the handedness w never changes, so its delta is 0.
+    if (!t.tangents.empty()) {
+      m.streams.push_back(stream_of(StreamSemantic::Tangent, 0, ComponentType::Float32, 4, with_w(t.tangents, 0.0f)));
+    }
+    if (m.streams.empty()) throw std::invalid_argument("an importer gave a morph target without deltas");
+    e.morphs.push_back(std::move(m));
+  }
+  for (const MeshData::Frame& f : mesh.frames) {
+    if (f.positions.size() != n || f.normals.size() != n) {
+      throw std::invalid_argument("an importer gave a vertex frame of " + std::to_string(f.positions.size()) +
+                                  " positions and " + std::to_string(f.normals.size()) + " normals for " +
+                                  std::to_string(n) + " vertices");
+    }
+    FrameData d{f.name, {}, {}, {}};
+    d.streams.push_back(stream_of(StreamSemantic::Position, 0, ComponentType::Float32, 3, f.positions));
+    d.streams.push_back(stream_of(StreamSemantic::Normal, 0, ComponentType::Float32, 3, f.normals));
+    for (std::size_t i = 0; i < n; ++i) {
+      d.lo = i == 0 ? f.positions[i] : glm::min(d.lo, f.positions[i]);
+      d.hi = i == 0 ? f.positions[i] : glm::max(d.hi, f.positions[i]);
+    }
+    e.frames.push_back(std::move(d));
+  }
+  return e;
+}
+
+// What identifies the mesh besides the stream bytes: every stream's description, the morph
+// targets' names and weights and the frames' names, so that the hash covers everything the
+// comparison in add_mesh() compares.
+std::vector<std::uint8_t> signature(const MeshData& mesh, const EncodedMesh& e) {
+  std::vector<std::uint8_t> sig;
+  const auto put = [&sig](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) sig.push_back(std::uint8_t(v >> (8 * i)));
+  };
+  const auto put_streams = [&](const std::vector<StreamData>& streams) {
+    put(streams.size());
+    for (const StreamData& s : streams) {
+      put(static_cast<std::uint32_t>(s.semantic) | std::uint64_t(s.set) << 32);
+      put(static_cast<std::uint32_t>(s.format) | std::uint64_t(s.components) << 32);
+      put(s.bytes.size());
+    }
+  };
+  const auto put_name = [&](const std::string& name) {
+    put(name.size());
+    sig.insert(sig.end(), name.begin(), name.end());
+  };
+  put(mesh.vertices.size());
+  put(mesh.indices.size());
+  put_streams(e.streams);
+  put(e.morphs.size());
+  for (const MorphData& m : e.morphs) {
+    put_name(m.name);
+    put(std::bit_cast<std::uint32_t>(m.default_weight));
+    put_streams(m.streams);
+  }
+  put(e.frames.size());
+  for (const FrameData& f : e.frames) {
+    put_name(f.name);
+    put_streams(f.streams);
+  }
+  return sig;
+}
+
+bool same_streams(const pack::PackContents& out, std::uint32_t first, std::uint32_t count,
+                  const std::vector<StreamData>& want) {
+  if (count != want.size()) return false;
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    const pack::StreamRecord& r = out.streams[first + k];
+    const StreamData& w = want[k];
+    if (r.semantic != static_cast<std::uint32_t>(w.semantic) || r.set != w.set ||
+        r.format != static_cast<std::uint32_t>(w.format) || r.components != w.components ||
+        r.size != w.bytes.size() || !same_bytes(out.vertex_data.data() + r.offset, w.bytes)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string_view stored_name(const pack::PackContents& out, pack::StringRef r) {
+  return std::string_view(out.strings).substr(r.offset, r.length);
+}
+
+// Whether mesh record `r` holds exactly `e` and `indices`: bytes compared, never the hash.
+bool same_mesh(const pack::PackContents& out, const pack::MeshRecord& r, std::size_t vertex_count,
+               std::span<const std::uint8_t> indices, const EncodedMesh& e) {
+  if (r.vertex_count != vertex_count || std::uint64_t(r.index_count) * 4 != indices.size() ||
+      r.morph_count != e.morphs.size() || r.frame_count != e.frames.size() ||
+      !same_bytes(out.index_data.data() + r.index_offset, indices) ||
+      !same_streams(out, r.first_stream, r.stream_count, e.streams)) {
+    return false;
+  }
+  for (std::size_t k = 0; k < e.morphs.size(); ++k) {
+    const pack::MorphTargetRecord& m = out.morphs[r.first_morph + k];
+    if (stored_name(out, m.name) != e.morphs[k].name ||
+        std::bit_cast<std::uint32_t>(m.default_weight) != std::bit_cast<std::uint32_t>(e.morphs[k].default_weight) ||
+        !same_streams(out, m.first_stream, m.stream_count, e.morphs[k].streams)) {
+      return false;
+    }
+  }
+  for (std::size_t k = 0; k < e.frames.size(); ++k) {
+    const pack::VertexFrameRecord& f = out.frames[r.first_frame + k];
+    if (stored_name(out, f.name) != e.frames[k].name ||
+        !same_streams(out, f.first_stream, f.stream_count, e.frames[k].streams)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Appends `streams` (each 16-byte aligned) and returns the index of the first record.
+std::uint32_t append_streams(pack::PackContents& out, const std::vector<StreamData>& streams) {
+  const auto first = static_cast<std::uint32_t>(out.streams.size());
+  for (const StreamData& s : streams) pack::append_stream(out, s.semantic, s.set, s.format, s.components, s.bytes);
+  return first;
+}
+
 }  // namespace
 
 std::uint32_t ContentStore::add_mesh(const MeshData& mesh) {
-  const auto vbytes = bytes_of(mesh.vertices);
+  const EncodedMesh e = encode(mesh);
+  const std::vector<std::uint8_t> sig = signature(mesh, e);
   const auto ibytes = bytes_of(mesh.indices);
-  const std::span<const std::uint8_t> parts[] = {vbytes, ibytes};
-  const Hash128 key = hash_(std::span(parts));
+  std::vector<std::span<const std::uint8_t>> parts = {sig};
+  for (const StreamData& s : e.streams) parts.push_back(s.bytes);
+  for (const MorphData& m : e.morphs)
+    for (const StreamData& s : m.streams) parts.push_back(s.bytes);
+  for (const FrameData& f : e.frames)
+    for (const StreamData& s : f.streams) parts.push_back(s.bytes);
+  parts.push_back(ibytes);
+  const Hash128 key = hash_(std::span<const std::span<const std::uint8_t>>(parts));
   // The hash only narrows the search: a candidate is reused when its bytes are the same.
   for (auto [it, end] = meshes_.equal_range(key); it != end; ++it) {
-    const pack::MeshRecord& r = out_.meshes[it->second];
-    if (r.vertex_count == mesh.vertices.size() && r.index_count == mesh.indices.size() &&
-        same_bytes(out_.vertex_data.data() + r.vertex_offset, vbytes) &&
-        same_bytes(out_.index_data.data() + r.index_offset, ibytes)) {
-      return it->second;
-    }
+    if (same_mesh(out_, out_.meshes[it->second], mesh.vertices.size(), ibytes, e)) return it->second;
   }
   pack::MeshRecord r{};
-  align_blob(out_.vertex_data);
-  align_blob(out_.index_data);
-  r.vertex_offset = out_.vertex_data.size();
-  r.index_offset = out_.index_data.size();
   r.vertex_count = static_cast<std::uint32_t>(mesh.vertices.size());
   r.index_count = static_cast<std::uint32_t>(mesh.indices.size());
-  out_.vertex_data.insert(out_.vertex_data.end(), vbytes.begin(), vbytes.end());
-  out_.index_data.insert(out_.index_data.end(), ibytes.begin(), ibytes.end());
+  r.first_stream = append_streams(out_, e.streams);
+  r.stream_count = static_cast<std::uint32_t>(e.streams.size());
+  r.first_morph = static_cast<std::uint32_t>(out_.morphs.size());
+  r.morph_count = static_cast<std::uint32_t>(e.morphs.size());
+  for (const MorphData& m : e.morphs) {
+    pack::MorphTargetRecord t{};
+    t.name = strings_.add(m.name);
+    t.default_weight = m.default_weight;
+    t.first_stream = append_streams(out_, m.streams);
+    t.stream_count = static_cast<std::uint32_t>(m.streams.size());
+    out_.morphs.push_back(t);
+  }
   glm::vec3 lo, hi;
   mesh_bounds(mesh, lo, hi);
+  r.first_frame = static_cast<std::uint32_t>(out_.frames.size());
+  r.frame_count = static_cast<std::uint32_t>(e.frames.size());
+  for (const FrameData& f : e.frames) {
+    pack::VertexFrameRecord v{};
+    v.name = strings_.add(f.name);
+    v.first_stream = append_streams(out_, f.streams);
+    v.stream_count = static_cast<std::uint32_t>(f.streams.size());
+    v.bounds_min = arr(f.lo);
+    v.bounds_max = arr(f.hi);
+    out_.frames.push_back(v);
+    if (!mesh.vertices.empty()) {
+      lo = glm::min(lo, f.lo);
+      hi = glm::max(hi, f.hi);
+    }
+  }
+  align_blob(out_.index_data);
+  r.index_offset = out_.index_data.size();
+  out_.index_data.insert(out_.index_data.end(), ibytes.begin(), ibytes.end());
   r.bounds_min = arr(lo);
   r.bounds_max = arr(hi);
   const auto index = static_cast<std::uint32_t>(out_.meshes.size());
@@ -320,6 +573,8 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
         pack::PartRecord pr{};
         pr.mesh = mesh_index.at(part.mesh);
         pr.material = part.material >= 0 ? own_material.at(static_cast<std::size_t>(part.material)) : pack::kNone;
+        pr.node = pack::kNone;  // fixed at `transform` and unskinned unless the model's motion says otherwise
+        pr.skin = pack::kNone;
         std::memcpy(pr.transform.data(), glm::value_ptr(part.transform), sizeof pr.transform);
         out.parts.push_back(pr);
         const pack::MeshRecord& mesh = out.meshes[pr.mesh];
@@ -331,11 +586,14 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
       out.models.push_back(mr);
     }
 
-    bake_detail::bake_scene_records(scene, material_index, bounds, out, store.strings(), diags);
+    bake_detail::bake_scene_records(scene, material_index, bounds, models, out, store.strings(), diags);
     if (diags.error_count() != errors_before) return std::nullopt;
     return out;
   } catch (const std::bad_alloc&) {
     diags.error(Code::Internal, {scene.file.string(), 0, 0}, "out of memory while baking the pack");
+  } catch (const std::invalid_argument& e) {
+    // The importers promise consistent meshes; reaching this is a compiler bug.
+    diags.error(Code::Internal, {scene.file.string(), 0, 0}, std::string("inconsistent mesh while baking: ") + e.what());
   } catch (const std::out_of_range& e) {
     // Validation guarantees every name resolves; reaching this is a compiler bug.
     diags.error(Code::Internal, {scene.file.string(), 0, 0}, std::string("unresolved reference while baking: ") + e.what());

@@ -55,7 +55,7 @@ using ContentHasher = Hash128 (*)(std::span<const std::span<const std::uint8_t>>
 // XXH3-128 of the concatenated parts: the store's default.
 Hash128 xxh3_128(std::span<const std::span<const std::uint8_t>> parts);
 
-// Content-addressed storage of the pack's blobs: each distinct mesh (vertices and indices) and
+// Content-addressed storage of the pack's blobs: each distinct mesh (streams and indices) and
 // each distinct texture (texels and sampling) is stored once in `out`, however often it is
 // added. Equal hashes are confirmed by comparing the bytes, so two different blobs are never
 // merged, whatever `hash` returns; only equal blobs are.
@@ -63,8 +63,11 @@ class ContentStore {
  public:
   explicit ContentStore(pack::PackContents& out, ContentHasher hash = xxh3_128) : out_(out), hash_(hash) {}
 
-  // The mesh's index in out.meshes: an existing record when one holds the same vertex and
-  // index bytes, else a new record with its bounds.
+  // The mesh's index in out.meshes: an existing record when one holds the same streams
+  // (description and bytes), morph targets, vertex frames and indices, else a new record with
+  // its streams (see encode() in bake.cpp for which are stored), morph targets, frames and
+  // bounds over the base positions and every frame. Throws std::invalid_argument when an
+  // optional stream's length is not the vertex count (an importer bug).
   std::uint32_t add_mesh(const MeshData& mesh);
 
   // The texture's index in out.textures. `faces` holds one mip chain per face, each level 0
@@ -100,5 +103,15 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
 // World-from-local of a scene entity at t = 0 (animators not applied), composing parents.
 glm::mat4 local_matrix(const EntityDesc& e);
 glm::quat to_quat(const Rotation& r);
+
+// Appends a model's motion records (compiler/bake_motion.cpp): its nodes, skins and joints,
+// clips with their channels and samplers (keys into out.anim_data) and tags, and sets
+// record's first_node..tag_count. The model's parts must be the last record.part_count of
+// out.parts, starting at record.first_part: each gets its node and skin (kNone when none).
+// `bounds` becomes the model's bind-pose bounds: node parts at their node's rest matrix,
+// skinned parts vertex by vertex through their joints. Throws std::invalid_argument or
+// std::out_of_range when the model breaks import.h's contract (a compiler bug).
+void bake_motion(const ImportedModel& model, pack::ModelRecord& record, pack::PackContents& out,
+                 pack::StringTable& strings, Bounds& bounds);
 
 }  // namespace diorama::bake_detail

@@ -31,8 +31,23 @@ std::string human_bytes(std::uint64_t n) {
   return buf;
 }
 
-std::uint64_t mesh_bytes(const pack::MeshRecord& m) {
-  return std::uint64_t(m.vertex_count) * sizeof(pack::Vertex) + std::uint64_t(m.index_count) * 4;
+std::uint64_t stream_bytes(const pack::PackView& v, std::uint32_t first, std::uint32_t count) {
+  std::uint64_t n = 0;
+  for (std::uint32_t k = first; k < first + count; ++k) n += v.streams[k].size;
+  return n;
+}
+
+// What storing the mesh again would cost: its streams, its morph targets' and frames' streams,
+// and its indices (padding left out).
+std::uint64_t mesh_bytes(const pack::PackView& v, const pack::MeshRecord& m) {
+  std::uint64_t n = stream_bytes(v, m.first_stream, m.stream_count) + std::uint64_t(m.index_count) * 4;
+  for (std::uint32_t k = m.first_morph; k < m.first_morph + m.morph_count; ++k) {
+    n += stream_bytes(v, v.morphs[k].first_stream, v.morphs[k].stream_count);
+  }
+  for (std::uint32_t k = m.first_frame; k < m.first_frame + m.frame_count; ++k) {
+    n += stream_bytes(v, v.frames[k].first_stream, v.frames[k].stream_count);
+  }
+  return n;
 }
 
 }  // namespace
@@ -73,7 +88,7 @@ PackSummary summarize(const pack::PackView& v) {
   for (const auto& [mesh, refs] : mesh_refs) {
     if (refs < 2) continue;
     ++s.shared_meshes;
-    s.dedup_saved_bytes += (refs - 1) * mesh_bytes(v.meshes[mesh]);
+    s.dedup_saved_bytes += (refs - 1) * mesh_bytes(v, v.meshes[mesh]);
   }
   for (const auto& [tex, refs] : texture_refs) {
     if (refs < 2) continue;

@@ -156,6 +156,12 @@ Failure check_sections(const Header& h, std::span<const std::uint8_t> bytes,
                      " (", kKinds[s].name, ") is missing"));
     }
   }
+  const SectionEntry& anim = entries[*where[kAnimData]];
+  if (anim.size % sizeof(float) != 0) {
+    return bad(entry_at(*where[kAnimData]) + offsetof(SectionEntry, size),
+               cat("the AnimData section is ", anim.size, " bytes; expected a multiple of ",
+                   sizeof(float), " (it holds float32 values)"));
+  }
   const std::size_t scene = *where[kScene];
   if (entries[scene].count != 1) {
     return bad(entry_at(scene) + offsetof(SectionEntry, count),
@@ -244,6 +250,24 @@ ReadResult read_pack(std::span<const std::uint8_t> bytes) {
   decode_section(bytes, entry(kEntities), view.entities);
   decode_section(bytes, entry(kAnimators), view.animators);
   decode_section(bytes, entry(kKeyframes), view.keyframes);
+  decode_section(bytes, entry(kStreams), view.streams);
+  decode_section(bytes, entry(kMorphs), view.morphs);
+  decode_section(bytes, entry(kFrames), view.frames);
+  decode_section(bytes, entry(kNodes), view.nodes);
+  decode_section(bytes, entry(kSkins), view.skins);
+  decode_section(bytes, entry(kJoints), view.joints);
+  decode_section(bytes, entry(kClips), view.clips);
+  decode_section(bytes, entry(kChannels), view.channels);
+  decode_section(bytes, entry(kSamplers), view.samplers);
+  decode_section(bytes, entry(kTags), view.tags);
+  {
+    const auto anim = blob(bytes, entry(kAnimData));
+    view.anim_data.reserve(anim.size() / sizeof(float));
+    for (std::size_t at = 0; at + sizeof(float) <= anim.size(); at += sizeof(float)) {
+      view.anim_data.push_back(load<float>(anim.data() + at));
+    }
+  }
+  view.expression_data = blob(bytes, entry(kExpressions));
   const auto strings = blob(bytes, entry(kStrings));
   view.strings = std::string_view(reinterpret_cast<const char*>(strings.data()), strings.size());
   view.vertex_data = blob(bytes, entry(kVertices));

@@ -2,6 +2,8 @@
 // framing is known to be sound (see pack_reader.h for the promise).
 #include "pack/pack_verify.h"
 
+#include "pack/pack_streams.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -31,6 +33,16 @@ template <> constexpr RecordInfo kInfo<PartRecord> = {kParts, "part"};
 template <> constexpr RecordInfo kInfo<EntityRecord> = {kEntities, "entity"};
 template <> constexpr RecordInfo kInfo<AnimatorRecord> = {kAnimators, "animator"};
 template <> constexpr RecordInfo kInfo<KeyframeRecord> = {kKeyframes, "keyframe"};
+template <> constexpr RecordInfo kInfo<StreamRecord> = {kStreams, "stream"};
+template <> constexpr RecordInfo kInfo<MorphTargetRecord> = {kMorphs, "morph target"};
+template <> constexpr RecordInfo kInfo<VertexFrameRecord> = {kFrames, "vertex frame"};
+template <> constexpr RecordInfo kInfo<NodeRecord> = {kNodes, "node"};
+template <> constexpr RecordInfo kInfo<SkinRecord> = {kSkins, "skin"};
+template <> constexpr RecordInfo kInfo<JointRecord> = {kJoints, "joint"};
+template <> constexpr RecordInfo kInfo<ClipRecord> = {kClips, "clip"};
+template <> constexpr RecordInfo kInfo<ChannelRecord> = {kChannels, "channel"};
+template <> constexpr RecordInfo kInfo<SamplerRecord> = {kSamplers, "sampler"};
+template <> constexpr RecordInfo kInfo<TagRecord> = {kTags, "tag"};
 
 template <class R> constexpr bool slot_matches() {
   return kKinds[kInfo<R>.slot].kind == SectionOf<R>::kind;
@@ -40,7 +52,12 @@ static_assert(slot_matches<SceneRecord>() && slot_matches<CameraRecord>() &&
               slot_matches<MaterialRecord>() && slot_matches<MeshRecord>() &&
               slot_matches<ModelRecord>() && slot_matches<PartRecord>() &&
               slot_matches<EntityRecord>() && slot_matches<AnimatorRecord>() &&
-              slot_matches<KeyframeRecord>(),
+              slot_matches<KeyframeRecord>() && slot_matches<StreamRecord>() &&
+              slot_matches<MorphTargetRecord>() && slot_matches<VertexFrameRecord>() &&
+              slot_matches<NodeRecord>() && slot_matches<SkinRecord>() &&
+              slot_matches<JointRecord>() && slot_matches<ClipRecord>() &&
+              slot_matches<ChannelRecord>() && slot_matches<SamplerRecord>() &&
+              slot_matches<TagRecord>(),
               "kInfo disagrees with kKinds");
 
 // ---------------------------------------------------------------------------------------------
@@ -61,11 +78,17 @@ class Verifier {
         common<MaterialRecord>(v_.materials.size()) && common<MeshRecord>(v_.meshes.size()) &&
         common<ModelRecord>(v_.models.size()) && common<PartRecord>(v_.parts.size()) &&
         common<EntityRecord>(v_.entities.size()) && common<AnimatorRecord>(v_.animators.size()) &&
-        common<KeyframeRecord>(v_.keyframes.size()) && scene() &&
+        common<KeyframeRecord>(v_.keyframes.size()) && common<StreamRecord>(v_.streams.size()) &&
+        common<MorphTargetRecord>(v_.morphs.size()) && common<VertexFrameRecord>(v_.frames.size()) &&
+        common<NodeRecord>(v_.nodes.size()) && common<SkinRecord>(v_.skins.size()) &&
+        common<JointRecord>(v_.joints.size()) && common<ClipRecord>(v_.clips.size()) &&
+        common<ChannelRecord>(v_.channels.size()) && common<SamplerRecord>(v_.samplers.size()) &&
+        common<TagRecord>(v_.tags.size()) && scene() &&
         each(v_.cameras.size(), &Verifier::camera) && each(v_.lights.size(), &Verifier::light) &&
         each(v_.textures.size(), &Verifier::texture) &&
-        each(v_.materials.size(), &Verifier::material) && each(v_.meshes.size(), &Verifier::mesh) &&
-        mesh_vertices() && mesh_indices() && each(v_.models.size(), &Verifier::model) &&
+        each(v_.materials.size(), &Verifier::material) &&
+        each(v_.streams.size(), &Verifier::stream) && owners() && stream_floats() &&
+        each(v_.meshes.size(), &Verifier::mesh) && mesh_indices() && each(v_.models.size(), &Verifier::model) &&
         each(v_.parts.size(), &Verifier::part) && each(v_.entities.size(), &Verifier::entity) &&
         each(v_.animators.size(), &Verifier::animator);
     return ok ? Failure() : Failure(failure_);
@@ -85,7 +108,9 @@ class Verifier {
     } else {
       return std::get<const std::vector<R>&>(
           std::tie(v_.cameras, v_.lights, v_.textures, v_.materials, v_.meshes, v_.models,
-                   v_.parts, v_.entities, v_.animators, v_.keyframes))[i];
+                   v_.parts, v_.entities, v_.animators, v_.keyframes, v_.streams, v_.morphs,
+                   v_.frames, v_.nodes, v_.skins, v_.joints, v_.clips, v_.channels, v_.samplers,
+                   v_.tags))[i];
     }
   }
 
@@ -290,15 +315,209 @@ class Verifier {
                    ", which is not a 2D texture; expected a 2D texture");
   }
 
-  // Framing of one mesh; the vertex floats and index values, which meshes may share, are
-  // checked once for all meshes afterwards.
+  // A stream's own framing: a known semantic with a format and component count it allows,
+  // its set, and its bytes inside Vertices. Its size against a vertex count is checked by
+  // its owner (owners()), which knows the count.
+  bool stream(std::size_t i) {
+    using R = StreamRecord;
+    const R& s = v_.streams[i];
+    if (!known<R>(i, offsetof(R, semantic), "semantic", s.semantic, kStreamSemanticCount, "StreamSemantic") ||
+        !known<R>(i, offsetof(R, format), "format", s.format, kComponentTypeCount, "ComponentType")) {
+      return false;
+    }
+    const auto semantic = static_cast<StreamSemantic>(s.semantic);
+    const auto format = static_cast<ComponentType>(s.format);
+    const bool is_float = format == ComponentType::Float32;
+    const bool is_unorm = format == ComponentType::Unorm8 || format == ComponentType::Unorm16;
+    const bool is_uint = format == ComponentType::Uint8 || format == ComponentType::Uint16;
+    std::uint32_t components = 0;
+    bool format_ok = false;
+    const char* allowed = "";
+    switch (semantic) {
+      case StreamSemantic::Position:
+      case StreamSemantic::Normal: components = 3, format_ok = is_float, allowed = "Float32"; break;
+      case StreamSemantic::Tangent: components = 4, format_ok = is_float, allowed = "Float32"; break;
+      case StreamSemantic::TexCoord: components = 2, format_ok = is_float, allowed = "Float32"; break;
+      case StreamSemantic::Color:
+      case StreamSemantic::Weights:
+        components = 4, format_ok = is_float || is_unorm, allowed = "Float32, Unorm8 or Unorm16";
+        break;
+      case StreamSemantic::Joints: components = 4, format_ok = is_uint, allowed = "Uint8 or Uint16"; break;
+    }
+    if (!format_ok) {
+      return fail<R>(i, offsetof(R, format), "format is ", s.format, ", which semantic ", s.semantic,
+                     " does not allow (expected ", allowed, ")");
+    }
+    if (s.components != components) {
+      return fail<R>(i, offsetof(R, components), "components is ", s.components, "; semantic ",
+                     s.semantic, " has ", components);
+    }
+    const std::uint32_t max_set = semantic == StreamSemantic::TexCoord ? 1 : 0;
+    if (s.set > max_set) {
+      return fail<R>(i, offsetof(R, set), "set is ", s.set, "; expected ",
+                     max_set == 0 ? "0 for this semantic" : "0 or 1 for TexCoord");
+    }
+    if (s.offset % kSectionAlignment != 0) {
+      return fail<R>(i, offsetof(R, offset), "offset ", s.offset, " is not a multiple of ", kSectionAlignment);
+    }
+    if (!range_inside(s.offset, s.size, v_.vertex_data.size())) {
+      return fail<R>(i, offsetof(R, offset), s.size, " bytes at offset ", s.offset,
+                     " must lie inside the ", v_.vertex_data.size(), "-byte Vertices section");
+    }
+    return true;
+  }
+
+  // Bit of a (semantic, set) pair in a mask; stream() bounds both.
+  static std::uint32_t key_bit(const StreamRecord& s) { return 1u << (s.semantic * 2 + s.set); }
+  static std::uint32_t key_bit(StreamSemantic semantic) { return 1u << (static_cast<std::uint32_t>(semantic) * 2); }
+
+  // The streams [first, first + count) of one owner (a mesh, a morph target or a frame):
+  // inside Streams, none used by another owner, at most one per (semantic, set), each holding
+  // exactly `vertex_count` elements. Returns their (semantic, set) mask through `present`.
+  // Because every stream, morph target and frame has at most one owner, the owners' checks
+  // cost one visit per record, however the ranges are laid out.
+  template <class R> bool owned_streams(std::size_t i, std::size_t field, std::uint32_t first,
+                                        std::uint32_t count, std::uint32_t vertex_count,
+                                        std::uint32_t& present) {
+    present = 0;
+    if (!range<R>(i, field, "streams", first, count, v_.streams.size(), "streams")) return false;
+    for (std::uint32_t k = first; k < first + count; ++k) {
+      const StreamRecord& s = v_.streams[k];
+      if (stream_claimed_[k]) {
+        return fail<R>(i, field, "stream ", k, " already belongs to another mesh, morph target or frame; ",
+                       "expected every stream to have one owner");
+      }
+      stream_claimed_[k] = true;
+      if (present & key_bit(s)) {
+        return fail<R>(i, field, "stream ", k, " repeats semantic ", s.semantic, " set ", s.set,
+                       "; expected at most one stream per semantic and set");
+      }
+      present |= key_bit(s);
+      const std::uint64_t expected = std::uint64_t(vertex_count) * stream_stride(s);
+      if (s.size != expected) {
+        return fail_at(at<StreamRecord>(k, offsetof(StreamRecord, size)),
+                       cat(who<StreamRecord>(k), ": size is ", s.size, "; expected ", expected, " (",
+                           vertex_count, " vertices of ", stream_stride(s), " bytes) for ", who<R>(i)));
+      }
+    }
+    return true;
+  }
+
+  // Every mesh's streams, morph targets and frames, and theirs: ranges, single ownership,
+  // required and allowed semantics, sizes against the mesh's vertex count.
+  bool owners() {
+    stream_claimed_.assign(v_.streams.size(), false);
+    std::vector<bool> morph_claimed(v_.morphs.size(), false), frame_claimed(v_.frames.size(), false);
+    const std::uint32_t position = key_bit(StreamSemantic::Position), normal = key_bit(StreamSemantic::Normal);
+    const std::uint32_t tangent = key_bit(StreamSemantic::Tangent);
+    const std::uint32_t joints = key_bit(StreamSemantic::Joints), weights = key_bit(StreamSemantic::Weights);
+    for (std::size_t i = 0; i < v_.meshes.size(); ++i) {
+      using R = MeshRecord;
+      const R& m = v_.meshes[i];
+      std::uint32_t present = 0;
+      if (!owned_streams<R>(i, offsetof(R, first_stream), m.first_stream, m.stream_count, m.vertex_count, present)) {
+        return false;
+      }
+      if ((present & position) == 0 || (present & normal) == 0) {
+        return fail<R>(i, offsetof(R, first_stream), "has no ", (present & position) ? "Normal" : "Position",
+                       " stream; expected Position and Normal streams");
+      }
+      if (((present & joints) == 0) != ((present & weights) == 0)) {
+        return fail<R>(i, offsetof(R, first_stream), "has a ", (present & joints) ? "Joints" : "Weights",
+                       " stream without a ", (present & joints) ? "Weights" : "Joints",
+                       " stream; expected both or neither");
+      }
+      if (m.morph_count > kMaxMorphTargets) {
+        return fail<R>(i, offsetof(R, morph_count), "morph_count is ", m.morph_count, "; expected at most ",
+                       kMaxMorphTargets);
+      }
+      if (!range<R>(i, offsetof(R, first_morph), "morph targets", m.first_morph, m.morph_count, v_.morphs.size(),
+                    "morph targets") ||
+          !range<R>(i, offsetof(R, first_frame), "vertex frames", m.first_frame, m.frame_count, v_.frames.size(),
+                    "vertex frames")) {
+        return false;
+      }
+      for (std::uint32_t k = m.first_morph; k < m.first_morph + m.morph_count; ++k) {
+        using M = MorphTargetRecord;
+        if (morph_claimed[k]) {
+          return fail<R>(i, offsetof(R, first_morph), "morph target ", k,
+                         " already belongs to another mesh; expected every morph target to have one mesh");
+        }
+        morph_claimed[k] = true;
+        const M& t = v_.morphs[k];
+        if (t.stream_count == 0 || t.stream_count > 3) {
+          return fail<M>(k, offsetof(M, stream_count), "stream_count is ", t.stream_count,
+                         "; expected 1 to 3 (Position, Normal and/or Tangent deltas)");
+        }
+        if (!owned_streams<M>(k, offsetof(M, first_stream), t.first_stream, t.stream_count, m.vertex_count,
+                              present)) {
+          return false;
+        }
+        if ((present & ~(position | normal | tangent)) != 0) {
+          return fail<M>(k, offsetof(M, first_stream),
+                         "has a stream other than Position, Normal or Tangent; a morph target holds only those deltas");
+        }
+      }
+      for (std::uint32_t k = m.first_frame; k < m.first_frame + m.frame_count; ++k) {
+        using F = VertexFrameRecord;
+        if (frame_claimed[k]) {
+          return fail<R>(i, offsetof(R, first_frame), "vertex frame ", k,
+                         " already belongs to another mesh; expected every frame to have one mesh");
+        }
+        frame_claimed[k] = true;
+        const F& f = v_.frames[k];
+        if (f.stream_count != 2) {
+          return fail<F>(k, offsetof(F, stream_count), "stream_count is ", f.stream_count,
+                         "; expected 2 (a Position and a Normal stream)");
+        }
+        if (!owned_streams<F>(k, offsetof(F, first_stream), f.first_stream, f.stream_count, m.vertex_count,
+                              present)) {
+          return false;
+        }
+        if (present != (position | normal)) {
+          return fail<F>(k, offsetof(F, first_stream), "expected exactly a Position and a Normal stream");
+        }
+      }
+    }
+    return true;
+  }
+
+  // Every Float32 stream value is finite. Ranges are visited in offset order and bytes
+  // already covered are skipped, so streams sharing bytes cost nothing extra.
+  bool stream_floats() {
+    struct Range { std::uint64_t begin, end; std::size_t stream; };
+    std::vector<Range> ranges;
+    for (std::size_t i = 0; i < v_.streams.size(); ++i) {
+      const StreamRecord& s = v_.streams[i];
+      if (s.format == static_cast<std::uint32_t>(ComponentType::Float32) && s.size > 0) {
+        ranges.push_back({s.offset, s.offset + s.size, i});
+      }
+    }
+    std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) {
+      return a.begin != b.begin ? a.begin < b.begin : a.stream < b.stream;
+    });
+    std::uint64_t done = 0;
+    for (const Range& r : ranges) {
+      // Stream offsets are multiples of 16 and float streams whole floats: `done` stays on a float.
+      for (std::uint64_t p = std::max(r.begin, done); p < r.end; p += sizeof(float)) {
+        const float value = load<float>(v_.vertex_data.data() + p);
+        if (std::isfinite(value)) continue;
+        const std::uint32_t stride = stream_stride(v_.streams[r.stream]);
+        return fail_at(offsets_[kVertices] + p,
+                       cat(who<StreamRecord>(r.stream), " (semantic ", v_.streams[r.stream].semantic, "): element ",
+                           (p - r.begin) / stride, " component ", (p - r.begin) % stride / sizeof(float), " holds ",
+                           value, "; expected finite numbers"));
+      }
+      done = std::max(done, r.end);
+    }
+    return true;
+  }
+
+  // Framing of one mesh's indices; the index values, which meshes may share, are checked
+  // once for all meshes afterwards.
   bool mesh(std::size_t i) {
     using R = MeshRecord;
     const R& m = v_.meshes[i];
-    if (m.vertex_offset % kSectionAlignment != 0) {
-      return fail<R>(i, offsetof(R, vertex_offset), "vertex_offset ", m.vertex_offset,
-                     " is not a multiple of ", kSectionAlignment);
-    }
     if (m.index_offset % kSectionAlignment != 0) {
       return fail<R>(i, offsetof(R, index_offset), "index_offset ", m.index_offset,
                      " is not a multiple of ", kSectionAlignment);
@@ -307,45 +526,9 @@ class Verifier {
       return fail<R>(i, offsetof(R, index_count), "index_count is ", m.index_count,
                      "; expected a multiple of 3 (a triangle list)");
     }
-    const std::uint64_t vertex_bytes = std::uint64_t(m.vertex_count) * sizeof(Vertex);
-    if (!range_inside(m.vertex_offset, vertex_bytes, v_.vertex_data.size())) {
-      return fail<R>(i, offsetof(R, vertex_offset), m.vertex_count, " vertices at offset ",
-                     m.vertex_offset, " must lie inside the ", v_.vertex_data.size(),
-                     "-byte Vertices section");
-    }
     if (range_inside(m.index_offset, std::uint64_t(m.index_count) * 4, v_.index_data.size())) return true;
     return fail<R>(i, offsetof(R, index_offset), m.index_count, " indices at offset ", m.index_offset,
                    " must lie inside the ", v_.index_data.size(), "-byte Indices section");
-  }
-
-  // Every float of every referenced vertex is finite. Ranges are visited in offset order and
-  // bytes already covered are skipped, so overlapping meshes cost nothing extra.
-  bool mesh_vertices() {
-    struct Range { std::uint64_t begin, end; std::size_t mesh; };
-    std::vector<Range> ranges;
-    for (std::size_t i = 0; i < v_.meshes.size(); ++i) {
-      const MeshRecord& m = v_.meshes[i];
-      const std::uint64_t bytes = std::uint64_t(m.vertex_count) * sizeof(Vertex);
-      if (bytes > 0) ranges.push_back({m.vertex_offset, m.vertex_offset + bytes, i});
-    }
-    std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) {
-      return a.begin != b.begin ? a.begin < b.begin : a.mesh < b.mesh;
-    });
-    std::uint64_t done = 0;
-    for (const Range& r : ranges) {
-      // Both ends are multiples of 16 and a float is 4 bytes, so `done` stays on a float.
-      for (std::uint64_t p = std::max(r.begin, done); p < r.end; p += sizeof(float)) {
-        const float value = load<float>(v_.vertex_data.data() + p);
-        if (std::isfinite(value)) continue;
-        const std::uint64_t in_vertex = (p - r.begin) % sizeof(Vertex);
-        const char* field = in_vertex < 12 ? "position" : in_vertex < 24 ? "normal" : "uv";
-        return fail_at(offsets_[kVertices] + p,
-                       cat("mesh ", r.mesh, ": vertex ", (p - r.begin) / sizeof(Vertex), " ", field,
-                           " holds ", value, "; expected finite numbers"));
-      }
-      done = std::max(done, r.end);
-    }
-    return true;
   }
 
   // Every index is below its mesh's vertex count. Where index ranges overlap, an index must
@@ -397,7 +580,9 @@ class Verifier {
     const R& p = v_.parts[i];
     return index<R>(i, offsetof(R, mesh), "mesh", p.mesh, v_.meshes.size(), "meshes") &&
            index<R>(i, offsetof(R, material), "material", p.material, v_.materials.size(),
-                    "materials", true);
+                    "materials", true) &&
+           index<R>(i, offsetof(R, node), "node", p.node, v_.nodes.size(), "nodes", true) &&
+           index<R>(i, offsetof(R, skin), "skin", p.skin, v_.skins.size(), "skins", true);
   }
 
   bool entity(std::size_t i) {
@@ -414,7 +599,9 @@ class Verifier {
                     "materials", true) &&
            known<R>(i, offsetof(R, rotation_mode), "rotation_mode", e.rotation_mode, 2, "RotationMode") &&
            range<R>(i, offsetof(R, first_animator), "animators", e.first_animator, e.animator_count,
-                    v_.animators.size(), "animators");
+                    v_.animators.size(), "animators") &&
+           index<R>(i, offsetof(R, clip), "clip", e.clip, v_.clips.size(), "clips", true) &&
+           index<R>(i, offsetof(R, fade_clip), "fade_clip", e.fade_clip, v_.clips.size(), "clips", true);
   }
 
   // For each keyframe j, the first keyframe of the longest strictly increasing run ending at
@@ -469,6 +656,7 @@ class Verifier {
   const PackView& v_;
   const std::array<std::uint64_t, kSlotCount>& offsets_;
   std::vector<std::size_t> increasing_from_;
+  std::vector<bool> stream_claimed_;  // per stream: already taken by an owner (owners())
   ReadFailure failure_{};
 };
 

@@ -32,7 +32,9 @@ struct KindInfo {
 
 enum Slot : std::size_t {
   kStrings, kScene, kCameras, kLights, kTextures, kMaterials, kMeshes, kModels, kParts,
-  kEntities, kAnimators, kKeyframes, kVertices, kIndices, kTexelData, kSlotCount
+  kEntities, kAnimators, kKeyframes, kVertices, kIndices, kTexelData, kStreams, kMorphs,
+  kFrames, kNodes, kSkins, kJoints, kClips, kChannels, kSamplers, kTags, kAnimData,
+  kExpressions, kSlotCount
 };
 
 template <class R> constexpr KindInfo records(const char* name) {
@@ -46,6 +48,12 @@ inline constexpr std::array<KindInfo, kSlotCount> kKinds = {{
     records<EntityRecord>("Entities"), records<AnimatorRecord>("Animators"),
     records<KeyframeRecord>("Keyframes"), {SectionKind::Vertices, "Vertices", 1},
     {SectionKind::Indices, "Indices", 1}, {SectionKind::TexelData, "TexelData", 1},
+    records<StreamRecord>("Streams"), records<MorphTargetRecord>("Morphs"),
+    records<VertexFrameRecord>("Frames"), records<NodeRecord>("Nodes"),
+    records<SkinRecord>("Skins"), records<JointRecord>("Joints"), records<ClipRecord>("Clips"),
+    records<ChannelRecord>("Channels"), records<SamplerRecord>("Samplers"),
+    records<TagRecord>("Tags"), {SectionKind::AnimData, "AnimData", 1},
+    {SectionKind::Expressions, "Expressions", 1},
 }};
 
 // ---------------------------------------------------------------------------------------------

@@ -49,12 +49,22 @@ void clear_padding(CameraRecord& r) { r.pad = {}; }
 void clear_padding(LightRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = 0; }
 void clear_padding(TextureRecord&) {}
 void clear_padding(MaterialRecord& r) { r.pad0 = 0; }
-void clear_padding(MeshRecord& r) { r.pad0 = r.pad1 = 0; }
+void clear_padding(MeshRecord&) {}
 void clear_padding(ModelRecord& r) { r.pad0 = r.pad1 = 0; }
 void clear_padding(PartRecord&) {}
-void clear_padding(EntityRecord& r) { r.pad0 = 0; }
-void clear_padding(AnimatorRecord&) {}
+void clear_padding(EntityRecord& r) { r.pad0 = r.pad1 = 0; }
+void clear_padding(AnimatorRecord& r) { r.pad0 = 0; }
 void clear_padding(KeyframeRecord&) {}
+void clear_padding(StreamRecord&) {}
+void clear_padding(MorphTargetRecord& r) { r.pad0 = 0; }
+void clear_padding(VertexFrameRecord&) {}
+void clear_padding(NodeRecord& r) { r.pad0 = 0; }
+void clear_padding(SkinRecord& r) { r.pad0 = 0; }
+void clear_padding(JointRecord& r) { r.pad0 = 0; }
+void clear_padding(ClipRecord&) {}
+void clear_padding(ChannelRecord& r) { r.pad0 = 0; }
+void clear_padding(SamplerRecord& r) { r.pad0 = 0; }
+void clear_padding(TagRecord&) {}
 
 template <class R> void put_record(ByteSink& sink, R r) {
   visit_fields(r, [&sink](auto& field, const char*) { sink.put(field); });
@@ -95,6 +105,19 @@ template <auto Member> Planned plan_vector(const PackContents& c) {
   return plan_records<R>((c.*Member).size(), [](ByteSink& s, const PackContents& pc) {
     put_records<R>(s, pc.*Member);
   });
+}
+
+// The AnimData blob: floats, written little-endian like every record field.
+Planned plan_anim_data(const PackContents& c) {
+  Planned p;
+  p.entry.kind = static_cast<std::uint32_t>(SectionKind::AnimData);
+  p.entry.record_size = 1;
+  p.entry.count = c.anim_data.size() * sizeof(float);
+  p.entry.size = p.entry.count;
+  p.emit = [](ByteSink& s, const PackContents& pc) {
+    for (float f : pc.anim_data) s.put(f);
+  };
+  return p;
 }
 
 Planned plan_blob(SectionKind kind, std::span<const std::uint8_t> bytes) {
@@ -145,7 +168,7 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
     return std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
   };
   // The fixed order of pack_format.h; readers must not depend on it, but stable output does.
-  std::array<Planned, 15> plan = {
+  std::array<Planned, 27> plan = {
       plan_blob(SectionKind::Strings, as_bytes(c.strings)),
       plan_records<SceneRecord>(1, [](ByteSink& s, const PackContents& pc) {
         put_records(s, std::span<const SceneRecord>(&pc.scene, 1));
@@ -163,6 +186,18 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
       plan_blob(SectionKind::Vertices, c.vertex_data),
       plan_blob(SectionKind::Indices, c.index_data),
       plan_blob(SectionKind::TexelData, c.texel_data),
+      plan_vector<&PackContents::streams>(c),
+      plan_vector<&PackContents::morphs>(c),
+      plan_vector<&PackContents::frames>(c),
+      plan_vector<&PackContents::nodes>(c),
+      plan_vector<&PackContents::skins>(c),
+      plan_vector<&PackContents::joints>(c),
+      plan_vector<&PackContents::clips>(c),
+      plan_vector<&PackContents::channels>(c),
+      plan_vector<&PackContents::samplers>(c),
+      plan_vector<&PackContents::tags>(c),
+      plan_anim_data(c),
+      plan_blob(SectionKind::Expressions, c.expression_data),
   };
 
   const std::uint64_t table_offset = sizeof(Header);

@@ -1,5 +1,6 @@
 #include "player/gpu_scene.h"
 
+#include "pack/pack_streams.h"
 #include "player/gl_util.h"
 
 #include <algorithm>
@@ -26,6 +27,39 @@ GLint gl_min_filter(std::uint32_t f) {
 }
 GLint gl_mag_filter(std::uint32_t f) {
   return static_cast<pack::Filter>(f) == pack::Filter::Nearest ? GL_NEAREST : GL_LINEAR;
+}
+
+struct GlFormat {
+  GLenum type;
+  GLboolean normalized;
+};
+GlFormat gl_format(std::uint32_t format) {
+  switch (static_cast<pack::ComponentType>(format)) {
+    case pack::ComponentType::Float32: return {GL_FLOAT, GL_FALSE};
+    case pack::ComponentType::Unorm8: return {GL_UNSIGNED_BYTE, GL_TRUE};
+    case pack::ComponentType::Unorm16: return {GL_UNSIGNED_SHORT, GL_TRUE};
+    case pack::ComponentType::Uint8: return {GL_UNSIGNED_BYTE, GL_FALSE};
+    case pack::ComponentType::Uint16: return {GL_UNSIGNED_SHORT, GL_FALSE};
+  }
+  return {GL_FLOAT, GL_FALSE};  // unreachable for a verified pack
+}
+
+// Points `location` at the mesh's stream in `slot`, or gives it the constant `fallback` when
+// the mesh has no such stream. Streams are tightly packed: the stride is one element. A
+// disabled attribute's constant is context state, not vertex-array state; it holds for every
+// draw because every mesh without the stream uses the same constant for that location.
+void bind_stream(const GladGLContext& gl, const pack::PackView& pack, const GpuMesh& g, std::size_t slot,
+                 GLuint location, const std::array<float, 4>& fallback) {
+  if (g.stream[slot] == pack::kNone) {
+    gl.DisableVertexAttribArray(location);
+    gl.VertexAttrib4f(location, fallback[0], fallback[1], fallback[2], fallback[3]);
+    return;
+  }
+  const pack::StreamRecord& s = pack.streams[g.stream[slot]];
+  const GlFormat f = gl_format(s.format);
+  gl.EnableVertexAttribArray(location);
+  gl.VertexAttribPointer(location, static_cast<GLint>(s.components), f.type, f.normalized,
+                         static_cast<GLsizei>(pack::stream_stride(s)), reinterpret_cast<const void*>(g.stream_offset[slot]));
 }
 
 GLuint upload_texture(const GladGLContext& gl, const pack::TextureRecord& t, const std::uint8_t* texels) {
@@ -87,14 +121,18 @@ Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView&
     gl.BindBuffer(GL_ARRAY_BUFFER, s.vertex_buffer_);
     // The element buffer binding is vertex-array state: bind it inside.
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, s.index_buffer_);
-    const auto base = static_cast<std::uintptr_t>(m.vertex_offset);
-    const auto stride = static_cast<GLsizei>(sizeof(pack::Vertex));
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(base + offsetof(pack::Vertex, position)));
-    gl.EnableVertexAttribArray(1);
-    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(base + offsetof(pack::Vertex, normal)));
-    gl.EnableVertexAttribArray(2);
-    gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(base + offsetof(pack::Vertex, uv)));
+    g.stream.fill(pack::kNone);
+    for (std::uint32_t k = m.first_stream; k < m.first_stream + m.stream_count; ++k) {
+      const pack::StreamRecord& st = pack.streams[k];
+      const std::size_t slot = stream_slot(static_cast<pack::StreamSemantic>(st.semantic), st.set);
+      g.stream[slot] = k;
+      g.stream_offset[slot] = static_cast<std::uintptr_t>(st.offset);
+    }
+    using pack::StreamSemantic;
+    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Position), attribute::kPosition, {0, 0, 0, 1});
+    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Normal), attribute::kNormal, {0, 0, 1, 1});
+    bind_stream(gl, pack, g, stream_slot(StreamSemantic::TexCoord, 0), attribute::kTexCoord0, {0, 0, 0, 1});
+    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Color), attribute::kColor, {1, 1, 1, 1});
     s.meshes_.push_back(g);
   }
   gl.BindVertexArray(0);

@@ -54,8 +54,8 @@ TEST(PackReader, RejectsTruncatedAtEveryByteOfTheHeader) {
 
 TEST(PackReader, RejectsTruncatedAtEverySectionBoundary) {
   const Bytes b = write_pack(make_contents());
-  std::vector<std::size_t> cuts = {kHeaderSize, kHeaderSize + 15 * kEntrySize - 1};
-  for (std::size_t i = 0; i < 15; ++i) {
+  std::vector<std::size_t> cuts = {kHeaderSize, kHeaderSize + 27 * kEntrySize - 1};
+  for (std::size_t i = 0; i < 27; ++i) {
     const std::size_t e = kHeaderSize + i * kEntrySize;
     cuts.push_back(get64(b, e + 8));
     cuts.push_back(get64(b, e + 8) + get64(b, e + 16));
@@ -73,7 +73,7 @@ TEST(PackReader, RejectsTruncatedAtEverySectionBoundary) {
     const ReadResult r = read_pack(consistent);
     const ReadFailure* f = failure_of(r);
     ASSERT_NE(f, nullptr);
-    if (n < kHeaderSize + 15 * kEntrySize) {
+    if (n < kHeaderSize + 27 * kEntrySize) {
       EXPECT_EQ(f->code, ReadError::Truncated) << describe(r);
     } else {
       EXPECT_EQ(f->code, ReadError::BadSectionTable) << describe(r);
@@ -99,16 +99,17 @@ TEST(PackReader, RejectsWrongMagic) {
 
 TEST(PackReader, RejectsUnknownMajorVersion) {
   Bytes b = write_pack(make_contents());
-  put_le(b, 8, 3, 2);
+  put_le(b, 8, 4, 2);
   refix_checksum(b);
   const ReadFailure f = expect_refused(b, ReadError::UnsupportedVersion);
-  EXPECT_EQ(f.message, "pack version 3.0 is not supported by this reader (reads version 2.x)");
+  EXPECT_EQ(f.message, "pack version 4.0 is not supported by this reader (reads version 3.x)");
   EXPECT_EQ(f.offset, 8u);
-  // A version 1 pack's materials are 40 bytes shorter: read as version 2 they would be garbage.
-  put_le(b, 8, 1, 2);
+  // A version 2 pack's meshes point into one interleaved vertex blob: read as version 3 they
+  // would be garbage.
+  put_le(b, 8, 2, 2);
   refix_checksum(b);
   EXPECT_EQ(expect_refused(b, ReadError::UnsupportedVersion).message,
-            "pack version 1.0 is not supported by this reader (reads version 2.x)");
+            "pack version 2.0 is not supported by this reader (reads version 3.x)");
   put_le(b, 8, 0, 2);
   put_le(b, 10, 7, 2);
   refix_checksum(b);
@@ -219,11 +220,11 @@ TEST(PackReader, RejectsBadSectionEntries) {
        [](auto& b, auto e) { put32(b, e + 4, 28); put64(b, e + 24, get64(b, e + 24) * 2); }},
       {"not count", SectionKind::Meshes, [](auto& b, auto e) { put64(b, e + 24, get64(b, e + 24) + 1); }},
       {"record size 0", SectionKind::Vertices, [](auto& b, auto e) { put32(b, e + 4, 0); }},
-      {"past the end", SectionKind::TexelData,
+      {"past the end", SectionKind::Expressions,
        [](auto& b, auto e) { put64(b, e + 16, get64(b, e + 16) + 16); put64(b, e + 24, get64(b, e + 24) + 16); }},
       {"past the end", SectionKind::Indices, [](auto& b, auto e) { put64(b, e + 8, ~std::uint64_t(15)); }},
       {"exactly one", SectionKind::Scene, [](auto& b, auto e) { put64(b, e + 16, 0); put64(b, e + 24, 0); }},
-      {"(TexelData) is missing", SectionKind::Strings, [](auto& b, auto) { put32(b, 32, 14); }},
+      {"(Expressions) is missing", SectionKind::Strings, [](auto& b, auto) { put32(b, 32, 26); }},
       {"section table", SectionKind::Strings, [](auto& b, auto) { put32(b, 32, 0x7FFFFFFF); }},
   };
   for (const Case& c : cases) {
@@ -237,6 +238,15 @@ TEST(PackReader, RejectsBadSectionEntries) {
     EXPECT_TRUE(f->code == ReadError::BadSectionTable || f->code == ReadError::Truncated) << describe(r);
     EXPECT_NE(f->message.find(c.message), std::string::npos) << f->message;
   }
+  // AnimData holds float32 values: a size that is not a multiple of 4 is refused.
+  PackContents with_anim = make_contents();
+  with_anim.anim_data = {1.0f, 2.0f};
+  Bytes odd = write_pack(with_anim);
+  put64(odd, entry_at(odd, SectionKind::AnimData) + 16, 6);
+  put64(odd, entry_at(odd, SectionKind::AnimData) + 24, 6);
+  refix_checksum(odd);
+  EXPECT_NE(expect_refused(odd, ReadError::BadSectionTable).message.find("the AnimData section is 6 bytes"),
+            std::string::npos);
   // A known kind added by a newer minor version is still a duplicate.
   const Bytes dup = with_extra_section(good, u(SectionKind::Strings), kVersionMinor + 1);
   EXPECT_NE(expect_refused(dup, ReadError::BadSectionTable).message.find("duplicate"), std::string::npos);
@@ -289,12 +299,40 @@ TEST(PackReader, RejectsInvalidRecords) {
       // meshes
       {"mesh 1: index 5 is 4; expected below the mesh's vertex_count (4)",
        [](auto& c) { put32(c.index_data, 16 + 4 * 5, 4); }},
-      {"5 vertices at offset 96", [](auto& c) { c.meshes[1].vertex_count = 5; }},
+      {"stream 3: size is 48; expected 60 (5 vertices of 12 bytes) for mesh 1",
+       [](auto& c) { c.meshes[1].vertex_count = 5; }},
       {"9 indices at offset 16", [](auto& c) { c.meshes[1].index_count = 9; }},
       {"multiple of 3", [](auto& c) { c.meshes[0].index_count = 2; }},
-      {"vertex_offset 8 is not a multiple of 16", [](auto& c) { c.meshes[1].vertex_offset = 8; }},
+      {"stream 4: offset 8 is not a multiple of 16", [](auto& c) { c.streams[4].offset = 8; }},
       {"index_offset 4 is not a multiple of 16", [](auto& c) { c.meshes[1].index_offset = 4; }},
-      {"mesh 1: vertex 1 normal", [](auto& c) { put_f32_at(c.vertex_data, 4 * 32 + 16, kNaN); }},
+      {"stream 4 (semantic 1): element 1 component 1 holds nan",
+       [](auto& c) { put_f32_at(c.vertex_data, 176 + 12 + 4, kNaN); }},
+      // streams
+      {"stream 5: 32 bytes at offset 240 must lie inside the 256-byte Vertices section",
+       [](auto& c) { c.streams[5].offset = 240; }},
+      {"mesh 0: has no Normal stream", [](auto& c) {
+         c.streams[1] = {u(StreamSemantic::TexCoord), 1, u(ComponentType::Float32), 2, 48, 24};
+       }},
+      {"stream 1: components is 3; semantic 2 has 4",
+       [](auto& c) { c.streams[1].semantic = u(StreamSemantic::Tangent); c.streams[1].size = 48; }},
+      {"mesh 1: stream 5 repeats semantic 1 set 0",
+       [](auto& c) { c.streams[5] = c.streams[4]; }},
+      {"mesh 1: streams [3, 7) must lie inside the 6 streams", [](auto& c) { c.meshes[1].stream_count = 4; }},
+      {"mesh 1: stream 2 already belongs to another mesh", [](auto& c) { c.meshes[1].first_stream = 2; }},
+      {"stream 0: format is 3, which semantic 0 does not allow (expected Float32)",
+       [](auto& c) { c.streams[0].format = u(ComponentType::Uint8); }},
+      {"stream 2: set is 2; expected 0 or 1 for TexCoord", [](auto& c) { c.streams[2].set = 2; }},
+      {"stream 0: set is 1; expected 0 for this semantic", [](auto& c) { c.streams[0].set = 1; }},
+      {"not a known StreamSemantic", [](auto& c) { c.streams[3].semantic = kStreamSemanticCount; }},
+      {"not a known ComponentType", [](auto& c) { c.streams[3].format = kComponentTypeCount; }},
+      {"mesh 0: morph targets [0, 1) must lie inside the 0 morph targets",
+       [](auto& c) { c.meshes[0].morph_count = 1; }},
+      {"mesh 0: vertex frames [0, 2) must lie inside the 0 vertex frames",
+       [](auto& c) { c.meshes[0].frame_count = 2; }},
+      {"part 2: node is 0; expected an index below 0 or none", [](auto& c) { c.parts[2].node = 0; }},
+      {"part 0: skin is 3; expected an index below 0 or none", [](auto& c) { c.parts[0].skin = 3; }},
+      {"entity 1 \"arm\": clip is 0; expected an index below 0 or none", [](auto& c) { c.entities[1].clip = 0; }},
+      {"entity 3 \"ground\": fade_clip is 1", [](auto& c) { c.entities[3].fade_clip = 1; }},
       // enumerations
       {"kind is 2, not a known LightKind", [](auto& c) { c.lights[0].kind = 2; }},
       {"not a known Shading", [](auto& c) { c.materials[2].shading = kShadingCount; }},
@@ -386,8 +424,12 @@ TEST(PackReader, ChecksIndicesSharedBetweenMeshesAgainstEachMesh) {
   c.meshes[0].index_count = 6;
   const ReadFailure f = expect_refused(write_pack(c), ReadError::BadRecord);
   EXPECT_NE(f.message.find("mesh 0: index 5 is 3"), std::string::npos) << f.message;
-  // Sharing is fine when every mesh's vertex count covers the indices.
-  c.meshes[0].vertex_offset = 96;
+  // Sharing is fine when every mesh's vertex count covers the indices (mesh 0 given its own
+  // streams of 4 vertices; the old ones are left unused, which is allowed).
+  c.meshes[0].first_stream = static_cast<std::uint32_t>(c.streams.size());
+  append_stream(c, StreamSemantic::Position, 3, {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0});
+  append_stream(c, StreamSemantic::Normal, 3, {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});
+  c.meshes[0].stream_count = 2;
   c.meshes[0].vertex_count = 4;
   const Bytes b = write_pack(c);  // the view refers into it
   const ReadResult r = read_pack(b);
@@ -416,7 +458,7 @@ TEST(PackReader, AcceptsVersion2MaterialsAndModelLessEntities) {
 
 TEST(PackReader, AcceptsEmptyRangesAndUnusedFields) {
   PackContents c = make_contents();
-  c.models[0] = {{}, kNone, 0, {0, 0, 0}, 0, {0, 0, 0}, 0};  // an empty range may point anywhere
+  c.models[0] = {{}, kNone, 0, {0, 0, 0}, 0, {0, 0, 0}, 0, kNone, 0, kNone, 0, kNone, 0, kNone, 0};  // an empty range may point anywhere
   c.entities[3].first_animator = kNone;
   c.animators[1].channel = 77;  // Spin does not use channel, component or path_mode
   c.animators[1].component = c.animators[1].path_mode = 9;

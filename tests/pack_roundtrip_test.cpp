@@ -1,5 +1,5 @@
 // The pack writer and the reader's acceptance: byte layout, determinism, round trip of every
-// record and blob, the version 2.0 golden file, and newer minor versions.
+// record and blob, the version 3.0 golden file, and newer minor versions.
 #include <gtest/gtest.h>
 
 #include <xxhash.h>
@@ -51,7 +51,7 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get_le(b, 10, 2), kVersionMinor);
   EXPECT_EQ(get32(b, 12), 0u);
   EXPECT_EQ(get64(b, 16), b.size());
-  EXPECT_EQ(get32(b, 32), 15u);
+  EXPECT_EQ(get32(b, 32), 27u);
   EXPECT_EQ(get32(b, 36), kHeaderSize);
   for (std::size_t i = 40; i < kHeaderSize; ++i) EXPECT_EQ(b[i], 0) << "reserved byte " << i;
 
@@ -61,11 +61,13 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get64(b, kChecksumAt), XXH3_64bits(zeroed.data(), zeroed.size()));
   EXPECT_EQ(get64(b, kChecksumAt), compute_checksum(b.data(), b.size()));
 
-  const std::array<std::pair<const char*, std::uint32_t>, 15> order = {{
+  const std::array<std::pair<const char*, std::uint32_t>, 27> order = {{
       {"STRS", 1}, {"SCNE", 104}, {"CAMS", 56}, {"LGHT", 80}, {"TEXR", 64}, {"MATL", 88},
-      {"MESH", 56}, {"MODL", 48}, {"PART", 72}, {"ENTS", 88}, {"ANIM", 72}, {"KEYS", 20},
-      {"VTXS", 1}, {"IDXS", 1}, {"TEXD", 1}}};
-  std::uint64_t end = kHeaderSize + 15 * kEntrySize;
+      {"MESH", 64}, {"MODL", 80}, {"PART", 80}, {"ENTS", 136}, {"ANIM", 136}, {"KEYS", 48},
+      {"VTXS", 1}, {"IDXS", 1}, {"TEXD", 1}, {"STRM", 32}, {"MRPH", 24}, {"FRMS", 40},
+      {"NODE", 64}, {"SKIN", 24}, {"JNTS", 72}, {"CLIP", 24}, {"CHAN", 16}, {"SMPL", 24},
+      {"TAGS", 16}, {"ANMD", 1}, {"EXPR", 1}}};
+  std::uint64_t end = kHeaderSize + 27 * kEntrySize;
   for (std::size_t i = 0; i < order.size(); ++i) {
     const std::size_t e = kHeaderSize + i * kEntrySize;
     EXPECT_EQ(std::string(b.begin() + e, b.begin() + e + 4), order[i].first);
@@ -85,13 +87,20 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   const std::uint64_t cams = section_offset(b, SectionKind::Cameras);
   EXPECT_EQ(get32(b, cams + 56 + 20), std::bit_cast<std::uint32_t>(35.0f));  // cameras[1].yfov
   const std::uint64_t meshes = section_offset(b, SectionKind::Meshes);
-  EXPECT_EQ(get64(b, meshes + 56 + 0), 96u);   // meshes[1].vertex_offset
-  EXPECT_EQ(get32(b, meshes + 56 + 12), 6u);   // meshes[1].index_count
-  EXPECT_EQ(get64(b, meshes + 56 + 16), 16u);  // meshes[1].index_offset
+  EXPECT_EQ(get32(b, meshes + 64 + 4), 6u);    // meshes[1].index_count
+  EXPECT_EQ(get64(b, meshes + 64 + 8), 16u);   // meshes[1].index_offset
+  EXPECT_EQ(get32(b, meshes + 64 + 16), 3u);   // meshes[1].first_stream
+  EXPECT_EQ(get32(b, meshes + 64 + 20), 3u);   // meshes[1].stream_count
+  const std::uint64_t streams = section_offset(b, SectionKind::Streams);
+  EXPECT_EQ(get32(b, streams + 5 * 32 + 0), u(StreamSemantic::TexCoord));  // streams[5].semantic
+  EXPECT_EQ(get32(b, streams + 5 * 32 + 12), 2u);    // streams[5].components
+  EXPECT_EQ(get64(b, streams + 5 * 32 + 16), 224u);  // streams[5].offset
+  EXPECT_EQ(get64(b, streams + 5 * 32 + 24), 32u);   // streams[5].size
   const std::uint64_t ents = section_offset(b, SectionKind::Entities);
-  EXPECT_EQ(get32(b, ents + 2 * 88 + 8), 1u);  // entities[2].parent
-  EXPECT_EQ(get32(b, ents + 0 * 88 + 56 + 12), std::bit_cast<std::uint32_t>(0.9238795f));  // rotation.w
-  EXPECT_EQ(get32(b, ents + 0 * 88 + 12), kNone);  // entities[0].model: a pivot
+  EXPECT_EQ(get32(b, ents + 2 * 136 + 8), 1u);  // entities[2].parent
+  EXPECT_EQ(get32(b, ents + 0 * 136 + 56 + 12), std::bit_cast<std::uint32_t>(0.9238795f));  // rotation.w
+  EXPECT_EQ(get32(b, ents + 0 * 136 + 12), kNone);  // entities[0].model: a pivot
+  EXPECT_EQ(get32(b, ents + 0 * 136 + 88), kNone);  // entities[0].clip
   const std::uint64_t mats = section_offset(b, SectionKind::Materials);
   EXPECT_EQ(get32(b, mats + 3 * 88 + 8), 4u);  // materials[3].shading: Unlit
   EXPECT_EQ(get32(b, mats + 1 * 88 + 48 + 4), std::bit_cast<std::uint32_t>(0.5f));   // emissive.g
@@ -99,7 +108,7 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 8), std::bit_cast<std::uint32_t>(0.25f));  // uv_transform[2]
   EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 20), std::bit_cast<std::uint32_t>(-0.5f)); // uv_transform[5]
   const std::uint64_t anims = section_offset(b, SectionKind::Animators);
-  EXPECT_EQ(get32(b, anims + 2 * 72 + 48 + 4), 3u);  // animators[2].track_first[Rotate]
+  EXPECT_EQ(get32(b, anims + 2 * 136 + 48 + 4), 3u);  // animators[2].track_first[Rotate]
   const std::uint64_t strs = section_offset(b, SectionKind::Strings);
   EXPECT_EQ(std::string(b.begin() + strs, b.begin() + strs + 10), "demo scene");
 }
@@ -112,8 +121,9 @@ TEST(PackWriter, OutputIsDeterministicAndPaddingIsZeroed) {
   PackContents dirty = c;
   dirty.scene.pad2 = 0xDEADBEEF;
   dirty.cameras[0].pad = {1, 2};
-  dirty.meshes[1].pad1 = 7;
   dirty.entities[3].pad0 = 9;
+  dirty.entities[2].pad1 = 5;
+  dirty.animators[0].pad0 = 3;
   dirty.materials[1].pad0 = 0xFFFFFFFF;
   EXPECT_EQ(write_pack(dirty), first);
 }
@@ -128,7 +138,7 @@ TEST(PackWriter, WritesEveryRecordSectionEvenWhenEmpty) {
   const ReadResult r = read_pack(b);
   ASSERT_FALSE(failure_of(r)) << describe(r);
   const PackView& v = std::get<PackView>(r);
-  EXPECT_EQ(v.sections.size(), 15u);
+  EXPECT_EQ(v.sections.size(), 27u);
   EXPECT_TRUE(v.entities.empty());
   EXPECT_TRUE(v.vertex_data.empty());
   for (const SectionEntry& e : v.sections) EXPECT_EQ(e.offset % kSectionAlignment, 0u);
@@ -156,6 +166,7 @@ TEST(PackReader, RoundTripsEveryRecordAndBlob) {
   expect_same_records(v.entities, c.entities, "entity");
   expect_same_records(v.animators, c.animators, "animator");
   expect_same_records(v.keyframes, c.keyframes, "keyframe");
+  expect_same_records(v.streams, c.streams, "stream");
   EXPECT_EQ(v.strings, c.strings);
   EXPECT_TRUE(blob_equals(v.vertex_data, c.vertex_data));
   EXPECT_TRUE(blob_equals(v.index_data, c.index_data));
@@ -171,9 +182,10 @@ TEST(PackReader, RoundTripsEveryRecordAndBlob) {
   EXPECT_EQ(v.materials[3].shading, u(Shading::Unlit));
   EXPECT_EQ(v.materials[1].emissive, (std::array<float, 3>{0.25f, 0.5f, 1.5f}));
   EXPECT_EQ(v.materials[1].uv_transform, (std::array<float, 6>{2, 0, 0.25f, 0, 3, -0.5f}));
-  ASSERT_EQ(v.sections.size(), 15u);
+  ASSERT_EQ(v.sections.size(), 27u);
   EXPECT_EQ(v.sections[0].kind, u(SectionKind::Strings));
   EXPECT_EQ(v.sections[14].kind, u(SectionKind::TexelData));
+  EXPECT_EQ(v.sections[26].kind, u(SectionKind::Expressions));
   expect_drawable(v);
 }
 
@@ -192,15 +204,15 @@ Bytes read_bytes(const std::string& path) {
   return Bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// A version 2.0 pack kept as bytes: the writer's output may change only on purpose, and every
-// later reader of major version 2 must still accept it. On a mismatch the new bytes are left in
+// A version 3.0 pack kept as bytes: the writer's output may change only on purpose, and every
+// later reader of major version 3 must still accept it. On a mismatch the new bytes are left in
 // the working folder for review; copy them over the golden file only with a format change.
-TEST(PackFormat, MatchesTheVersion2GoldenBlob) {
-  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v2.0.pack";
+TEST(PackFormat, MatchesTheVersion3GoldenBlob) {
+  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v3.0.pack";
   const Bytes golden = read_bytes(path);
   const Bytes written = write_pack(make_contents());
   if (golden != written) {
-    std::ofstream("demo-v2.0.actual.pack", std::ios::binary)
+    std::ofstream("demo-v3.0.actual.pack", std::ios::binary)
         .write(reinterpret_cast<const char*>(written.data()), std::streamsize(written.size()));
     const auto diff = std::mismatch(golden.begin(), golden.end(), written.begin(), written.end());
     ADD_FAILURE() << path << " (" << golden.size() << " bytes) differs from the writer's "
@@ -212,17 +224,21 @@ TEST(PackFormat, MatchesTheVersion2GoldenBlob) {
   expect_same_records(std::get<PackView>(r).materials, make_contents().materials, "material");
 }
 
-// The last version 1.0 golden, kept to show that a pack from an older compiler is refused by
-// name and version (recompile it), not misread: its materials are 48 bytes, not 88.
-TEST(PackFormat, RefusesTheVersion1GoldenBlobByVersion) {
-  const Bytes old = read_bytes(DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v1.0.pack");
-  ASSERT_GT(old.size(), 64u);
-  const ReadResult r = read_pack(old);
-  const ReadFailure* f = failure_of(r);
-  ASSERT_NE(f, nullptr) << "a version 1.0 pack was accepted";
-  EXPECT_EQ(f->code, ReadError::UnsupportedVersion);
-  EXPECT_EQ(f->offset, 8u);
-  EXPECT_EQ(f->message, "pack version 1.0 is not supported by this reader (reads version 2.x)");
+// The last version 1.0 and 2.0 goldens, kept to show that a pack from an older compiler is
+// refused by name and version (recompile it), not misread: their meshes point at one
+// interleaved vertex blob, which version 3 replaced with streams.
+TEST(PackFormat, RefusesTheOlderGoldenBlobsByVersion) {
+  for (const char* version : {"1.0", "2.0"}) {
+    const Bytes old = read_bytes(std::string(DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v") + version + ".pack");
+    ASSERT_GT(old.size(), 64u);
+    const ReadResult r = read_pack(old);
+    const ReadFailure* f = failure_of(r);
+    ASSERT_NE(f, nullptr) << "a version " << version << " pack was accepted";
+    EXPECT_EQ(f->code, ReadError::UnsupportedVersion);
+    EXPECT_EQ(f->offset, 8u);
+    EXPECT_EQ(f->message, std::string("pack version ") + version +
+                              " is not supported by this reader (reads version 3.x)");
+  }
 }
 
 TEST(PackReader, AcceptsNewerMinorVersionAndSkipsItsUnknownSections) {
@@ -236,8 +252,8 @@ TEST(PackReader, AcceptsNewerMinorVersionAndSkipsItsUnknownSections) {
   const ReadResult r = read_pack(extended);
   ASSERT_FALSE(failure_of(r)) << describe(r);
   const PackView& v = std::get<PackView>(r);
-  EXPECT_EQ(v.sections.size(), 16u);
-  EXPECT_EQ(v.sections[15].kind, fourcc('N', 'E', 'W', 'S'));
+  EXPECT_EQ(v.sections.size(), 28u);
+  EXPECT_EQ(v.sections[27].kind, fourcc('N', 'E', 'W', 'S'));
   expect_same_records(v.entities, make_contents().entities, "entity");
   EXPECT_TRUE(blob_equals(v.texel_data, make_contents().texel_data));
 }

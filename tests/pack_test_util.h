@@ -10,6 +10,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <variant>
@@ -65,10 +66,14 @@ inline std::uint64_t section_offset(const Bytes& b, SectionKind kind) { return g
 // ---------------------------------------------------------------------------------------------
 // A small pack using every record kind.
 
-inline void append_vertex(Bytes& b, std::array<float, 3> p, std::array<float, 3> n, std::array<float, 2> uv) {
-  for (float f : p) append32(b, std::bit_cast<std::uint32_t>(f));
-  for (float f : n) append32(b, std::bit_cast<std::uint32_t>(f));
-  for (float f : uv) append32(b, std::bit_cast<std::uint32_t>(f));
+// A Float32 stream of `components` values per vertex, set 0, at the next 16-byte boundary of
+// the Vertices blob.
+inline void append_stream(PackContents& c, StreamSemantic semantic, std::uint32_t components,
+                          std::initializer_list<float> values) {
+  c.vertex_data.resize((c.vertex_data.size() + 15) / 16 * 16, 0);
+  const std::uint64_t offset = c.vertex_data.size();
+  for (float f : values) append32(c.vertex_data, std::bit_cast<std::uint32_t>(f));
+  c.streams.push_back({u(semantic), 0, u(ComponentType::Float32), components, offset, values.size() * 4});
 }
 
 inline std::array<float, 16> translation(float x, float y, float z) {
@@ -123,55 +128,69 @@ inline PackContents make_contents() {
   };
 
   // Mesh 0: one triangle; mesh 1: a quad, its indices starting on the next 16-byte boundary.
-  append_vertex(c.vertex_data, {0, 0, 0}, {0, 0, 1}, {0, 1});
-  append_vertex(c.vertex_data, {1, 0, 0}, {0, 0, 1}, {1, 1});
-  append_vertex(c.vertex_data, {0, 1, 0}, {0, 0, 1}, {0, 0});
-  append_vertex(c.vertex_data, {-1, 0, -1}, {0, 1, 0}, {0, 1});
-  append_vertex(c.vertex_data, {1, 0, -1}, {0, 1, 0}, {1, 1});
-  append_vertex(c.vertex_data, {-1, 0, 1}, {0, 1, 0}, {0, 0});
-  append_vertex(c.vertex_data, {1, 0, 1}, {0, 1, 0}, {1, 0});
+  // Each has Position, Normal and TexCoord set 0 streams, each stream 16-byte aligned:
+  // mesh 0's at 0, 48 and 96, mesh 1's at 128, 176 and 224.
+  append_stream(c, StreamSemantic::Position, 3, {0, 0, 0, 1, 0, 0, 0, 1, 0});
+  append_stream(c, StreamSemantic::Normal, 3, {0, 0, 1, 0, 0, 1, 0, 0, 1});
+  append_stream(c, StreamSemantic::TexCoord, 2, {0, 1, 1, 1, 0, 0});
+  append_stream(c, StreamSemantic::Position, 3, {-1, 0, -1, 1, 0, -1, -1, 0, 1, 1, 0, 1});
+  append_stream(c, StreamSemantic::Normal, 3, {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0});
+  append_stream(c, StreamSemantic::TexCoord, 2, {0, 1, 1, 1, 0, 0, 1, 0});
   for (std::uint32_t i : {0u, 1u, 2u, 0u /* padding */}) append32(c.index_data, i);
   for (std::uint32_t i : {0u, 2u, 1u, 1u, 2u, 3u}) append32(c.index_data, i);
-  // vertex_offset, vertex_count, index_count, index_offset, bounds_min, pad, bounds_max, pad
+  // vertex_count, index_count, index_offset, first_stream, stream_count, first_morph,
+  // morph_count, first_frame, frame_count, bounds_min, bounds_max
   c.meshes = {
-      {0, 3, 3, 0, {0, 0, 0}, 0, {1, 1, 0}, 0},
-      {3 * sizeof(Vertex), 4, 6, 16, {-1, 0, -1}, 0, {1, 0, 1}, 0},
+      {3, 3, 0, 0, 3, 0, 0, 0, 0, {0, 0, 0}, {1, 1, 0}},
+      {4, 6, 16, 3, 3, 0, 0, 0, 0, {-1, 0, -1}, {1, 0, 1}},
   };
-  // name, first_part, part_count, bounds_min, pad, bounds_max, pad
+  // name, first_part, part_count, bounds_min, pad, bounds_max, pad, then the (empty) node,
+  // skin, clip and tag ranges
   c.models = {
-      {names.add("triangle"), 0, 1, {0, 0, 0}, 0, {1, 1, 0}, 0},
-      {names.add("floor"), 1, 2, {-1, 0, -1}, 0, {3, 0, 1}, 0},
+      {names.add("triangle"), 0, 1, {0, 0, 0}, 0, {1, 1, 0}, 0, 0, 0, 0, 0, 0, 0, 0, 0},
+      {names.add("floor"), 1, 2, {-1, 0, -1}, 0, {3, 0, 1}, 0, 0, 0, 0, 0, 0, 0, 0, 0},
   };
-  // mesh, material, transform (column-major)
-  c.parts = {{0, kNone, translation(0, 0, 0)}, {1, 0, translation(0, 0, 0)}, {1, 1, translation(2, 0, 0)}};
+  // mesh, material, transform (column-major), node, skin
+  c.parts = {{0, kNone, translation(0, 0, 0), kNone, kNone},
+             {1, 0, translation(0, 0, 0), kNone, kNone},
+             {1, 1, translation(2, 0, 0), kNone, kNone}};
 
   // A parent chain root <- arm <- hand whose root is a pivot (no model), and a second root
   // without animators.
   // name, parent, model, material, rotation_mode, translate, first_animator, euler_degrees,
-  // animator_count, rotation, scale, pad
+  // animator_count, rotation, scale, pad, then no clip: clip, clip_speed, clip_mode,
+  // clip_start, fade_clip, fade_start, fade_duration, fade_speed, fade_mode, attach_kind,
+  // attach_index, pad
   const std::array<float, 4> turned = {0, 0.3826834f, 0, 0.9238795f};
   const std::array<float, 4> identity = {0, 0, 0, 1};
+#define kNoClip kNone, 1, 0, 0, kNone, 0, 0, 1, 0, u(AttachKind::None), kNone, 0
   c.entities = {
       {names.add("root"), kNone, kNone, kNone, u(RotationMode::EulerXYZ), {0, 0, 0}, 0, {0, 45, 0}, 1,
-       turned, {1, 1, 1}, 0},
+       turned, {1, 1, 1}, 0, kNoClip},
       {names.add("arm"), 0, 0, 2, u(RotationMode::Quaternion), {0, 1, 0}, 1, {0, 0, 0}, 1, identity,
-       {1, 1, 1}, 0},
+       {1, 1, 1}, 0, kNoClip},
       {names.add("hand"), 1, 0, kNone, u(RotationMode::Quaternion), {0, 0.5f, 0}, 2, {0, 0, 0}, 1,
-       identity, {0.5f, 0.5f, 0.5f}, 0},
+       identity, {0.5f, 0.5f, 0.5f}, 0, kNoClip},
       {names.add("ground"), kNone, 1, kNone, u(RotationMode::EulerXYZ), {0, 0, 0}, 0, {0, 0, 0}, 0,
-       identity, {1, 1, 1}, 0},
+       identity, {1, 1, 1}, 0, kNoClip},
   };
+#undef kNoClip
   // kind, channel, component, path_mode, amplitude, frequency, phase_radians, offset, axis,
-  // degrees_per_second, track_first, track_count
+  // degrees_per_second, track_first, track_count, then the version 3 fields at their neutral
+  // values: interpolation, orient, expression_offset, expression_size, velocity, start,
+  // acceleration, ground, ground_height, restitution, max_bounces, pad
+#define kV3 0, 0, 0, 0, {0, 0, 0}, 0, {0, 0, 0}, 0, 0, 0, 0, 0
   c.animators = {
       {u(AnimatorKind::Oscillate), u(Channel::Translate), 1, 0, 0.5f, 0.25f, 1.5707964f, 1,
-       {0, 0, 0}, 0, {0, 0, 0}, {0, 0, 0}},
-      {u(AnimatorKind::Spin), 0, 0, 0, 0, 0, 0, 0, {0, 1, 0}, 90, {0, 0, 0}, {0, 0, 0}},
+       {0, 0, 0}, 0, {0, 0, 0}, {0, 0, 0}, kV3},
+      {u(AnimatorKind::Spin), 0, 0, 0, 0, 0, 0, 0, {0, 1, 0}, 90, {0, 0, 0}, {0, 0, 0}, kV3},
       {u(AnimatorKind::Path), 0, 0, u(PathMode::PingPong), 0, 0, 0, 0, {0, 0, 0}, 0, {0, 3, 0},
-       {3, 2, 0}},  // translate keys [0, 3), rotate keys [3, 5)
+       {3, 2, 0}, kV3},  // translate keys [0, 3), rotate keys [3, 5)
   };
-  c.keyframes = {{0.0f, {0, 0, 0, 0}}, {1.0f, {1, 0, 0, 0}}, {2.5f, {1, 1, 0, 0}},
-                 {0.0f, {0, 0, 0, 1}}, {4.0f, {0, 1, 0, 0}}};
+#undef kV3
+  // time, value, easing, handle_in, handle_out
+  c.keyframes = {{0.0f, {0, 0, 0, 0}, 0, {}, {}}, {1.0f, {1, 0, 0, 0}, 0, {}, {}}, {2.5f, {1, 1, 0, 0}, 0, {}, {}},
+                 {0.0f, {0, 0, 0, 1}, 0, {}, {}}, {4.0f, {0, 1, 0, 0}, 0, {}, {}}};
   return c;
 }
 
@@ -224,7 +243,16 @@ inline void expect_drawable(const PackView& v) {
     for (float e : m.emissive) ASSERT_GE(e, 0.0f);
   }
   for (const MeshRecord& m : v.meshes) {
-    ASSERT_TRUE(inside(m.vertex_offset, std::uint64_t(m.vertex_count) * 32, v.vertex_data.size()));
+    ASSERT_TRUE(inside(m.first_stream, m.stream_count, v.streams.size()));
+    bool position = false, normal = false;
+    for (std::uint32_t k = m.first_stream; k < m.first_stream + m.stream_count; ++k) {
+      const StreamRecord& st = v.streams[k];
+      position = position || st.semantic == u(StreamSemantic::Position);
+      normal = normal || st.semantic == u(StreamSemantic::Normal);
+      ASSERT_EQ(st.size, std::uint64_t(m.vertex_count) * st.components * component_size(ComponentType(st.format)));
+      ASSERT_TRUE(inside(st.offset, st.size, v.vertex_data.size()));
+    }
+    ASSERT_TRUE(position && normal);
     ASSERT_TRUE(inside(m.index_offset, std::uint64_t(m.index_count) * 4, v.index_data.size()));
     for (std::uint32_t k = 0; k < m.index_count; ++k) {
       const std::uint8_t* p = v.index_data.data() + m.index_offset + 4 * k;
@@ -237,6 +265,8 @@ inline void expect_drawable(const PackView& v) {
   }
   for (const PartRecord& p : v.parts) {
     ASSERT_LT(p.mesh, v.meshes.size());
+    ASSERT_TRUE(p.node == kNone || p.node < v.nodes.size());
+    ASSERT_TRUE(p.skin == kNone || p.skin < v.skins.size());
     ASSERT_TRUE(p.material == kNone || p.material < v.materials.size());
   }
   for (std::size_t i = 0; i < v.entities.size(); ++i) {

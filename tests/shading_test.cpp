@@ -32,6 +32,7 @@
 
 #include "diff/image.h"
 #include "diff/png_io.h"
+#include "pack/pack_streams.h"
 #include "pack/pack_writer.h"
 #include "player_test_util.h"
 
@@ -711,30 +712,11 @@ pk::PackContents base_pack(const Camera& cam, const DirectionalLight& light, con
 // Appends a mesh and a one-part model of it; returns the model's index.
 std::uint32_t add_model(pk::PackContents& c, const std::string& model_name, const std::vector<pk::Vertex>& vertices,
                         const std::vector<std::uint32_t>& indices) {
-  static_assert(std::endian::native == std::endian::little, "the blobs are copied as they are in memory");
-  pk::MeshRecord m{};
-  m.vertex_offset = c.vertex_data.size();  // Vertex is 32 bytes: every mesh starts on 16
-  m.vertex_count = std::uint32_t(vertices.size());
-  m.index_offset = c.index_data.size();
-  m.index_count = std::uint32_t(indices.size());
-  glm::vec3 lo(1e30f), hi(-1e30f);
-  for (const pk::Vertex& v : vertices) {
-    lo = glm::min(lo, glm::vec3(v.position[0], v.position[1], v.position[2]));
-    hi = glm::max(hi, glm::vec3(v.position[0], v.position[1], v.position[2]));
-  }
-  m.bounds_min = {lo.x, lo.y, lo.z};
-  m.bounds_max = {hi.x, hi.y, hi.z};
-  const auto append = [](std::vector<std::uint8_t>& blob, const void* p, std::size_t n) {
-    blob.resize(blob.size() + n);
-    std::memcpy(blob.data() + blob.size() - n, p, n);
-  };
-  append(c.vertex_data, vertices.data(), vertices.size() * sizeof(pk::Vertex));
-  append(c.index_data, indices.data(), indices.size() * 4);
-  c.index_data.resize((c.index_data.size() + 15) / 16 * 16, 0);
-  const auto mesh = std::uint32_t(c.meshes.size());
-  c.meshes.push_back(m);
-  c.parts.push_back({mesh, pk::kNone, kIdentity4});
-  c.models.push_back({name(c, model_name), std::uint32_t(c.parts.size() - 1), 1, m.bounds_min, 0, m.bounds_max, 0});
+  const auto mesh = pk::append_vertex_mesh(c, vertices, indices);
+  const pk::MeshRecord& m = c.meshes[mesh];
+  c.parts.push_back({mesh, pk::kNone, kIdentity4, pk::kNone, pk::kNone});
+  c.models.push_back({name(c, model_name), std::uint32_t(c.parts.size() - 1), 1, m.bounds_min, 0, m.bounds_max, 0,
+                      0, 0, 0, 0, 0, 0, 0, 0});
   return std::uint32_t(c.models.size() - 1);
 }
 
@@ -781,9 +763,12 @@ pk::MaterialRecord material_record(pk::PackContents& c, pk::Shading shading, con
 pk::EntityRecord entity_record(pk::PackContents& c, const std::string& entity_name, std::uint32_t parent,
                                std::uint32_t model, std::uint32_t material, const glm::dvec3& translate = {},
                                const glm::dquat& rotation = {1, 0, 0, 0}, double scale = 1.0) {
-  return {name(c, entity_name), parent, model, material, u32(pk::RotationMode::Quaternion), f3(translate), 0,
-          {0, 0, 0}, 0, {float(rotation.x), float(rotation.y), float(rotation.z), float(rotation.w)},
-          {float(scale), float(scale), float(scale)}, 0};
+  pk::EntityRecord e{name(c, entity_name), parent, model, material, u32(pk::RotationMode::Quaternion), f3(translate), 0,
+                     {0, 0, 0}, 0, {float(rotation.x), float(rotation.y), float(rotation.z), float(rotation.w)},
+                     {float(scale), float(scale), float(scale)}, 0,
+                     // no clip, no fade, no attachment
+                     pk::kNone, 1, 0, 0, pk::kNone, 0, 0, 1, 0, u32(pk::AttachKind::None), pk::kNone, 0};
+  return e;
 }
 
 // One sphere at the origin drawn with `shading`, `m` and emission `E`.
