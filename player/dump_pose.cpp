@@ -1,6 +1,7 @@
 // --dump-pose (dump_pose.h): a Poser's ScenePose written out.
 #include "player/dump_pose.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -25,10 +26,11 @@ void number(std::string& out, float v, bool json) {
   out += buf;
 }
 
+// The shortest decimal that reads back as v ("0.35", not "0.34999999999999998").
 void number(std::string& out, double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  out += buf;
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, ec == std::errc() ? end : buf);
 }
 
 // Length of the valid UTF-8 sequence at s[i], or 0.
@@ -136,6 +138,23 @@ void write_entity(std::string& out, const EntityView& v, bool json) {
     out += " world ";
     matrix(out, world, false);
     out += "\n";
+  }
+
+  // Vertex frames: the first vertex-animated part's, which all of them follow.
+  for (std::uint32_t k = 0; k < slots.part_count; ++k) {
+    const PartSlot& slot = v.poser.parts()[slots.first_part + k];
+    if (slot.frames == kNone) continue;
+    const FrameBlend& f = v.pose.frames[slot.frames];
+    if (json) {
+      out += ",\"frame\":{\"a\":" + std::to_string(f.a) + ",\"b\":" + std::to_string(f.b) + ",\"fraction\":";
+      number(out, f.fraction, true);
+      out += '}';
+    } else {
+      out += "  frame a " + std::to_string(f.a) + " b " + std::to_string(f.b) + " fraction ";
+      number(out, f.fraction, false);
+      out += "\n";
+    }
+    break;
   }
 
   // Nodes.

@@ -10,7 +10,7 @@
 namespace diorama::play {
 
 // The pose of `pack` at scene time t (any finite t): per entity in pack order its world
-// matrix, then the world matrix of every node of its model (with the node's morph weights
+// matrix, its vertex frames (a vertex-animated model), then the world matrix of every node of its model (with the node's morph weights
 // when it has morphed parts), of every joint of each skin its parts use, and of every tag of
 // its model. Matrices are column-major, 16 numbers printed with %.9g (a float read back
 // from them is the float that was printed). Names are escaped for JSON in both forms; bytes

@@ -133,6 +133,32 @@ TEST_F(OrbitDump, NegativeTimesArePosedLikeAnyOther) {
   EXPECT_EQ(dump["entities"][1]["world"][13].get<float>(), world[1][3][1]);
 }
 
+// An MD2 model compiled alone plays its first clip (named from its frames) at 10 frames a
+// second: between two keys it shows the two frames blended by the time between them.
+TEST(DumpPose, AVertexAnimatedModelShowsItsTwoFramesAndTheFraction) {
+  DIORAMA_NEED_SHARED_ASSETS("md2");
+  TempDir tmp;
+  const fs::path pack = tmp / "faerie.pack";
+  const CliRun compiled = testing::run_program(
+      DIORAMA_COMPILE_EXE, q(testing::shared_assets() / "md2" / "faerie.md2") + " -q -o " + q(pack), tmp);
+  ASSERT_EQ(compiled.exit_code, 0) << compiled.err;
+  const CliRun r = play(q(pack) + " --dump-pose 0.35 --json", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json dump = json::parse(r.out);
+  EXPECT_EQ(dump["time"].get<double>(), 0.35);
+  const json& entity = dump["entities"][0];
+  ASSERT_TRUE(entity.contains("frame")) << r.out.substr(0, 300);
+  EXPECT_EQ(entity["frame"]["a"], 3);
+  EXPECT_EQ(entity["frame"]["b"], 4);
+  EXPECT_NEAR(entity["frame"]["fraction"].get<double>(), 0.5, 1e-5);
+  const CliRun text = play(q(pack) + " --dump-pose 0.35", tmp);
+  // Keys at float times 0.3 and 0.4: the fraction is 0.5 to float precision.
+  const std::size_t at = text.out.find("\n  frame a 3 b 4 fraction ");
+  ASSERT_NE(at, std::string::npos) << text.out;
+  EXPECT_NEAR(std::stod(text.out.substr(at + 26)), 0.5, 1e-5) << text.out;
+  EXPECT_EQ(text.out.rfind("time 0.35\n", 0), 0u) << text.out;
+}
+
 TEST(DumpPose, AMissingOrBrokenPackIsThePlayersUsualErrorWithNothingOnStdout) {
   TempDir tmp;
   const CliRun missing = play(q(tmp / "none.pack") + " --dump-pose 1", tmp);
