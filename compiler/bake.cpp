@@ -581,6 +581,7 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
         b.add_transformed(part.transform, glm::vec3(mesh.bounds_min[0], mesh.bounds_min[1], mesh.bounds_min[2]),
                           glm::vec3(mesh.bounds_max[0], mesh.bounds_max[1], mesh.bounds_max[2]));
       }
+      bake_detail::bake_motion(model, mr, out, store.strings(), b);
       mr.bounds_min = arr(b.min);
       mr.bounds_max = arr(b.max);
       out.models.push_back(mr);
