@@ -56,11 +56,13 @@ std::optional<std::size_t> slot_of(std::uint32_t kind) {
   return std::nullopt;
 }
 
+// Records are e.record_size bytes apart: a newer minor version's records may be longer than
+// the fields this reader knows (check_sections() refused shorter ones), and the tail is ignored.
 template <class R> void decode_section(std::span<const std::uint8_t> bytes, const SectionEntry& e,
                                        std::vector<R>& out) {
   out.reserve(e.count);
   for (std::uint64_t i = 0; i < e.count; ++i) {
-    out.push_back(decode<R>(bytes.data() + e.offset + i * serialized_size<R>()));
+    out.push_back(decode<R>(bytes.data() + e.offset + i * e.record_size));
   }
 }
 
@@ -107,10 +109,17 @@ Failure check_sections(const Header& h, std::span<const std::uint8_t> bytes,
                  cat(w(), ": size ", e.size, " is not count ", e.count, " times record size ",
                      e.record_size));
     }
-    if (slot && e.record_size != kKinds[*slot].record_size) {
+    // The version rule: records may grow at the end (a minor version appends fields), never
+    // shrink; blobs are bytes.
+    const std::uint32_t known = slot ? kKinds[*slot].record_size : 0;
+    if (slot && known == 1 && e.record_size != 1) {
       return bad(at + offsetof(SectionEntry, record_size),
-                 cat(w(), ": record size is ", e.record_size, "; expected ", kKinds[*slot].record_size,
-                     " for ", kKinds[*slot].name));
+                 cat(w(), ": record size is ", e.record_size, "; expected 1 for the ", kKinds[*slot].name, " blob"));
+    }
+    if (slot && e.record_size < known) {
+      return bad(at + offsetof(SectionEntry, record_size),
+                 cat(w(), ": record size is ", e.record_size, "; expected at least ", known, " for ",
+                     kKinds[*slot].name));
     }
     if (slot) where[*slot] = i;
   }
@@ -200,9 +209,13 @@ ReadResult read_pack(std::span<const std::uint8_t> bytes) {
                        quoted(std::string_view(h.magic.data(), h.magic.size()))));
   }
   if (h.version_major != kVersionMajor) {
+    // Another major version lays records out differently: reading it would draw garbage. The
+    // scene's sources are what the user has; recompiling them is the fix either way.
     return failure(ReadError::UnsupportedVersion, offsetof(Header, version_major),
-                   cat("pack version ", h.version_major, ".", h.version_minor,
-                       " is not supported by this reader (reads version ", kVersionMajor, ".x)"));
+                   cat("pack version ", h.version_major, ".", h.version_minor, " was written by ",
+                       h.version_major < kVersionMajor ? "an older" : "a newer",
+                       " diorama-compile; this reader reads version ", kVersionMajor,
+                       ".x: recompile the scene with this diorama-compile"));
   }
   if (h.file_size > n) {
     return failure(ReadError::Truncated, n,
@@ -235,8 +248,11 @@ ReadResult read_pack(std::span<const std::uint8_t> bytes) {
   std::array<std::optional<std::size_t>, kSlotCount> where{};
   if (auto f = check_sections(h, bytes, view.sections, where)) return *f;
 
-  std::array<std::uint64_t, kSlotCount> offsets{};
-  for (std::size_t s = 0; s < kSlotCount; ++s) offsets[s] = view.sections[*where[s]].offset;
+  SectionPlaces places{};
+  for (std::size_t s = 0; s < kSlotCount; ++s) {
+    places.offset[s] = view.sections[*where[s]].offset;
+    places.stride[s] = view.sections[*where[s]].record_size;
+  }
   const auto entry = [&](Slot s) -> const SectionEntry& { return view.sections[*where[s]]; };
 
   view.scene = decode<SceneRecord>(bytes.data() + entry(kScene).offset);
@@ -274,7 +290,7 @@ ReadResult read_pack(std::span<const std::uint8_t> bytes) {
   view.index_data = blob(bytes, entry(kIndices));
   view.texel_data = blob(bytes, entry(kTexelData));
 
-  if (auto f = verify_records(view, offsets)) return *f;
+  if (auto f = verify_records(view, places)) return *f;
   return view;
 }
 

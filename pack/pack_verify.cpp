@@ -67,8 +67,7 @@ static_assert(slot_matches<SceneRecord>() && slot_matches<CameraRecord>() &&
 
 class Verifier {
  public:
-  Verifier(const PackView& v, const std::array<std::uint64_t, kSlotCount>& offsets)
-      : v_(v), offsets_(offsets) {}
+  Verifier(const PackView& v, const SectionPlaces& places) : v_(v), places_(places) {}
 
   Failure run() {
     increasing_from_ = increasing_runs();
@@ -115,7 +114,7 @@ class Verifier {
   }
 
   template <class R> std::uint64_t at(std::size_t i, std::size_t field_offset) const {
-    return offsets_[kInfo<R>.slot] + i * serialized_size<R>() + field_offset;
+    return places_.offset[kInfo<R>.slot] + i * places_.stride[kInfo<R>.slot] + field_offset;
   }
 
   // "camera 1 \"main\"": which record, with its name once names are known to be valid.
@@ -503,7 +502,7 @@ class Verifier {
         const float value = load<float>(v_.vertex_data.data() + p);
         if (std::isfinite(value)) continue;
         const std::uint32_t stride = stream_stride(v_.streams[r.stream]);
-        return fail_at(offsets_[kVertices] + p,
+        return fail_at(places_.offset[kVertices] + p,
                        cat(who<StreamRecord>(r.stream), " (semantic ", v_.streams[r.stream].semantic, "): element ",
                            (p - r.begin) / stride, " component ", (p - r.begin) % stride / sizeof(float), " holds ",
                            value, "; expected finite numbers"));
@@ -560,7 +559,7 @@ class Verifier {
       const Range& r = active.top();
       const auto value = load<std::uint32_t>(v_.index_data.data() + p * sizeof(std::uint32_t));
       if (value >= r.vertex_count) {
-        return fail_at(offsets_[kIndices] + p * sizeof(std::uint32_t),
+        return fail_at(places_.offset[kIndices] + p * sizeof(std::uint32_t),
                        cat("mesh ", r.mesh, ": index ", p - r.begin, " is ", value,
                            "; expected below the mesh's vertex_count (", r.vertex_count, ")"));
       }
@@ -654,7 +653,7 @@ class Verifier {
   }
 
   const PackView& v_;
-  const std::array<std::uint64_t, kSlotCount>& offsets_;
+  const SectionPlaces& places_;
   std::vector<std::size_t> increasing_from_;
   std::vector<bool> stream_claimed_;  // per stream: already taken by an owner (owners())
   ReadFailure failure_{};
@@ -662,8 +661,8 @@ class Verifier {
 
 }  // namespace
 
-Failure verify_records(const PackView& view, const std::array<std::uint64_t, kSlotCount>& offsets) {
-  return Verifier(view, offsets).run();
+Failure verify_records(const PackView& view, const SectionPlaces& places) {
+  return Verifier(view, places).run();
 }
 
 }  // namespace diorama::pack::detail

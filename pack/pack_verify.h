@@ -120,10 +120,17 @@ inline ReadFailure failure(ReadError code, std::uint64_t offset, std::string mes
 // ---------------------------------------------------------------------------------------------
 // Record verification
 
+// Where each section lies in the file: its offset and its records' size (at least the size
+// this reader knows; a newer minor version's records may be longer).
+struct SectionPlaces {
+  std::array<std::uint64_t, kSlotCount> offset;
+  std::array<std::uint64_t, kSlotCount> stride;
+};
+
 // Checks every record of `view` once the section table has been accepted and every record
-// decoded: indices, ranges, enumerations and floats, as pack_reader.h promises. `offsets[s]` is
-// the file offset of the section in slot `s`, so that a failure names the offending field's
-// byte. Returns the first failure found, or nothing when the pack can be drawn.
-Failure verify_records(const PackView& view, const std::array<std::uint64_t, kSlotCount>& offsets);
+// decoded: indices, ranges, enumerations and floats, as pack_reader.h promises. `places` says
+// where each section's records lie, so that a failure names the offending field's byte.
+// Returns the first failure found, or nothing when the pack can be drawn.
+Failure verify_records(const PackView& view, const SectionPlaces& places);
 
 }  // namespace diorama::pack::detail

@@ -102,14 +102,17 @@ TEST(PackReader, RejectsUnknownMajorVersion) {
   put_le(b, 8, 4, 2);
   refix_checksum(b);
   const ReadFailure f = expect_refused(b, ReadError::UnsupportedVersion);
-  EXPECT_EQ(f.message, "pack version 4.0 is not supported by this reader (reads version 3.x)");
+  EXPECT_EQ(f.message,
+            "pack version 4.0 was written by a newer diorama-compile; this reader reads version 3.x: "
+            "recompile the scene with this diorama-compile");
   EXPECT_EQ(f.offset, 8u);
   // A version 2 pack's meshes point into one interleaved vertex blob: read as version 3 they
   // would be garbage.
   put_le(b, 8, 2, 2);
   refix_checksum(b);
   EXPECT_EQ(expect_refused(b, ReadError::UnsupportedVersion).message,
-            "pack version 2.0 is not supported by this reader (reads version 3.x)");
+            "pack version 2.0 was written by an older diorama-compile; this reader reads version 3.x: "
+            "recompile the scene with this diorama-compile");
   put_le(b, 8, 0, 2);
   put_le(b, 10, 7, 2);
   refix_checksum(b);
@@ -216,10 +219,12 @@ TEST(PackReader, RejectsBadSectionEntries) {
       {"duplicate", SectionKind::Lights, [](auto& b, auto e) { put32(b, e, u(SectionKind::Cameras)); }},
       {"unknown section kind", SectionKind::Lights,
        [](auto& b, auto e) { put32(b, e, fourcc('Z', 'Z', 'Z', 'Z')); }},
-      {"expected 56", SectionKind::Cameras,  // half the record size, twice the count
+      {"expected at least 56", SectionKind::Cameras,  // half the record size, twice the count
        [](auto& b, auto e) { put32(b, e + 4, 28); put64(b, e + 24, get64(b, e + 24) * 2); }},
       {"not count", SectionKind::Meshes, [](auto& b, auto e) { put64(b, e + 24, get64(b, e + 24) + 1); }},
       {"record size 0", SectionKind::Vertices, [](auto& b, auto e) { put32(b, e + 4, 0); }},
+      {"expected 1 for the Indices blob", SectionKind::Indices,  // a blob is bytes, whatever the version
+       [](auto& b, auto e) { put32(b, e + 4, 4); put64(b, e + 24, get64(b, e + 24) / 4); }},
       {"past the end", SectionKind::Expressions,
        [](auto& b, auto e) { put64(b, e + 16, get64(b, e + 16) + 16); put64(b, e + 24, get64(b, e + 24) + 16); }},
       {"past the end", SectionKind::Indices, [](auto& b, auto e) { put64(b, e + 8, ~std::uint64_t(15)); }},
@@ -252,6 +257,38 @@ TEST(PackReader, RejectsBadSectionEntries) {
   EXPECT_NE(expect_refused(dup, ReadError::BadSectionTable).message.find("duplicate"), std::string::npos);
   const Bytes old = with_extra_section(good, fourcc('N', 'E', 'W', 'S'), kVersionMinor);
   EXPECT_NE(expect_refused(old, ReadError::BadSectionTable).message.find("unknown"), std::string::npos);
+}
+
+// The version rule: a newer minor version may append fields to any record; the reader accepts a
+// record size at least the one it knows and ignores the tail, and refuses a shorter one.
+TEST(PackReader, ReadsLongerRecordsOfANewerMinorVersionIgnoringTheirTail) {
+  const PackContents c = make_contents();
+  const Bytes longer = with_longer_records(write_pack(c), 12, kVersionMinor + 1);
+  const ReadResult r = read_pack(longer);
+  ASSERT_FALSE(failure_of(r)) << describe(r);
+  const PackView& v = std::get<PackView>(r);
+  EXPECT_EQ(v.sections[entry_index(longer, SectionKind::Entities)].record_size, sizeof(EntityRecord) + 12);
+  expect_same_records(v.cameras, c.cameras, "camera");
+  expect_same_records(v.meshes, c.meshes, "mesh");
+  expect_same_records(v.streams, c.streams, "stream");
+  expect_same_records(v.entities, c.entities, "entity");
+  expect_same_records(v.animators, c.animators, "animator");
+  expect_same_records(v.keyframes, c.keyframes, "keyframe");
+  EXPECT_TRUE(same(v.scene, c.scene));
+  expect_drawable(v);
+  // A failure names the field's byte in the longer layout.
+  PackContents bad = c;
+  bad.entities[3].model = 9;
+  const Bytes bad_longer = with_longer_records(write_pack(bad), 12, kVersionMinor + 1);
+  EXPECT_EQ(expect_refused(bad_longer, ReadError::BadRecord).offset,
+            section_offset(bad_longer, SectionKind::Entities) + 3 * (sizeof(EntityRecord) + 12) +
+                offsetof(EntityRecord, model));
+}
+
+TEST(PackReader, RefusesRecordsShorterThanItKnows) {
+  const Bytes shorter = with_longer_records(write_pack(make_contents()), -4, kVersionMinor);
+  const ReadFailure f = expect_refused(shorter, ReadError::BadSectionTable);
+  EXPECT_NE(f.message.find("record size is 100; expected at least 104 for Scene"), std::string::npos) << f.message;
 }
 
 // ---------------------------------------------------------------------------------------------

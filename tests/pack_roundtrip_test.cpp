@@ -237,7 +237,8 @@ TEST(PackFormat, RefusesTheOlderGoldenBlobsByVersion) {
     EXPECT_EQ(f->code, ReadError::UnsupportedVersion);
     EXPECT_EQ(f->offset, 8u);
     EXPECT_EQ(f->message, std::string("pack version ") + version +
-                              " is not supported by this reader (reads version 3.x)");
+                              " was written by an older diorama-compile; this reader reads version 3.x: "
+                              "recompile the scene with this diorama-compile");
   }
 }
 

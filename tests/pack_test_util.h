@@ -313,4 +313,40 @@ inline Bytes with_extra_section(const Bytes& b, std::uint32_t kind, std::uint16_
   return out;
 }
 
+// Index in the section table of the entry for `kind`.
+inline std::size_t entry_index(const Bytes& b, SectionKind kind) { return (entry_at(b, kind) - get32(b, 36)) / kEntrySize; }
+
+// The same pack with every record of every record section `delta` bytes longer (0xEE filler
+// appended to each record) or shorter (its last bytes cut), sections laid out again in table
+// order, with minor version `minor` and a fixed checksum: what a newer minor version that
+// appends fields would write, or a broken writer.
+inline Bytes with_longer_records(const Bytes& b, int delta, std::uint16_t minor) {
+  const std::uint32_t count = get32(b, 32);
+  const std::size_t table = get32(b, 36);
+  Bytes out(b.begin(), b.begin() + std::ptrdiff_t(table + count * kEntrySize));
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t e = table + i * kEntrySize;
+    const std::uint32_t size = get32(b, e + 4);
+    const std::uint64_t offset = get64(b, e + 8), n = get64(b, e + 24);
+    out.resize((out.size() + 15) / 16 * 16, 0);
+    put64(out, e + 8, out.size());
+    if (size == 1) {
+      out.insert(out.end(), b.begin() + std::ptrdiff_t(offset), b.begin() + std::ptrdiff_t(offset + n));
+      continue;
+    }
+    const std::uint32_t new_size = std::uint32_t(std::int64_t(size) + delta);
+    for (std::uint64_t r = 0; r < n; ++r) {
+      const auto at = b.begin() + std::ptrdiff_t(offset + r * size);
+      out.insert(out.end(), at, at + std::min(size, new_size));
+      for (std::uint32_t k = size; k < new_size; ++k) out.push_back(0xEE);
+    }
+    put32(out, e + 4, new_size);
+    put64(out, e + 16, n * new_size);
+  }
+  put64(out, 16, out.size());
+  put_le(out, 10, minor, 2);
+  refix_checksum(out);
+  return out;
+}
+
 }  // namespace diorama::pack::test_util
