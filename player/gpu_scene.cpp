@@ -1,9 +1,12 @@
 #include "player/gpu_scene.h"
 
-#include "pack/pack_streams.h"
 #include "player/gl_util.h"
 
+#include "pack/pack_streams.h"
+
 #include <algorithm>
+#include <cstring>
+#include <span>
 #include <cstddef>
 #include <string>
 #include <utility>
@@ -27,39 +30,6 @@ GLint gl_min_filter(std::uint32_t f) {
 }
 GLint gl_mag_filter(std::uint32_t f) {
   return static_cast<pack::Filter>(f) == pack::Filter::Nearest ? GL_NEAREST : GL_LINEAR;
-}
-
-struct GlFormat {
-  GLenum type;
-  GLboolean normalized;
-};
-GlFormat gl_format(std::uint32_t format) {
-  switch (static_cast<pack::ComponentType>(format)) {
-    case pack::ComponentType::Float32: return {GL_FLOAT, GL_FALSE};
-    case pack::ComponentType::Unorm8: return {GL_UNSIGNED_BYTE, GL_TRUE};
-    case pack::ComponentType::Unorm16: return {GL_UNSIGNED_SHORT, GL_TRUE};
-    case pack::ComponentType::Uint8: return {GL_UNSIGNED_BYTE, GL_FALSE};
-    case pack::ComponentType::Uint16: return {GL_UNSIGNED_SHORT, GL_FALSE};
-  }
-  return {GL_FLOAT, GL_FALSE};  // unreachable for a verified pack
-}
-
-// Points `location` at the mesh's stream in `slot`, or gives it the constant `fallback` when
-// the mesh has no such stream. Streams are tightly packed: the stride is one element. A
-// disabled attribute's constant is context state, not vertex-array state; it holds for every
-// draw because every mesh without the stream uses the same constant for that location.
-void bind_stream(const GladGLContext& gl, const pack::PackView& pack, const GpuMesh& g, std::size_t slot,
-                 GLuint location, const std::array<float, 4>& fallback) {
-  if (g.stream[slot] == pack::kNone) {
-    gl.DisableVertexAttribArray(location);
-    gl.VertexAttrib4f(location, fallback[0], fallback[1], fallback[2], fallback[3]);
-    return;
-  }
-  const pack::StreamRecord& s = pack.streams[g.stream[slot]];
-  const GlFormat f = gl_format(s.format);
-  gl.EnableVertexAttribArray(location);
-  gl.VertexAttribPointer(location, static_cast<GLint>(s.components), f.type, f.normalized,
-                         static_cast<GLsizei>(pack::stream_stride(s)), reinterpret_cast<const void*>(g.stream_offset[slot]));
 }
 
 GLuint upload_texture(const GladGLContext& gl, const pack::TextureRecord& t, const std::uint8_t* texels) {
@@ -98,6 +68,42 @@ GLuint upload_texture(const GladGLContext& gl, const pack::TextureRecord& t, con
   return id;
 }
 
+// How a stream's components reach the shader: floats as they are, unsigned normalised
+// integers mapped to [0, 1]; joint indices stay integers (see bind_stream).
+GLenum gl_component_type(std::uint32_t format) {
+  switch (static_cast<pack::ComponentType>(format)) {
+    case pack::ComponentType::Float32: return GL_FLOAT;
+    case pack::ComponentType::Unorm8: case pack::ComponentType::Uint8: return GL_UNSIGNED_BYTE;
+    case pack::ComponentType::Unorm16: case pack::ComponentType::Uint16: return GL_UNSIGNED_SHORT;
+  }
+  return GL_FLOAT;  // unreachable for a verified pack
+}
+
+// Points `location` of the bound vertex array at stream `s` in the bound array buffer.
+void bind_stream(const GladGLContext& gl, GLuint location, const pack::StreamRecord& s) {
+  const auto stride = static_cast<GLsizei>(pack::stream_stride(s));
+  const auto* offset = reinterpret_cast<const void*>(static_cast<std::uintptr_t>(s.offset));
+  const auto type = gl_component_type(s.format);
+  gl.EnableVertexAttribArray(location);
+  const auto format = static_cast<pack::ComponentType>(s.format);
+  if (format == pack::ComponentType::Uint8 || format == pack::ComponentType::Uint16) {
+    gl.VertexAttribIPointer(location, static_cast<GLint>(s.components), type, stride, offset);
+  } else {
+    const GLboolean normalized = format == pack::ComponentType::Float32 ? GL_FALSE : GL_TRUE;
+    gl.VertexAttribPointer(location, static_cast<GLint>(s.components), type, normalized, stride, offset);
+  }
+}
+
+// Appends a Float32 x3 stream as RGBA32F texels (w = 0), or `count` zero texels when the
+// stream is kNone.
+void append_deltas(std::vector<float>& out, const pack::PackView& pack, std::uint32_t stream, std::uint32_t count) {
+  const std::size_t at = out.size();
+  out.resize(at + std::size_t{count} * 4, 0.0f);
+  if (stream == pack::kNone) return;
+  const std::uint8_t* src = pack.vertex_data.data() + pack.streams[stream].offset;
+  for (std::uint32_t v = 0; v < count; ++v) std::memcpy(&out[at + std::size_t{v} * 4], src + std::size_t{v} * 12, 12);
+}
+
 }  // namespace
 
 Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView& pack) {
@@ -111,29 +117,57 @@ Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView&
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(pack.vertex_data.size()), pack.vertex_data.data(), GL_STATIC_DRAW);
   s.uploaded_bytes_ += pack.vertex_data.size() + pack.index_data.size();
 
+  std::vector<float> morph_texels;  // RGBA32F
   s.meshes_.reserve(pack.meshes.size());
   for (const pack::MeshRecord& m : pack.meshes) {
     GpuMesh g;
     g.index_count = static_cast<GLsizei>(m.index_count);
     g.index_offset = static_cast<std::uintptr_t>(m.index_offset);
+    g.vertex_count = m.vertex_count;
     gl.GenVertexArrays(1, &g.vertex_array);
     gl.BindVertexArray(g.vertex_array);
     gl.BindBuffer(GL_ARRAY_BUFFER, s.vertex_buffer_);
     // The element buffer binding is vertex-array state: bind it inside.
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, s.index_buffer_);
-    g.stream.fill(pack::kNone);
-    for (std::uint32_t k = m.first_stream; k < m.first_stream + m.stream_count; ++k) {
-      const pack::StreamRecord& st = pack.streams[k];
-      const std::size_t slot = stream_slot(static_cast<pack::StreamSemantic>(st.semantic), st.set);
-      g.stream[slot] = k;
-      g.stream_offset[slot] = static_cast<std::uintptr_t>(st.offset);
+    const std::span<const pack::StreamRecord> streams(pack.streams);
+    const auto bind = [&](pack::StreamSemantic semantic, std::uint32_t set, GLuint location) {
+      const std::uint32_t k = pack::find_stream(streams, m.first_stream, m.stream_count, semantic, set);
+      if (k != pack::kNone) bind_stream(gl, location, pack.streams[k]);
+      return k != pack::kNone;
+    };
+    bind(pack::StreamSemantic::Position, 0, attribute::kPosition);
+    bind(pack::StreamSemantic::Normal, 0, attribute::kNormal);
+    bind(pack::StreamSemantic::TexCoord, 0, attribute::kTexCoord);
+    g.has_color = bind(pack::StreamSemantic::Color, 0, attribute::kColor);
+    g.has_joints = bind(pack::StreamSemantic::Joints, 0, attribute::kJoints);
+    g.has_joints = bind(pack::StreamSemantic::Weights, 0, attribute::kWeights) && g.has_joints;
+
+    if (m.morph_count > 0) {
+      g.morph_base = static_cast<std::uint32_t>(morph_texels.size() / 4);
+      g.morph_count = m.morph_count;
+      for (std::uint32_t t = 0; t < m.morph_count; ++t) {
+        const pack::MorphTargetRecord& target = pack.morphs[m.first_morph + t];
+        for (const auto semantic : {pack::StreamSemantic::Position, pack::StreamSemantic::Normal}) {
+          append_deltas(morph_texels, pack,
+                        pack::find_stream(streams, target.first_stream, target.stream_count, semantic), m.vertex_count);
+        }
+      }
     }
-    using pack::StreamSemantic;
-    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Position), attribute::kPosition, {0, 0, 0, 1});
-    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Normal), attribute::kNormal, {0, 0, 1, 1});
-    bind_stream(gl, pack, g, stream_slot(StreamSemantic::TexCoord, 0), attribute::kTexCoord0, {0, 0, 0, 1});
-    bind_stream(gl, pack, g, stream_slot(StreamSemantic::Color), attribute::kColor, {1, 1, 1, 1});
-    s.meshes_.push_back(g);
+    if (m.frame_count > 0) {
+      for (std::uint32_t f = 0; f < m.frame_count; ++f) {
+        const pack::VertexFrameRecord& frame = pack.frames[m.first_frame + f];
+        std::array<std::uintptr_t, 2> at{};
+        for (int k = 0; k < 2; ++k) {
+          const std::uint32_t i = pack::find_stream(streams, frame.first_stream, frame.stream_count,
+                                                    k == 0 ? pack::StreamSemantic::Position : pack::StreamSemantic::Normal);
+          at[static_cast<std::size_t>(k)] = i != pack::kNone ? static_cast<std::uintptr_t>(pack.streams[i].offset) : 0;
+        }
+        g.frames.push_back(at);
+      }
+      gl.EnableVertexAttribArray(attribute::kPositionB);
+      gl.EnableVertexAttribArray(attribute::kNormalB);
+    }
+    s.meshes_.push_back(std::move(g));
   }
   gl.BindVertexArray(0);
   // Index data is uploaded once the first vertex array holds the binding (core profile has
@@ -142,6 +176,28 @@ Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView&
     gl.BindVertexArray(s.meshes_.front().vertex_array);
     gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(pack.index_data.size()), pack.index_data.data(), GL_STATIC_DRAW);
     gl.BindVertexArray(0);
+  }
+
+  if (!morph_texels.empty()) {
+    GLint max_texels = 0;
+    gl.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
+    const std::size_t texels = morph_texels.size() / 4;
+    if (texels > static_cast<std::size_t>(max_texels)) {
+      return PlayError{PlayCode::Unsupported, "morph targets",
+                       "the pack's morph targets need " + std::to_string(texels) +
+                           " texels of deltas; this OpenGL driver's texture buffers hold at most " +
+                           std::to_string(max_texels)};
+    }
+    gl.GenBuffers(1, &s.morph_buffer_);
+    gl.BindBuffer(GL_TEXTURE_BUFFER, s.morph_buffer_);
+    gl.BufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(morph_texels.size() * sizeof(float)), morph_texels.data(),
+                  GL_STATIC_DRAW);
+    gl.BindBuffer(GL_TEXTURE_BUFFER, 0);
+    gl.GenTextures(1, &s.morph_texture_);
+    gl.BindTexture(GL_TEXTURE_BUFFER, s.morph_texture_);
+    gl.TexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, s.morph_buffer_);
+    gl.BindTexture(GL_TEXTURE_BUFFER, 0);
+    s.uploaded_bytes_ += morph_texels.size() * sizeof(float);
   }
 
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -160,10 +216,23 @@ Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView&
   return s;
 }
 
+void GpuScene::bind_frames(const GpuMesh& mesh, std::uint32_t a, std::uint32_t b) const {
+  const GladGLContext& gl = *gl_;
+  gl.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
+  constexpr auto stride = static_cast<GLsizei>(3 * sizeof(float));
+  const auto ptr = [](std::uintptr_t at) { return reinterpret_cast<const void*>(at); };
+  gl.VertexAttribPointer(attribute::kPosition, 3, GL_FLOAT, GL_FALSE, stride, ptr(mesh.frames[a][0]));
+  gl.VertexAttribPointer(attribute::kNormal, 3, GL_FLOAT, GL_FALSE, stride, ptr(mesh.frames[a][1]));
+  gl.VertexAttribPointer(attribute::kPositionB, 3, GL_FLOAT, GL_FALSE, stride, ptr(mesh.frames[b][0]));
+  gl.VertexAttribPointer(attribute::kNormalB, 3, GL_FLOAT, GL_FALSE, stride, ptr(mesh.frames[b][1]));
+}
+
 GpuScene::GpuScene(GpuScene&& o) noexcept
     : gl_(o.gl_),
       vertex_buffer_(std::exchange(o.vertex_buffer_, 0)),
       index_buffer_(std::exchange(o.index_buffer_, 0)),
+      morph_buffer_(std::exchange(o.morph_buffer_, 0)),
+      morph_texture_(std::exchange(o.morph_texture_, 0)),
       meshes_(std::move(o.meshes_)),
       textures_(std::move(o.textures_)),
       uploaded_bytes_(o.uploaded_bytes_) {
@@ -176,6 +245,8 @@ void GpuScene::release() {
   for (const GpuTexture& t : textures_) gl_->DeleteTextures(1, &t.id);
   if (vertex_buffer_) gl_->DeleteBuffers(1, &vertex_buffer_);
   if (index_buffer_) gl_->DeleteBuffers(1, &index_buffer_);
+  if (morph_texture_) gl_->DeleteTextures(1, &morph_texture_);
+  if (morph_buffer_) gl_->DeleteBuffers(1, &morph_buffer_);
   meshes_.clear();
   textures_.clear();
 }

@@ -84,7 +84,9 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
   gl_.GenVertexArrays(1, &empty_vertex_array_);
   gl_.GenBuffers(1, &instance_buffer_);
   gl_.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer_texels_);
-  // Generic attribute values are context state: what a mesh without the stream reads.
+  // Generic attribute values are context state: what a mesh without the stream reads. A mesh
+  // without texture coordinates reads (0, 0), what the interleaved vertices of pack 2 held.
+  gl_.VertexAttrib4f(attribute::kTexCoord, 0.0f, 0.0f, 0.0f, 1.0f);
   gl_.VertexAttrib4f(attribute::kColor, 1.0f, 1.0f, 1.0f, 1.0f);
   gl_.VertexAttribI4ui(attribute::kJoints, 0, 0, 0, 0);
   gl_.VertexAttrib4f(attribute::kWeights, 1.0f, 0.0f, 0.0f, 0.0f);
