@@ -231,7 +231,20 @@ void check_skins(Doc& d) {
     Object o(d.r, d.element("skins", i), item("skins", i));
     if (!o.valid()) continue;
     o.string("name", false);
-    auto list = o.indices("joints", d.count("nodes"), "nodes", true);
+    // A joint naming a node that does not exist is a broken skin (E0309), not only a range.
+    bool joints_exist = true;
+    if (const Json* j = o.get("joints"); j && j->is_array()) {
+      for (std::size_t k = 0; k < j->size(); ++k) {
+        if (const auto node = as_uint((*j)[k]); node && *node >= d.count("nodes")) {
+          d.r.error(Code::SkinInvalid, item(o.at("joints"), k),
+                    "refers to nodes[" + std::to_string(*node) + "], but the file has " +
+                        std::to_string(d.count("nodes")) + " nodes");
+          joints_exist = false;
+        }
+      }
+    }
+    auto list = joints_exist ? o.indices("joints", d.count("nodes"), "nodes", true)
+                             : std::optional<std::vector<std::size_t>>{};
     const auto skeleton = o.index("skeleton", d.count("nodes"), "nodes", false);
     // Never clipped: a skin missing joints would pose its mesh wrongly without a word.
     if (list && list->size() > pack::kMaxSkinJoints) {

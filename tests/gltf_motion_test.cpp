@@ -210,6 +210,11 @@ TEST(GltfMotion, SkinErrorsAreLocated) {
   expect_refused(import_text(skinned({0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, {1.5f, -0.5f, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}).text()),
                  Code::SkinInvalid, "vertex 0 has the negative weight -0.5");
 
+  Builder missing = skinned({0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, {0.5f, 0.5f, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
+  missing.doc()["skins"][0]["joints"] = {1, 9};
+  expect_refused(import_text(missing.text()), Code::SkinInvalid,
+                 "model.gltf: skins[0].joints[1]: refers to nodes[9], but the file has 3 nodes");
+
   Builder big = skinned({0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, {0.5f, 0.5f, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
   std::vector<int> joints = {1, 2};
   for (std::uint32_t i = 0; i < pack::kMaxSkinJoints - 1; ++i) {
