@@ -224,6 +224,10 @@ void set_scene_uniforms(const GladGLContext& gl, GLuint p, const pack::PackView&
   }
   gl.Uniform1i(gl.GetUniformLocation(p, "u_diffuse_texture"), kDiffuseUnit);
   gl.Uniform1i(gl.GetUniformLocation(p, "u_environment"), kEnvironmentUnit);
+  // mesh.vert's texture buffers (morphs, joints; unused by rigid draws) must not share unit 0
+  // with the 2D diffuse sampler, or every draw is GL_INVALID_OPERATION. Units as the player's.
+  gl.Uniform1i(gl.GetUniformLocation(p, "u_morph_deltas"), 2);
+  gl.Uniform1i(gl.GetUniformLocation(p, "u_joint_matrices"), 3);
 }
 
 void set_sky_uniforms(const GladGLContext& gl, GLuint p, const pack::PackView& v, const glm::mat4& inverse) {
