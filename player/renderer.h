@@ -131,7 +131,6 @@ class Renderer {
   GpuScene scene_;
   std::vector<std::optional<ShaderProgram>> programs_;  // by program_index(); built when used
   std::vector<ShadingUniforms> uniforms_;               // likewise
-  ShaderProgram* sky_ = nullptr;
   std::optional<ShaderProgram> sky_program_;
   GLint sky_inverse_view_projection_ = -1;
   pack::MaterialRecord default_material_ = pack::default_material();
