@@ -93,6 +93,14 @@ add_dependencies(diff_test diorama-diff)
 diorama_test(content_store_test content_store_test.cpp)
 target_link_libraries(content_store_test PRIVATE diorama_compiler)
 
+# Expressions: the parser, the bytecode verifier and evaluator.
+diorama_test(expression_test expression_test.cpp)
+target_link_libraries(expression_test PRIVATE diorama_expression)
+
+# The math of the ballistic, path and expression animators.
+diorama_test(animator_math_test animator_math_test.cpp)
+target_link_libraries(animator_math_test PRIVATE diorama_pose)
+
 diorama_test(pose_test pose_test.cpp pose_scene_test.cpp)
 target_link_libraries(pose_test PRIVATE diorama_pose)
 add_dependencies(pose_test diorama-compile)
