@@ -195,6 +195,8 @@ inline constexpr std::uint32_t kMaxSkinJoints = 256;
 // are applied per primitive per frame (the largest ones).
 inline constexpr std::uint32_t kMaxMorphTargets = 64;
 inline constexpr std::uint32_t kMaxActiveMorphTargets = 8;
+// The most bounces a ballistic animator may ask for (the scene schema's limit).
+inline constexpr std::uint32_t kMaxBounces = 1000;
 
 // ---------------------------------------------------------------------------------------------
 // Records

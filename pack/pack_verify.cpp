@@ -2,6 +2,7 @@
 // framing is known to be sound (see pack_reader.h for the promise).
 #include "pack/pack_verify.h"
 
+#include "pack/expression.h"
 #include "pack/pack_streams.h"
 
 #include <algorithm>
@@ -89,7 +90,9 @@ class Verifier {
         each(v_.streams.size(), &Verifier::stream) && owners() && stream_floats() &&
         each(v_.meshes.size(), &Verifier::mesh) && mesh_indices() && each(v_.models.size(), &Verifier::model) &&
         each(v_.parts.size(), &Verifier::part) && each(v_.entities.size(), &Verifier::entity) &&
-        each(v_.animators.size(), &Verifier::animator);
+        each(v_.animators.size(), &Verifier::animator) && keyframe_easings() && anim_data() && models_v3() &&
+        nodes_v3() && skins_v3() && parts_v3() && samplers_v3() && clips_v3() && vertex_frame_values() &&
+        tags_v3() && entities_v3();
     return ok ? Failure() : Failure(failure_);
   }
 
@@ -213,7 +216,7 @@ class Verifier {
     }
     if (!index<R>(0, offsetof(R, default_camera), "default_camera", s.default_camera,
                   v_.cameras.size(), "cameras") ||
-        !known<R>(0, offsetof(R, sky_kind), "sky_kind", s.sky_kind, 3, "SkyKind")) {
+        !known<R>(0, offsetof(R, sky_kind), "sky_kind", s.sky_kind, kSkyKindCount, "SkyKind")) {
       return false;
     }
     constexpr std::size_t env = offsetof(R, environment);
@@ -246,13 +249,13 @@ class Verifier {
   }
 
   bool light(std::size_t i) {
-    return known<LightRecord>(i, offsetof(LightRecord, kind), "kind", v_.lights[i].kind, 2, "LightKind");
+    return known<LightRecord>(i, offsetof(LightRecord, kind), "kind", v_.lights[i].kind, kLightKindCount, "LightKind");
   }
 
   bool texture(std::size_t i) {
     using R = TextureRecord;
     const R& t = v_.textures[i];
-    if (!known<R>(i, offsetof(R, kind), "kind", t.kind, 2, "TextureKind")) return false;
+    if (!known<R>(i, offsetof(R, kind), "kind", t.kind, kTextureKindCount, "TextureKind")) return false;
     const bool cube = t.kind == static_cast<std::uint32_t>(TextureKind::Cube);
     const std::uint32_t faces = cube ? 6 : 1;
     if (t.faces != faces) {
@@ -272,11 +275,11 @@ class Verifier {
       return fail<R>(i, offsetof(R, mip_count), "mip_count is ", t.mip_count, "; expected 1 to ",
                      full, " for ", t.width, "x", t.height);
     }
-    if (!known<R>(i, offsetof(R, color_space), "color_space", t.color_space, 2, "ColorSpace") ||
-        !known<R>(i, offsetof(R, wrap_s), "wrap_s", t.wrap_s, 3, "Wrap") ||
-        !known<R>(i, offsetof(R, wrap_t), "wrap_t", t.wrap_t, 3, "Wrap") ||
-        !known<R>(i, offsetof(R, min_filter), "min_filter", t.min_filter, 2, "Filter") ||
-        !known<R>(i, offsetof(R, mag_filter), "mag_filter", t.mag_filter, 2, "Filter")) {
+    if (!known<R>(i, offsetof(R, color_space), "color_space", t.color_space, kColorSpaceCount, "ColorSpace") ||
+        !known<R>(i, offsetof(R, wrap_s), "wrap_s", t.wrap_s, kWrapCount, "Wrap") ||
+        !known<R>(i, offsetof(R, wrap_t), "wrap_t", t.wrap_t, kWrapCount, "Wrap") ||
+        !known<R>(i, offsetof(R, min_filter), "min_filter", t.min_filter, kFilterCount, "Filter") ||
+        !known<R>(i, offsetof(R, mag_filter), "mag_filter", t.mag_filter, kFilterCount, "Filter")) {
       return false;
     }
     const std::uint64_t expected = texel_data_size(t.width, t.height, t.faces, t.mip_count);
@@ -406,6 +409,7 @@ class Verifier {
   // required and allowed semantics, sizes against the mesh's vertex count.
   bool owners() {
     stream_claimed_.assign(v_.streams.size(), false);
+    mesh_max_joint_.assign(v_.meshes.size(), kNone);
     std::vector<bool> morph_claimed(v_.morphs.size(), false), frame_claimed(v_.frames.size(), false);
     const std::uint32_t position = key_bit(StreamSemantic::Position), normal = key_bit(StreamSemantic::Normal);
     const std::uint32_t tangent = key_bit(StreamSemantic::Tangent);
@@ -426,6 +430,7 @@ class Verifier {
                        " stream without a ", (present & joints) ? "Weights" : "Joints",
                        " stream; expected both or neither");
       }
+      if (!mesh_skin(i)) return false;
       if (m.morph_count > kMaxMorphTargets) {
         return fail<R>(i, offsetof(R, morph_count), "morph_count is ", m.morph_count, "; expected at most ",
                        kMaxMorphTargets);
@@ -596,7 +601,7 @@ class Verifier {
     return index<R>(i, offsetof(R, model), "model", e.model, v_.models.size(), "models", true) &&
            index<R>(i, offsetof(R, material), "material", e.material, v_.materials.size(),
                     "materials", true) &&
-           known<R>(i, offsetof(R, rotation_mode), "rotation_mode", e.rotation_mode, 2, "RotationMode") &&
+           known<R>(i, offsetof(R, rotation_mode), "rotation_mode", e.rotation_mode, kRotationModeCount, "RotationMode") &&
            range<R>(i, offsetof(R, first_animator), "animators", e.first_animator, e.animator_count,
                     v_.animators.size(), "animators") &&
            index<R>(i, offsetof(R, clip), "clip", e.clip, v_.clips.size(), "clips", true) &&
@@ -617,18 +622,46 @@ class Verifier {
   bool animator(std::size_t i) {
     using R = AnimatorRecord;
     const R& a = v_.animators[i];
-    if (!known<R>(i, offsetof(R, kind), "kind", a.kind, 3, "AnimatorKind")) return false;
+    if (!known<R>(i, offsetof(R, kind), "kind", a.kind, kAnimatorKindCount, "AnimatorKind")) return false;
     // Fields a kind does not use are not checked: the player never reads them.
-    if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Oscillate)) {
-      if (!known<R>(i, offsetof(R, channel), "channel", a.channel, 3, "Channel")) return false;
+    const bool expression = a.kind == static_cast<std::uint32_t>(AnimatorKind::Expression);
+    if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Oscillate) || expression) {
+      if (!known<R>(i, offsetof(R, channel), "channel", a.channel, kChannelCount, "Channel")) return false;
       if (a.component > 2) {
         return fail<R>(i, offsetof(R, component), "component is ", a.component,
                        "; expected 0, 1 or 2 (x, y, z)");
       }
     }
     if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Path) &&
-        !known<R>(i, offsetof(R, path_mode), "path_mode", a.path_mode, 3, "PathMode")) {
+        (!known<R>(i, offsetof(R, path_mode), "path_mode", a.path_mode, kPathModeCount, "PathMode") ||
+         !known<R>(i, offsetof(R, interpolation), "interpolation", a.interpolation, kPathInterpolationCount,
+                   "PathInterpolation") ||
+         !known<R>(i, offsetof(R, orient), "orient", a.orient, kOrientCount, "Orient"))) {
       return false;
+    }
+    if (expression) {
+      if (!range_inside(a.expression_offset, a.expression_size, v_.expression_data.size())) {
+        return fail<R>(i, offsetof(R, expression_offset), "expression [", a.expression_offset, ", ",
+                       std::uint64_t(a.expression_offset) + a.expression_size, ") must lie inside the ",
+                       v_.expression_data.size(), "-byte Expressions section");
+      }
+      // At most kMaxExpressionBytes per animator, so the cost stays linear in the file.
+      std::string why;
+      if (!verify_expression(v_.expression_data.subspan(a.expression_offset, a.expression_size), why)) {
+        return fail<R>(i, offsetof(R, expression_offset), "expression code is invalid: ", why);
+      }
+    }
+    if (a.kind == static_cast<std::uint32_t>(AnimatorKind::Ballistic)) {
+      if (a.ground > 1) {
+        return fail<R>(i, offsetof(R, ground), "ground is ", a.ground, "; expected 0 (none) or 1");
+      }
+      if (!(a.restitution >= 0 && a.restitution <= 1)) {
+        return fail<R>(i, offsetof(R, restitution), "restitution is ", a.restitution, "; expected 0 to 1");
+      }
+      if (a.max_bounces > kMaxBounces) {
+        return fail<R>(i, offsetof(R, max_bounces), "max_bounces is ", a.max_bounces, "; expected at most ",
+                       kMaxBounces);
+      }
     }
     // Track ranges are checked for every kind, so no record ever points outside Keyframes.
     static constexpr std::array<const char*, 3> kTracks = {"translate track", "rotate track",
@@ -652,10 +685,413 @@ class Verifier {
     return true;
   }
 
+  // ---------------------------------------------------------------------------------------------
+  // Version 3: what posing reads. Every node, skin, clip, tag and part belongs to at most one
+  // model, every joint to one skin, every channel to one clip, every sampler to one channel:
+  // each check then visits each record once, and "inside the owner's ranges" is a lookup.
+
+  static constexpr std::uint32_t kUnset = kNone;
+  static constexpr std::uint32_t kMixed = kNone - 1;
+
+  // `count` floats at float index `offset` inside AnimData.
+  template <class R> bool anim_range(std::size_t i, std::size_t field, const char* what, std::uint64_t offset,
+                                     std::uint64_t count) {
+    if (range_inside(offset, count, v_.anim_data.size())) return true;
+    return fail<R>(i, field, what, " (offset ", offset, ", ", count, " floats) must lie inside the ",
+                   v_.anim_data.size(), " floats of AnimData");
+  }
+
+  bool anim_data() {
+    for (std::size_t k = 0; k < v_.anim_data.size(); ++k) {
+      if (!std::isfinite(v_.anim_data[k])) {
+        return fail_at(places_.offset[kAnimData] + 4 * k,
+                       cat("AnimData float ", k, " is ", v_.anim_data[k], "; expected a finite number"));
+      }
+    }
+    // For each float j, the first float of the longest strictly increasing run ending at j, so a
+    // sampler's times are checked in O(1) however samplers share AnimData.
+    anim_from_.resize(v_.anim_data.size());
+    for (std::size_t j = 0; j < anim_from_.size(); ++j) {
+      anim_from_[j] = (j > 0 && v_.anim_data[j - 1] < v_.anim_data[j]) ? anim_from_[j - 1] : j;
+    }
+    return true;
+  }
+
+  bool keyframe_easings() {
+    for (std::size_t j = 0; j < v_.keyframes.size(); ++j) {
+      if (!known<KeyframeRecord>(j, offsetof(KeyframeRecord, easing), "easing", v_.keyframes[j].easing, kEasingCount,
+                                 "Easing")) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Claims [first, first + count) of `owner` for record `i` of type R; `noun` names the claimed kind.
+  template <class R> bool claim(std::size_t i, std::size_t field, std::vector<std::uint32_t>& owner, std::uint32_t first,
+                                std::uint32_t count, const char* noun, const char* owner_noun) {
+    for (std::uint32_t k = first; k < first + count; ++k) {
+      if (owner[k] != kUnset) {
+        return fail<R>(i, field, noun, " ", k, " already belongs to ", owner_noun, " ", owner[k], "; expected every ",
+                       noun, " to have one ", owner_noun);
+      }
+      owner[k] = static_cast<std::uint32_t>(i);
+    }
+    return true;
+  }
+
+  bool models_v3() {
+    using R = ModelRecord;
+    part_model_.assign(v_.parts.size(), kUnset);
+    node_model_.assign(v_.nodes.size(), kUnset);
+    skin_model_.assign(v_.skins.size(), kUnset);
+    clip_model_.assign(v_.clips.size(), kUnset);
+    tag_model_.assign(v_.tags.size(), kUnset);
+    model_frames_.assign(v_.models.size(), 0);
+    for (std::size_t i = 0; i < v_.models.size(); ++i) {
+      const R& m = v_.models[i];
+      if (!range<R>(i, offsetof(R, first_node), "nodes", m.first_node, m.node_count, v_.nodes.size(), "nodes") ||
+          !range<R>(i, offsetof(R, first_skin), "skins", m.first_skin, m.skin_count, v_.skins.size(), "skins") ||
+          !range<R>(i, offsetof(R, first_clip), "clips", m.first_clip, m.clip_count, v_.clips.size(), "clips") ||
+          !range<R>(i, offsetof(R, first_tag), "tags", m.first_tag, m.tag_count, v_.tags.size(), "tags") ||
+          !claim<R>(i, offsetof(R, first_part), part_model_, m.first_part, m.part_count, "part", "model") ||
+          !claim<R>(i, offsetof(R, first_node), node_model_, m.first_node, m.node_count, "node", "model") ||
+          !claim<R>(i, offsetof(R, first_skin), skin_model_, m.first_skin, m.skin_count, "skin", "model") ||
+          !claim<R>(i, offsetof(R, first_clip), clip_model_, m.first_clip, m.clip_count, "clip", "model") ||
+          !claim<R>(i, offsetof(R, first_tag), tag_model_, m.first_tag, m.tag_count, "tag", "model")) {
+        return false;
+      }
+      // The model's vertex frame count: every vertex-animated mesh of it has the same frames
+      // (an MD2 model, an MD3 model's surfaces), which its tags and VertexFrame channels index.
+      std::uint32_t frames = 0, first_mesh = kNone;
+      for (std::uint32_t k = m.first_part; k < m.first_part + m.part_count; ++k) {
+        const std::uint32_t mesh = v_.parts[k].mesh;
+        const std::uint32_t f = v_.meshes[mesh].frame_count;
+        if (f == 0) continue;
+        if (frames == 0) {
+          frames = f;
+          first_mesh = mesh;
+        } else if (f != frames) {
+          return fail<R>(i, offsetof(R, first_part), "mesh ", mesh, " has ", f, " vertex frames but mesh ", first_mesh,
+                         " has ", frames, "; expected every vertex-animated mesh of a model to have the same frames");
+        }
+      }
+      model_frames_[i] = frames;
+    }
+    return true;
+  }
+
+  bool nodes_v3() {
+    using R = NodeRecord;
+    for (std::size_t i = 0; i < v_.nodes.size(); ++i) {
+      const R& n = v_.nodes[i];
+      // Parents first: no cycles, and model-space matrices resolve in one pass.
+      if (n.parent != kNone && n.parent >= i) {
+        return fail<R>(i, offsetof(R, parent), "parent is ", n.parent, "; expected a node before this one (below ", i,
+                       ") or none (", hex(kNone), ")");
+      }
+      if (n.parent != kNone && node_model_[n.parent] != node_model_[i]) {
+        return fail<R>(i, offsetof(R, parent), "parent is ", n.parent, ", which is not in the node's model");
+      }
+      if (!anim_range<R>(i, offsetof(R, weights_offset), "weights", n.weights_offset, n.weight_count)) return false;
+    }
+    return true;
+  }
+
+  bool skins_v3() {
+    using R = SkinRecord;
+    std::vector<std::uint32_t> joint_skin(v_.joints.size(), kUnset);
+    for (std::size_t i = 0; i < v_.skins.size(); ++i) {
+      const R& s = v_.skins[i];
+      if (s.joint_count == 0 || s.joint_count > kMaxSkinJoints) {
+        return fail<R>(i, offsetof(R, joint_count), "joint_count is ", s.joint_count, "; expected 1 to ", kMaxSkinJoints);
+      }
+      const std::uint32_t model = skin_model_[i];
+      if (!range<R>(i, offsetof(R, first_joint), "joints", s.first_joint, s.joint_count, v_.joints.size(), "joints") ||
+          !claim<R>(i, offsetof(R, first_joint), joint_skin, s.first_joint, s.joint_count, "joint", "skin")) {
+        return false;
+      }
+      if (s.skeleton != kNone && (s.skeleton >= v_.nodes.size() || node_model_[s.skeleton] != model)) {
+        return fail<R>(i, offsetof(R, skeleton), "skeleton is ", s.skeleton, "; expected a node of its model or none");
+      }
+      for (std::uint32_t k = s.first_joint; k < s.first_joint + s.joint_count; ++k) {
+        const std::uint32_t node = v_.joints[k].node;
+        if (node >= v_.nodes.size() || node_model_[node] != model) {
+          return fail<JointRecord>(k, offsetof(JointRecord, node), "node is ", node, "; expected a node of skin ", i,
+                                   "'s model");
+        }
+      }
+    }
+    return true;
+  }
+
+  bool parts_v3() {
+    using R = PartRecord;
+    node_morphs_.assign(v_.nodes.size(), kUnset);
+    for (std::size_t i = 0; i < v_.parts.size(); ++i) {
+      const R& p = v_.parts[i];
+      const std::uint32_t model = part_model_[i];
+      if (p.node != kNone) {
+        if (node_model_[p.node] != model) {
+          return fail<R>(i, offsetof(R, node), "node is ", p.node, "; expected a node of its model or none");
+        }
+        const std::uint32_t morphs = v_.meshes[p.mesh].morph_count;
+        std::uint32_t& known_morphs = node_morphs_[p.node];
+        known_morphs = known_morphs == kUnset || known_morphs == morphs ? morphs : kMixed;
+      }
+      if (p.skin == kNone) continue;
+      if (skin_model_[p.skin] != model) {
+        return fail<R>(i, offsetof(R, skin), "skin is ", p.skin, "; expected a skin of its model or none");
+      }
+      if (mesh_max_joint_[p.mesh] == kNone) {
+        return fail<R>(i, offsetof(R, skin), "skin is ", p.skin, ", but mesh ", p.mesh,
+                       " has no Joints and Weights streams; a skinned part's mesh has both");
+      }
+      if (mesh_max_joint_[p.mesh] >= v_.skins[p.skin].joint_count) {
+        return fail<R>(i, offsetof(R, skin), "mesh ", p.mesh, " has joint index ", mesh_max_joint_[p.mesh],
+                       ", not below skin ", p.skin, "'s joint_count (", v_.skins[p.skin].joint_count, ")");
+      }
+    }
+    for (std::size_t i = 0; i < v_.nodes.size(); ++i) {
+      const NodeRecord& n = v_.nodes[i];
+      if (n.weight_count != 0 && n.weight_count != node_morphs_[i]) {
+        return fail<NodeRecord>(i, offsetof(NodeRecord, weight_count), "weight_count is ", n.weight_count,
+                                "; expected 0 or the morph target count of the node's meshes");
+      }
+    }
+    return true;
+  }
+
+  // The largest joint index of mesh i's Joints stream (kNone when it has none), and its Float32
+  // weights summing to 1. Each stream has one owner, so this reads each byte once.
+  bool mesh_skin(std::size_t i) {
+    const MeshRecord& m = v_.meshes[i];
+    mesh_max_joint_[i] = kNone;
+    for (std::uint32_t k = m.first_stream; k < m.first_stream + m.stream_count; ++k) {
+      const StreamRecord& s = v_.streams[k];
+      const std::uint8_t* p = v_.vertex_data.data() + s.offset;
+      if (s.semantic == static_cast<std::uint32_t>(StreamSemantic::Joints)) {
+        std::uint32_t most = 0;
+        const bool wide = s.format == static_cast<std::uint32_t>(ComponentType::Uint16);
+        for (std::uint64_t e = 0; e < std::uint64_t(m.vertex_count) * 4; ++e) {
+          most = std::max<std::uint32_t>(most, wide ? load<std::uint16_t>(p + 2 * e) : p[e]);
+        }
+        mesh_max_joint_[i] = most;
+      }
+      if (s.semantic == static_cast<std::uint32_t>(StreamSemantic::Weights) &&
+          s.format == static_cast<std::uint32_t>(ComponentType::Float32)) {
+        for (std::uint32_t vtx = 0; vtx < m.vertex_count; ++vtx) {
+          double sum = 0;
+          for (int c = 0; c < 4; ++c) sum += load<float>(p + 16 * std::uint64_t(vtx) + 4 * c);
+          if (!(std::fabs(sum - 1.0) <= 1e-3)) {
+            return fail_at(places_.offset[kVertices] + s.offset + 16 * std::uint64_t(vtx),
+                           cat("mesh ", i, ": the weights of vertex ", vtx, " sum to ", sum,
+                               "; expected 1 (within 0.001)"));
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+  bool clips_v3() {
+    using R = ClipRecord;
+    std::vector<std::uint32_t> channel_clip(v_.channels.size(), kUnset);
+    std::vector<std::uint32_t> sampler_channel(v_.samplers.size(), kUnset);
+    for (std::size_t i = 0; i < v_.clips.size(); ++i) {
+      const R& c = v_.clips[i];
+      if (!(c.duration >= 0)) {
+        return fail<R>(i, offsetof(R, duration), "duration is ", c.duration, "; expected 0 or more seconds");
+      }
+      if (!(c.frame_rate >= 0)) {
+        return fail<R>(i, offsetof(R, frame_rate), "frame_rate is ", c.frame_rate, "; expected 0 or more");
+      }
+      if (!range<R>(i, offsetof(R, first_channel), "channels", c.first_channel, c.channel_count, v_.channels.size(),
+                    "channels") ||
+          !claim<R>(i, offsetof(R, first_channel), channel_clip, c.first_channel, c.channel_count, "channel", "clip")) {
+        return false;
+      }
+      const std::uint32_t model = clip_model_[i];
+      for (std::uint32_t k = c.first_channel; k < c.first_channel + c.channel_count; ++k) {
+        if (!channel(k, i, model, sampler_channel)) return false;
+      }
+    }
+    return true;
+  }
+
+  bool channel(std::size_t k, std::size_t clip, std::uint32_t model, std::vector<std::uint32_t>& sampler_channel) {
+    using R = ChannelRecord;
+    const R& ch = v_.channels[k];
+    if (!index<R>(k, offsetof(R, sampler), "sampler", ch.sampler, v_.samplers.size(), "samplers") ||
+        !known<R>(k, offsetof(R, path), "path", ch.path, kChannelPathCount, "ChannelPath")) {
+      return false;
+    }
+    if (sampler_channel[ch.sampler] != kUnset) {
+      return fail<R>(k, offsetof(R, sampler), "sampler ", ch.sampler, " is already used by channel ",
+                     sampler_channel[ch.sampler], "; expected one channel per sampler");
+    }
+    sampler_channel[ch.sampler] = static_cast<std::uint32_t>(k);
+    const auto path = static_cast<ChannelPath>(ch.path);
+    const SamplerRecord& s = v_.samplers[ch.sampler];
+    std::uint32_t components = 0;
+    if (path == ChannelPath::VertexFrame) {
+      if (ch.node != kNone) {
+        return fail<R>(k, offsetof(R, node), "node is ", ch.node, "; expected none for a VertexFrame channel");
+      }
+      components = 1;
+    } else if (ch.node >= v_.nodes.size() || node_model_[ch.node] != model) {
+      return fail<R>(k, offsetof(R, node), "node is ", ch.node, "; expected a node of clip ", clip, "'s model");
+    }
+    static constexpr std::array<const char*, kChannelPathCount> kPaths = {"Translation", "Rotation", "Scale", "Weights",
+                                                                          "VertexFrame"};
+    if (path == ChannelPath::Translation || path == ChannelPath::Scale) components = 3;
+    if (path == ChannelPath::Rotation) components = 4;
+    if (path == ChannelPath::Weights) {
+      components = node_morphs_[ch.node];
+      if (components == kUnset || components == kMixed || components == 0) {
+        return fail<R>(k, offsetof(R, node), "drives the morph weights of node ", ch.node,
+                       ", whose parts' meshes have no morph targets or differing counts of them");
+      }
+      if (s.components != components) {
+        return fail<R>(k, offsetof(R, sampler), "sampler ", ch.sampler, " has ", s.components,
+                       " components; the node's meshes have ", components, " morph targets");
+      }
+    }
+    if (s.components != components) {
+      return fail<R>(k, offsetof(R, sampler), "sampler ", ch.sampler, " has ", s.components, " components; a ",
+                     kPaths[ch.path], " channel has ", components);
+    }
+    if (path == ChannelPath::VertexFrame) {
+      if (s.interpolation == static_cast<std::uint32_t>(Interpolation::CubicSpline)) {
+        return fail<R>(k, offsetof(R, sampler), "sampler ", ch.sampler,
+                       " is CubicSpline; a VertexFrame channel steps or blends between whole frames");
+      }
+      frame_outputs_.push_back({s.output_offset, std::uint64_t(s.output_offset) + s.key_count,
+                                model == kUnset ? 0 : model_frames_[model], static_cast<std::uint32_t>(k)});
+    }
+    return true;
+  }
+
+  bool samplers_v3() {
+    using R = SamplerRecord;
+    for (std::size_t i = 0; i < v_.samplers.size(); ++i) {
+      const R& s = v_.samplers[i];
+      if (!known<R>(i, offsetof(R, interpolation), "interpolation", s.interpolation, kInterpolationCount,
+                    "Interpolation")) {
+        return false;
+      }
+      if (s.key_count == 0) return fail<R>(i, offsetof(R, key_count), "key_count is 0; expected at least 1");
+      const std::uint64_t per_key =
+          std::uint64_t(s.components) * (s.interpolation == static_cast<std::uint32_t>(Interpolation::CubicSpline) ? 3 : 1);
+      if (!anim_range<R>(i, offsetof(R, input_offset), "inputs", s.input_offset, s.key_count) ||
+          !anim_range<R>(i, offsetof(R, output_offset), "outputs", s.output_offset, s.key_count * per_key)) {
+        return false;
+      }
+      const float first = v_.anim_data[s.input_offset];
+      if (!(first >= 0)) {
+        return fail<R>(i, offsetof(R, input_offset), "the first key time is ", first, "; expected 0 or more");
+      }
+      const std::size_t j = anim_from_[std::size_t(s.input_offset) + s.key_count - 1];
+      if (j > s.input_offset) {
+        return fail<R>(i, offsetof(R, input_offset), "key time ", j - s.input_offset, " is ", v_.anim_data[j],
+                       ", not after the previous key's ", v_.anim_data[j - 1], "; expected strictly increasing times");
+      }
+    }
+    return true;
+  }
+
+  // Every VertexFrame value is a whole frame index below its model's frame count. The ranges
+  // (one per channel, each sampler used once) must not overlap, so each float is read once.
+  bool vertex_frame_values() {
+    std::sort(frame_outputs_.begin(), frame_outputs_.end(),
+              [](const FrameOutputs& a, const FrameOutputs& b) { return a.begin < b.begin; });
+    for (std::size_t r = 0; r < frame_outputs_.size(); ++r) {
+      const FrameOutputs& o = frame_outputs_[r];
+      if (r > 0 && o.begin < frame_outputs_[r - 1].end) {
+        return fail<ChannelRecord>(o.channel, offsetof(ChannelRecord, sampler),
+                                   "its frame indices overlap those of channel ", frame_outputs_[r - 1].channel,
+                                   "; expected each VertexFrame channel's keys stored once");
+      }
+      for (std::uint64_t k = o.begin; k < o.end; ++k) {
+        const float value = v_.anim_data[k];
+        if (!(value >= 0 && value < float(o.frames) && value == std::floor(value))) {
+          return fail<ChannelRecord>(o.channel, offsetof(ChannelRecord, sampler), "sampler ",
+                                     v_.channels[o.channel].sampler, " value ", k - o.begin, " is ", value,
+                                     "; expected a whole frame index below the model's ", o.frames, " frames");
+        }
+      }
+    }
+    return true;
+  }
+
+  bool tags_v3() {
+    using R = TagRecord;
+    for (std::size_t i = 0; i < v_.tags.size(); ++i) {
+      const R& t = v_.tags[i];
+      const std::uint32_t frames = tag_model_[i] == kUnset ? t.frame_count : model_frames_[tag_model_[i]];
+      if (t.frame_count != frames || frames == 0) {
+        return fail<R>(i, offsetof(R, frame_count), "frame_count is ", t.frame_count, "; expected the model's ",
+                       frames, " vertex frames (at least 1)");
+      }
+      if (!anim_range<R>(i, offsetof(R, data_offset), "data", t.data_offset, std::uint64_t(t.frame_count) * 12)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  bool entities_v3() {
+    using R = EntityRecord;
+    for (std::size_t i = 0; i < v_.entities.size(); ++i) {
+      const R& e = v_.entities[i];
+      if (!known<R>(i, offsetof(R, clip_mode), "clip_mode", e.clip_mode, kPathModeCount, "PathMode") ||
+          !known<R>(i, offsetof(R, fade_mode), "fade_mode", e.fade_mode, kPathModeCount, "PathMode") ||
+          !known<R>(i, offsetof(R, attach_kind), "attach_kind", e.attach_kind, kAttachKindCount, "AttachKind")) {
+        return false;
+      }
+      if (!(e.fade_duration >= 0)) {
+        return fail<R>(i, offsetof(R, fade_duration), "fade_duration is ", e.fade_duration, "; expected 0 or more seconds");
+      }
+      for (const auto& [clip, field, name] : {std::tuple{e.clip, offsetof(R, clip), "clip"},
+                                             std::tuple{e.fade_clip, offsetof(R, fade_clip), "fade_clip"}}) {
+        if (clip != kNone && (e.model == kNone || clip_model_[clip] != e.model)) {
+          return fail<R>(i, field, name, " is ", clip, "; expected a clip of its model or none");
+        }
+      }
+      const auto kind = static_cast<AttachKind>(e.attach_kind);
+      if (kind == AttachKind::None) continue;
+      if (e.parent == kNone) {
+        return fail<R>(i, offsetof(R, attach_kind), "attach_kind is ", e.attach_kind,
+                       " without a parent; expected a parent to attach to");
+      }
+      const std::uint32_t parent_model = v_.entities[e.parent].model;
+      const bool tag = kind == AttachKind::Tag;
+      const bool ok = tag ? e.attach_index < v_.tags.size() && tag_model_[e.attach_index] == parent_model
+                          : e.attach_index < v_.nodes.size() && node_model_[e.attach_index] == parent_model;
+      if (!ok || parent_model == kNone) {
+        return fail<R>(i, offsetof(R, attach_index), "attach_index is ", e.attach_index, "; expected a ",
+                       tag ? "tag" : "node", " of the parent's model");
+      }
+    }
+    return true;
+  }
+
+  struct FrameOutputs {
+    std::uint64_t begin, end;  // float indices into AnimData
+    std::uint32_t frames;      // the model's vertex frame count
+    std::uint32_t channel;
+  };
+
   const PackView& v_;
   const SectionPlaces& places_;
   std::vector<std::size_t> increasing_from_;
   std::vector<bool> stream_claimed_;  // per stream: already taken by an owner (owners())
+  std::vector<std::uint32_t> mesh_max_joint_;  // per mesh: largest joint index, kNone without Joints
+  std::vector<std::uint32_t> part_model_, node_model_, skin_model_, clip_model_, tag_model_;  // owner or kUnset
+  std::vector<std::uint32_t> model_frames_;  // per model: its meshes' vertex frame count (0: none)
+  std::vector<std::uint32_t> node_morphs_;   // per node: its parts' meshes' morph count, kUnset or kMixed
+  std::vector<std::size_t> anim_from_;       // see anim_data()
+  std::vector<FrameOutputs> frame_outputs_;  // VertexFrame channels' keys, from channel()
   ReadFailure failure_{};
 };
 

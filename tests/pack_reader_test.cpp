@@ -378,7 +378,7 @@ TEST(PackReader, RejectsInvalidRecords) {
       {"mag_filter is 9", [](auto& c) { c.textures[1].mag_filter = 9; }},
       {"not a known ColorSpace", [](auto& c) { c.textures[1].color_space = 2; }},
       {"not a known RotationMode", [](auto& c) { c.entities[3].rotation_mode = 2; }},
-      {"not a known AnimatorKind", [](auto& c) { c.animators[1].kind = 3; }},
+      {"not a known AnimatorKind", [](auto& c) { c.animators[1].kind = kAnimatorKindCount; }},
       {"not a known Channel", [](auto& c) { c.animators[0].channel = 3; }},
       {"component is 3", [](auto& c) { c.animators[0].component = 3; }},
       {"not a known PathMode", [](auto& c) { c.animators[2].path_mode = 3; }},
@@ -416,6 +416,148 @@ TEST(PackReader, RejectsInvalidRecords) {
     rc.edit(c);
     const ReadFailure f = expect_refused(write_pack(c), ReadError::BadRecord);
     EXPECT_NE(f.message.find(rc.message), std::string::npos) << f.message;
+  }
+}
+
+TEST(PackReader, AcceptsEveryVersion3Record) {
+  const PackContents c = make_posed_contents();
+  const Bytes b = write_pack(c);
+  const ReadResult r = read_pack(b);
+  ASSERT_FALSE(failure_of(r)) << describe(r);
+  const PackView& v = std::get<PackView>(r);
+  expect_same_records(v.morphs, c.morphs, "morph");
+  expect_same_records(v.frames, c.frames, "frame");
+  expect_same_records(v.nodes, c.nodes, "node");
+  expect_same_records(v.skins, c.skins, "skin");
+  expect_same_records(v.joints, c.joints, "joint");
+  expect_same_records(v.clips, c.clips, "clip");
+  expect_same_records(v.channels, c.channels, "channel");
+  expect_same_records(v.samplers, c.samplers, "sampler");
+  expect_same_records(v.tags, c.tags, "tag");
+  EXPECT_EQ(v.anim_data, c.anim_data);
+  EXPECT_TRUE(blob_equals(v.expression_data, c.expression_data));
+  expect_drawable(v);
+}
+
+// Each check of the version 3 records, on the posed pack (see make_posed_contents()).
+TEST(PackReader, RejectsInvalidVersion3Records) {
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  struct Case {
+    const char* message;  // a part of the expected message
+    void (*edit)(PackContents&);
+  };
+  const Case cases[] = {
+      // models own disjoint ranges
+      {"model 2 \"walker\": nodes [0, 3) must lie inside the 2 nodes", [](auto& c) { c.models[2].node_count = 3; }},
+      {"model 2 \"walker\": node 0 already belongs to model 1",
+       [](auto& c) { c.models[1].first_node = 0; c.models[1].node_count = 1; }},
+      {"model 2 \"walker\": part 3 already belongs to model 1", [](auto& c) { c.models[1].part_count = 3; }},
+      {"model 2 \"walker\": skins [0, 2) must lie inside the 1 skins", [](auto& c) { c.models[2].skin_count = 2; }},
+      {"model 2 \"walker\": clips [1, 3) must lie inside the 2 clips", [](auto& c) { c.models[2].first_clip = 1; }},
+      {"model 2 \"walker\": tags [0, 2) must lie inside the 1 tags", [](auto& c) { c.models[2].tag_count = 2; }},
+      // nodes
+      {"node 1 \"arm\": parent is 1; expected a node before this one", [](auto& c) { c.nodes[1].parent = 1; }},
+      {"node 1 \"arm\": parent is 0, which is not in the node's model",
+       [](auto& c) { c.models[2].first_node = 1; c.models[2].node_count = 1; c.models[1].node_count = 1; c.skins[0].joint_count = 1; c.joints[0].node = 1; c.skins[0].skeleton = kNone; c.parts[3].node = kNone; c.parts[4].node = kNone; c.channels[1].node = 1; c.channels[1].path = u(ChannelPath::Translation); }},
+      {"node 0 \"root\": weights (offset 42, 2 floats) must lie inside the 43 floats of AnimData",
+       [](auto& c) { c.nodes[0].weight_count = 2; }},
+      // parts
+      {"part 3: node is 2; expected a node of its model",
+       [](auto& c) { c.parts[3].node = 2; c.nodes.push_back(c.nodes[1]); c.nodes.back().parent = kNone; }},
+      {"part 1: skin is 0; expected a skin of its model", [](auto& c) { c.parts[1].skin = 0; }},
+      {"part 4: skin is 0, but mesh 3 has no Joints and Weights streams", [](auto& c) { c.parts[4].skin = 0; }},
+      {"part 3: mesh 2 has joint index 2, not below skin 0's joint_count (2)",
+       [](auto& c) { c.vertex_data[c.streams[8].offset + 5] = 2; }},
+      {"mesh 2: the weights of vertex 1 sum to 0.5; expected 1",
+       [](auto& c) { std::memcpy(&c.vertex_data[c.streams[9].offset + 16], "\0\0\0\x3f", 4); }},
+      // skins and joints
+      {"skin 0 \"body\": joint_count is 0; expected 1 to 256", [](auto& c) { c.skins[0].joint_count = 0; }},
+      {"skin 0 \"body\": joints [1, 3) must lie inside the 2 joints", [](auto& c) { c.skins[0].first_joint = 1; }},
+      {"joint 1: node is 2; expected a node of skin 0's model",
+       [](auto& c) { c.joints[1].node = 2; c.nodes.push_back(c.nodes[1]); c.nodes.back().parent = kNone; }},
+      {"skin 0 \"body\": skeleton is 5", [](auto& c) { c.skins[0].skeleton = 5; }},
+      {"joint 0: inverse_bind[3] is nan", [](auto& c) { c.joints[0].inverse_bind[3] = kNaN; }},
+      // morphs
+      {"mesh 2: morph_count is 65; expected at most 64", [](auto& c) { c.meshes[2].morph_count = 65; }},
+      {"morph target 0 \"bulge\": has a stream other than Position, Normal or Tangent",
+       [](auto& c) { c.streams[10] = c.streams[8]; c.streams[10].offset = c.streams[8].offset; }},
+      // frames
+      {"vertex frame 1 \"run2\": stream_count is 1; expected 2", [](auto& c) { c.frames[1].stream_count = 1; }},
+      // clips, channels, samplers
+      {"clip 0 \"wave\": duration is -1", [](auto& c) { c.clips[0].duration = -1; }},
+      {"clip 1 \"still\": channel 2 already belongs to clip 0",
+       [](auto& c) { c.clips[1].first_channel = 2; c.clips[1].channel_count = 1; }},
+      {"channel 0: node is 2; expected a node of clip 0's model",
+       [](auto& c) { c.channels[0].node = 2; c.nodes.push_back(c.nodes[1]); c.nodes.back().parent = kNone; }},
+      {"channel 0: sampler is 3", [](auto& c) { c.channels[0].sampler = 3; }},
+      {"channel 1: sampler 0 is already used by channel 0", [](auto& c) { c.channels[1].sampler = 0; }},
+      {"channel 2: path is 5, not a known ChannelPath", [](auto& c) { c.channels[2].path = kChannelPathCount; }},
+      {"channel 2: node is 0; expected none for a VertexFrame channel", [](auto& c) { c.channels[2].node = 0; }},
+      {"channel 0: sampler 0 has 3 components; a Rotation channel has 4", [](auto& c) { c.samplers[0].components = 3; }},
+      {"channel 1: sampler 1 has 2 components; the node's meshes have 1 morph targets",
+       [](auto& c) { c.samplers[1].components = 2; }},
+      {"sampler 0: interpolation is 3, not a known Interpolation", [](auto& c) { c.samplers[0].interpolation = 3; }},
+      {"sampler 0: key_count is 0; expected at least 1", [](auto& c) { c.samplers[0].key_count = 0; }},
+      {"sampler 1: key time 1 is 0, not after the previous key's 0; expected strictly increasing times",
+       [](auto& c) { c.anim_data[11] = 0; }},
+      {"sampler 1: the first key time is -1; expected 0 or more", [](auto& c) { c.anim_data[10] = -1; c.anim_data[11] = 0; }},
+      {"sampler 1: outputs (offset 40, 6 floats) must lie inside the 43 floats of AnimData",
+       [](auto& c) { c.samplers[1].interpolation = u(Interpolation::CubicSpline); c.samplers[1].output_offset = 40; }},
+      {"sampler 2: inputs (offset 42, 2 floats) must lie inside the 43 floats of AnimData",
+       [](auto& c) { c.samplers[2].input_offset = 42; }},
+      {"channel 2: sampler 2 value 1 is 2; expected a whole frame index below the model's 2 frames",
+       [](auto& c) { c.anim_data[17] = 2; }},
+      {"channel 2: sampler 2 value 0 is 0.5; expected a whole frame index", [](auto& c) { c.anim_data[16] = 0.5f; }},
+      {"AnimData float 5 is nan", [](auto& c) { c.anim_data[5] = kNaN; }},
+      // tags
+      {"tag 0 \"tag_weapon\": frame_count is 3; expected the model's 2 vertex frames",
+       [](auto& c) { c.tags[0].frame_count = 3; c.anim_data.resize(60, 0); }},
+      {"tag 0 \"tag_weapon\": data (offset 30, 24 floats) must lie inside the 43 floats of AnimData",
+       [](auto& c) { c.tags[0].data_offset = 30; }},
+      {"model 2 \"walker\": mesh 3 has 2 vertex frames but mesh 2 has 1",
+       [](auto& c) {
+         c.meshes[2].first_frame = 2;
+         c.meshes[2].frame_count = 1;
+         c.frames.push_back({{}, static_cast<std::uint32_t>(c.streams.size()), 2, {0, 0, 0}, {1, 1, 0}});
+         append_stream(c, StreamSemantic::Position, 3, {0, 0, 0, 1, 0, 0, 0, 1, 0});
+         append_stream(c, StreamSemantic::Normal, 3, {0, 0, 1, 0, 0, 1, 0, 0, 1});
+       }},
+      // entities
+      {"entity 4 \"walker\": clip is 2; expected a clip of its model", [](auto& c) { c.clips.push_back(c.clips[1]); c.entities[4].clip = 2; }},
+      {"entity 3 \"ground\": clip is 0; expected a clip of its model", [](auto& c) { c.entities[3].clip = 0; }},
+      {"entity 4 \"walker\": clip_mode is 3, not a known PathMode", [](auto& c) { c.entities[4].clip_mode = kPathModeCount; }},
+      {"entity 4 \"walker\": fade_mode is 3, not a known PathMode", [](auto& c) { c.entities[4].fade_mode = 3; }},
+      {"entity 4 \"walker\": fade_duration is -1", [](auto& c) { c.entities[4].fade_duration = -1; }},
+      {"entity 5 \"sword\": attach_kind is 3, not a known AttachKind", [](auto& c) { c.entities[5].attach_kind = 3; }},
+      {"entity 5 \"sword\": attach_index is 1; expected a tag of the parent's model",
+       [](auto& c) { c.entities[5].attach_index = 1; }},
+      {"entity 5 \"sword\": attach_index is 2; expected a node of the parent's model",
+       [](auto& c) { c.entities[5].attach_kind = u(AttachKind::Node); c.entities[5].attach_index = 2; }},
+      {"entity 3 \"ground\": attach_kind is 1 without a parent",
+       [](auto& c) { c.entities[3].attach_kind = u(AttachKind::Tag); c.entities[3].attach_index = 0; }},
+      // animators
+      {"not a known AnimatorKind", [](auto& c) { c.animators[1].kind = kAnimatorKindCount; }},
+      {"animator 3: expression [0, 2) must lie inside the 1-byte Expressions section",
+       [](auto& c) { c.animators[3].expression_size = 2; }},
+      {"animator 3: expression code is invalid", [](auto& c) { c.expression_data = {u8(ExprOp::Add)}; }},
+      {"animator 3: component is 3", [](auto& c) { c.animators[3].component = 3; }},
+      {"animator 4: restitution is 1.5; expected 0 to 1", [](auto& c) { c.animators[4].restitution = 1.5f; }},
+      {"animator 4: max_bounces is 1001; expected at most 1000", [](auto& c) { c.animators[4].max_bounces = 1001; }},
+      {"animator 2: interpolation is 4, not a known PathInterpolation",
+       [](auto& c) { c.animators[2].interpolation = kPathInterpolationCount; }},
+      {"animator 2: orient is 2, not a known Orient", [](auto& c) { c.animators[2].orient = kOrientCount; }},
+      {"keyframe 1: easing is 4, not a known Easing", [](auto& c) { c.keyframes[1].easing = kEasingCount; }},
+  };
+  for (const Case& rc : cases) {
+    SCOPED_TRACE(rc.message);
+    PackContents c = make_posed_contents();
+    rc.edit(c);
+    const Bytes b = write_pack(c);
+    const ReadResult r = read_pack(b);
+    const ReadFailure* f = failure_of(r);
+    ASSERT_NE(f, nullptr) << "accepted";
+    EXPECT_EQ(f->code, ReadError::BadRecord) << describe(r);
+    EXPECT_NE(f->message.find(rc.message), std::string::npos) << f->message;
   }
 }
 

@@ -16,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "pack/expression.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 
@@ -44,6 +45,7 @@ inline void append32(Bytes& b, std::uint32_t v) {
   put32(b, b.size() - 4, v);
 }
 template <class E> constexpr std::uint32_t u(E e) { return static_cast<std::uint32_t>(e); }
+template <class E> constexpr std::uint8_t u8(E e) { return static_cast<std::uint8_t>(e); }
 
 inline constexpr std::size_t kHeaderSize = 64;
 inline constexpr std::size_t kEntrySize = 32;
@@ -191,6 +193,104 @@ inline PackContents make_contents() {
   // time, value, easing, handle_in, handle_out
   c.keyframes = {{0.0f, {0, 0, 0, 0}, 0, {}, {}}, {1.0f, {1, 0, 0, 0}, 0, {}, {}}, {2.5f, {1, 1, 0, 0}, 0, {}, {}},
                  {0.0f, {0, 0, 0, 1}, 0, {}, {}}, {4.0f, {0, 1, 0, 0}, 0, {}, {}}};
+  return c;
+}
+
+// A Uint8 x4 stream at the next 16-byte boundary of the Vertices blob.
+inline void append_u8x4_stream(PackContents& c, StreamSemantic semantic, std::initializer_list<std::uint8_t> values) {
+  c.vertex_data.resize((c.vertex_data.size() + 15) / 16 * 16, 0);
+  const std::uint64_t offset = c.vertex_data.size();
+  c.vertex_data.insert(c.vertex_data.end(), values.begin(), values.end());
+  c.streams.push_back({u(semantic), 0, u(ComponentType::Uint8), 4, offset, values.size()});
+}
+
+// make_contents() plus a posed model "walker" (model 2) using every version 3 record:
+// - mesh 2: a skinned triangle (Joints, Weights) with one morph target, on skin 0 and node 0;
+// - mesh 3: a vertex-animated triangle with 2 frames, on node 1;
+// - nodes 0 "root" and 1 "arm" (child of root), skin 0 of both nodes;
+// - clip 0 "wave" (rotation of arm, morph weights of root, the vertex frame) and clip 1 "still";
+// - tag 0 "tag_weapon" with one transform per frame;
+// - entity 4 "walker" playing wave, fading to still; entity 5 "sword" attached to the tag, with
+//   an expression and a ballistic animator.
+inline PackContents make_posed_contents() {
+  PackContents c = make_contents();
+  StringTable names(c.strings);
+  // Mesh 2: streams 6..9, morph stream 10. Its indices are mesh 0's (0, 1, 2).
+  append_stream(c, StreamSemantic::Position, 3, {0, 0, 0, 1, 0, 0, 0, 1, 0});
+  append_stream(c, StreamSemantic::Normal, 3, {0, 0, 1, 0, 0, 1, 0, 0, 1});
+  append_u8x4_stream(c, StreamSemantic::Joints, {0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0});
+  append_stream(c, StreamSemantic::Weights, 4, {0.5f, 0.5f, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
+  append_stream(c, StreamSemantic::Position, 3, {0, 0, 0.5f, 0, 0, 0.5f, 0, 0, 0.5f});
+  c.morphs = {{names.add("bulge"), 10, 1, 0.25f, 0}};
+  // Mesh 3: streams 11, 12; frames 0 and 1 with streams 13..16.
+  for (int k = 0; k < 3; ++k) {
+    append_stream(c, StreamSemantic::Position, 3, {0, 0, 0, 1, 0, 0, 0, float(k), 0});
+    append_stream(c, StreamSemantic::Normal, 3, {0, 0, 1, 0, 0, 1, 0, 0, 1});
+  }
+  c.frames = {{names.add("run1"), 13, 2, {0, 0, 0}, {1, 1, 0}}, {names.add("run2"), 15, 2, {0, 0, 0}, {1, 2, 0}}};
+  c.meshes.push_back({3, 3, 0, 6, 4, 0, 1, 0, 0, {0, 0, 0}, {1, 1, 0.5f}});
+  c.meshes.push_back({3, 3, 0, 11, 2, 0, 0, 0, 2, {0, 0, 0}, {1, 2, 0}});
+  // AnimData: sampler 0 times [0, 2) and rotations [2, 10); sampler 1 [10, 12) and weights
+  // [12, 14); sampler 2 [14, 16) and frame indices [16, 18); the tag's 2 frames [18, 42); the
+  // root's default weight [42, 43).
+  c.anim_data = {0, 1, 0, 0, 0, 1, 0, 0.7071068f, 0, 0.7071068f, 0, 0.5f, 0, 1, 0, 1, 0, 1};
+  for (int f = 0; f < 2; ++f) {
+    for (float v : std::initializer_list<float>{0, 1, float(f), 1, 0, 0, 0, 1, 0, 0, 0, 1}) c.anim_data.push_back(v);
+  }
+  c.anim_data.push_back(0.5f);
+  // name, parent, weight_count, translate, rotation, scale, weights_offset, pad
+  c.nodes = {{names.add("root"), kNone, 1, {0, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}, 42, 0},
+             {names.add("arm"), 0, 0, {0, 1, 0}, {0, 0, 0, 1}, {1, 1, 1}, 0, 0}};
+  c.skins = {{names.add("body"), 0, 2, 0, 0}};
+  c.joints = {{0, 0, translation(0, 0, 0)}, {1, 0, translation(0, -1, 0)}};
+  c.clips = {{names.add("wave"), 1.0f, 0, 3, 10.0f}, {names.add("still"), 0.0f, 3, 0, 0.0f}};
+  c.channels = {{0, 1, u(ChannelPath::Rotation), 0},
+                {1, 0, u(ChannelPath::Weights), 0},
+                {2, kNone, u(ChannelPath::VertexFrame), 0}};
+  c.samplers = {{u(Interpolation::Linear), 2, 0, 2, 4, 0},
+                {u(Interpolation::Step), 2, 10, 12, 1, 0},
+                {u(Interpolation::Linear), 2, 14, 16, 1, 0}};
+  c.tags = {{names.add("tag_weapon"), 18, 2}};
+  c.parts.push_back({2, kNone, translation(0, 0, 0), 0, 0});
+  c.parts.push_back({3, kNone, translation(0, 0, 0), 1, kNone});
+  c.models.push_back({names.add("walker"), 3, 2, {0, 0, 0}, 0, {1, 2, 1}, 0, 0, 2, 0, 1, 0, 2, 0, 1});
+  // The expression `t`: push t, one value left.
+  c.expression_data = {u8(ExprOp::Time)};
+  const std::uint32_t first_animator = static_cast<std::uint32_t>(c.animators.size());
+  AnimatorRecord expr{};
+  expr.kind = u(AnimatorKind::Expression);
+  expr.channel = u(Channel::Translate);
+  expr.component = 1;
+  expr.expression_offset = 0;
+  expr.expression_size = 1;
+  AnimatorRecord ball{};
+  ball.kind = u(AnimatorKind::Ballistic);
+  ball.velocity = {0, 2, 0};
+  ball.acceleration = {0, -9.8f, 0};
+  ball.ground = 1;
+  ball.restitution = 0.5f;
+  ball.max_bounces = 8;
+  c.animators.push_back(expr);
+  c.animators.push_back(ball);
+  EntityRecord walker = c.entities[3];
+  walker.name = names.add("walker");
+  walker.model = 2;
+  walker.clip = 0;
+  walker.clip_mode = u(PathMode::Loop);
+  walker.fade_clip = 1;
+  walker.fade_start = 2;
+  walker.fade_duration = 0.5f;
+  walker.fade_mode = u(PathMode::Once);
+  c.entities.push_back(walker);
+  EntityRecord sword = c.entities[3];
+  sword.name = names.add("sword");
+  sword.parent = 4;
+  sword.model = 0;
+  sword.first_animator = first_animator;
+  sword.animator_count = 2;
+  sword.attach_kind = u(AttachKind::Tag);
+  sword.attach_index = 0;
+  c.entities.push_back(sword);
   return c;
 }
 
