@@ -70,12 +70,17 @@ TEST(Cli, InvalidSceneExits1WithLocatedDiagnostics) {
 }
 
 TEST(Cli, UnsupportedModelFormatIsNamed) {
-  DIORAMA_NEED_SHARED_ASSETS("md2");
   TempDir tmp;
-  const CliRun r = run(q(testing::shared_assets() / "md2" / "faerie.md2") + " -o " + q(tmp / "f.pack"), tmp);
+  const auto model = tmp / "hero.mdl";  // Quake 1, which nobody asked for
+  {
+    std::ofstream out(model, std::ios::binary);
+    out << "IDPO\x06\0\0\0";
+  }
+  const CliRun r = run(q(model) + " -o " + q(tmp / "f.pack"), tmp);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("error[E0300]"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(".md2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".mdl"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "f.pack"));
 }
 
 TEST(Cli, CorruptPackExits1) {

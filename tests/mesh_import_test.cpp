@@ -488,13 +488,13 @@ TEST_F(MeshFiles, FileNormalsAreUsedOrComputed) {
 // The dispatcher.
 
 TEST_F(MeshFiles, UnsupportedFormatsAreRefusedByExtension) {
-  for (const char* name : {"hero.md2", "scene.fbx", "thing.3ds", "x.dae", "noext"}) {
-    const Imported r = run(name, "IDP2 not a format we read");
+  for (const char* name : {"hero.mdl", "scene.fbx", "thing.3ds", "x.dae", "noext"}) {
+    const Imported r = run(name, "IDPO not a format we read");
     EXPECT_FALSE(r.model) << name;
     EXPECT_TRUE(r.diags.contains(Code::ModelFormat)) << name << r.messages();
     EXPECT_NE(r.messages().find("supported: .gltf .glb .obj .off .ply .stl"), std::string::npos) << r.messages();
   }
-  EXPECT_NE(run("hero.md2", "").messages().find(".md2 files are not supported"), std::string::npos);
+  EXPECT_NE(run("hero.mdl", "").messages().find(".mdl files are not supported"), std::string::npos);
 }
 
 TEST_F(MeshFiles, ExtensionsAreCaseInsensitiveAndContentDecidesForUnknownOnes) {
