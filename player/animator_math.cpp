@@ -247,14 +247,15 @@ std::optional<glm::dquat> path_orientation(std::span<const KeyframeRecord> keys,
   if (!std::isfinite(glm::length(d))) return std::nullopt;
   double yaw = 0.0, pitch = 0.0;
   if (is_vertical(d)) {
-    pitch = d.y > 0.0 ? std::numbers::pi / 2 : -std::numbers::pi / 2;
+    pitch = d.y > 0.0 ? -std::numbers::pi / 2 : std::numbers::pi / 2;
     if (const auto chord = nearest_chord(keys, seg.i, [](const glm::dvec3& c) { return !is_vertical(c); })) {
       const glm::dvec3 c = *chord * sign;
-      yaw = std::atan2(-c.x, -c.z);
+      yaw = std::atan2(c.x, c.z);
     }
   } else {
-    yaw = std::atan2(-d.x, -d.z);
-    pitch = std::atan2(d.y, horizontal(d));
+    // Rx(pitch) turns +z towards -y for a positive angle, so climbing is a negative pitch.
+    yaw = std::atan2(d.x, d.z);
+    pitch = -std::atan2(d.y, horizontal(d));
   }
   return glm::angleAxis(yaw, glm::dvec3(0, 1, 0)) * glm::angleAxis(pitch, glm::dvec3(1, 0, 0));
 }

@@ -71,15 +71,16 @@ glm::dvec3 path_translation(std::span<const pack::KeyframeRecord> keys, pack::Pa
                             double u);
 
 // The rotation of `orient: along_path` at local time u travelling in `direction` (+1 or -1, from
-// track_time): the entity's -z turned towards the direction of travel d, with no roll (its x
-// axis stays horizontal), so R = Ry(yaw) * Rx(pitch) with yaw = atan2(-d.x, -d.z) and pitch =
-// atan2(d.y, |(d.x, d.z)|). d is direction times the curve's tangent at u, easing left out
+// track_time): the entity's +z -- the front of a model, as glTF defines it and as the MD2/MD3
+// importers turn Quake's forward -- turned towards the direction of travel d, with no roll (its
+// x axis stays horizontal), so R = Ry(yaw) * Rx(pitch) with yaw = atan2(d.x, d.z) and pitch =
+// -atan2(d.y, |(d.x, d.z)|). d is direction times the curve's tangent at u, easing left out
 // (it changes the speed, not the way), taken from the segment that holds u (the last one at
 // and after the final key). Where that tangent is zero (a Step track, coinciding Bezier
 // handles, a zero-length segment), d is the segment's chord (b - a) times direction; where
 // that is zero too, the nearest segment before it with a non-zero chord, else the nearest
 // after it. When d is vertical (its horizontal part below 1e-9 |d|), yaw is that of the chord
-// found the same way among chords with a horizontal part, else 0 (facing -z). Returns
+// found the same way among chords with a horizontal part, else 0 (facing +z). Returns
 // nullopt when every key is at the same place: the rotation is then left as it was.
 std::optional<glm::dquat> path_orientation(std::span<const pack::KeyframeRecord> keys,
                                            pack::PathInterpolation interpolation, double u, double direction);

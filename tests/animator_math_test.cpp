@@ -291,8 +291,8 @@ TEST(Paths, BezierEndpointsHandlesAndStraightLines) {
   EXPECT_TRUE(near(path_translation(keys, PathInterpolation::Bezier, 1), {1.5, 2.25, 0}));
 }
 
-// The entity's forward (-z) and right (+x) axes under a rotation.
-glm::dvec3 forward(const glm::dquat& q) { return q * glm::dvec3(0, 0, -1); }
+// The entity's forward (+z, a model's front) and x axes under a rotation.
+glm::dvec3 forward(const glm::dquat& q) { return q * glm::dvec3(0, 0, 1); }
 glm::dvec3 right(const glm::dquat& q) { return q * glm::dvec3(1, 0, 0); }
 
 TEST(Paths, OrientFacesTheDirectionOfTravel) {
