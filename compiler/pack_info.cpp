@@ -65,6 +65,13 @@ PackSummary summarize(const pack::PackView& v) {
   s.lights = v.lights.size();
   s.animators = v.animators.size();
   s.keyframes = v.keyframes.size();
+  s.streams = v.streams.size();
+  s.morph_targets = v.morphs.size();
+  s.vertex_frames = v.frames.size();
+  s.nodes = v.nodes.size();
+  s.skins = v.skins.size();
+  s.clips = v.clips.size();
+  s.tags = v.tags.size();
   s.vertex_bytes = v.vertex_data.size();
   s.index_bytes = v.index_data.size();
   s.texel_bytes = v.texel_data.size();
@@ -138,6 +145,15 @@ std::string summary_text(const pack::PackView& v, const PackSummary& s) {
                 static_cast<unsigned long long>(s.animators),
                 static_cast<unsigned long long>(s.keyframes));
   out += line;
+  if (s.nodes + s.skins + s.clips + s.tags + s.morph_targets + s.vertex_frames > 0) {
+    // Only for posed packs, so the summary of a rigid scene reads as before.
+    std::snprintf(line, sizeof line,
+                  "  motion: %llu nodes, %llu skins, %llu clips, %llu tags, %llu morph targets, %llu vertex frames\n",
+                  static_cast<unsigned long long>(s.nodes), static_cast<unsigned long long>(s.skins),
+                  static_cast<unsigned long long>(s.clips), static_cast<unsigned long long>(s.tags),
+                  static_cast<unsigned long long>(s.morph_targets), static_cast<unsigned long long>(s.vertex_frames));
+    out += line;
+  }
   std::snprintf(line, sizeof line, "  dedup: %llu shared meshes, %llu shared textures, %s saved\n",
                 static_cast<unsigned long long>(s.shared_meshes), static_cast<unsigned long long>(s.shared_textures),
                 human_bytes(s.dedup_saved_bytes).c_str());
@@ -174,6 +190,13 @@ std::string summary_json(const pack::PackView& v, const PackSummary& s) {
   j["unlit_materials"] = s.unlit_materials;
   j["emissive_materials"] = s.emissive_materials;
   j["entities_without_model"] = s.entities_without_model;
+  j["streams"] = s.streams;
+  j["morph_targets"] = s.morph_targets;
+  j["vertex_frames"] = s.vertex_frames;
+  j["nodes"] = s.nodes;
+  j["skins"] = s.skins;
+  j["clips"] = s.clips;
+  j["tags"] = s.tags;
   j["dedup"] = {{"shared_meshes", s.shared_meshes},
                 {"shared_textures", s.shared_textures},
                 {"saved_bytes", s.dedup_saved_bytes}};

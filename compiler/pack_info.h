@@ -23,6 +23,8 @@ struct PackSummary {
   // What pack format 2.0 added: Unlit materials, materials with any emissive component above
   // zero, and entities without a model (pivots and groups).
   std::uint64_t unlit_materials = 0, emissive_materials = 0, entities_without_model = 0;
+  // What pack format 3.0 added: vertex streams, and the records posing reads.
+  std::uint64_t streams = 0, morph_targets = 0, vertex_frames = 0, nodes = 0, skins = 0, clips = 0, tags = 0;
 };
 
 PackSummary summarize(const pack::PackView& view);

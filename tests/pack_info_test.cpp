@@ -62,5 +62,29 @@ TEST(PackInfo, SaysNothingOfUnlitEmissiveOrModelLessWhenThereAreNone) {
   EXPECT_EQ(nlohmann::json::parse(summary_json(v, s)).at("entities_without_model"), 0);
 }
 
+// What pack format 3.0 added: streams, and what posing reads. A line of its own in the text,
+// only when the pack has any of it; always in the JSON.
+TEST(PackInfo, CountsStreamsAndMotionRecords) {
+  const Bytes b = pack::write_pack(make_posed_contents());
+  const pack::PackView v = read(b);
+  const PackSummary s = summarize(v);
+  EXPECT_EQ(s.streams, 17u);
+  EXPECT_EQ(s.morph_targets, 1u);
+  EXPECT_EQ(s.vertex_frames, 2u);
+  EXPECT_EQ(s.nodes, 2u);
+  EXPECT_EQ(s.skins, 1u);
+  EXPECT_EQ(s.clips, 2u);
+  EXPECT_EQ(s.tags, 1u);
+  const std::string text = summary_text(v, s);
+  EXPECT_NE(text.find("  motion: 2 nodes, 1 skins, 2 clips, 1 tags, 1 morph targets, 2 vertex frames\n"),
+            std::string::npos) << text;
+  const auto j = nlohmann::json::parse(summary_json(v, s));
+  EXPECT_EQ(j.at("streams"), 17);
+  EXPECT_EQ(j.at("clips"), 2);
+  EXPECT_EQ(j.at("vertex_frames"), 2);
+  const pack::PackView rigid = read(pack::write_pack(make_contents()));
+  EXPECT_EQ(summary_text(rigid, summarize(rigid)).find("motion:"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace diorama
