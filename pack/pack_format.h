@@ -499,7 +499,7 @@ struct AnimatorRecord {
   std::array<std::uint32_t, 3> track_count;
   // Version 3.
   // Path: how translation moves between keys, and whether the entity turns to face along it
-  // (its -z towards the direction of travel, y up), replacing the rotation.
+  // (its +z, a model's front as glTF defines it, towards the direction of travel, y up), replacing the rotation.
   std::uint32_t interpolation;  // PathInterpolation
   std::uint32_t orient;         // Orient
   // Expression: value = f(t) replaces `component` of `channel` (Rotate: Euler degrees), the
