@@ -61,7 +61,8 @@ bool fold_influences(std::vector<std::pair<float, std::uint32_t>>& influences,
   std::vector<std::pair<float, std::uint32_t>> merged;
   for (const auto& [w, j] : influences) {
     if (w <= 0.0f) continue;
-    const auto it = std::find_if(merged.begin(), merged.end(), [&](const auto& m) { return m.second == j; });
+    // The joint by value: clang before 16 cannot capture a structured binding.
+    const auto it = std::find_if(merged.begin(), merged.end(), [joint = j](const auto& m) { return m.second == joint; });
     if (it != merged.end()) {
       it->first += w;
     } else {
