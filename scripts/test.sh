@@ -3,17 +3,24 @@
 # same suite under AddressSanitizer and UndefinedBehaviorSanitizer. After the release suite, the
 # golden and pixel tests run once more with llvmpipe generating code for another processor
 # (GALLIUM_OVERRIDE_CPU_CAPS), so a golden tolerance that only holds on one machine fails here.
-#   scripts/test.sh           both configurations
-#   scripts/test.sh release   one of them (release, debug or asan)
+# Last, every libFuzzer target runs for a few seconds under ASan+UBSan (scripts/fuzz.sh), from
+# its committed seeds: DIORAMA_FUZZ_SECONDS per target, 5 by default.
+#   scripts/test.sh           all three (release, asan, fuzz)
+#   scripts/test.sh release   one of them (release, debug, asan or fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 
 configs=("$@")
-[ ${#configs[@]} -gt 0 ] || configs=(release asan)
+[ ${#configs[@]} -gt 0 ] || configs=(release asan fuzz)
 jobs=$(nproc 2>/dev/null || echo 2)
 
 for preset in "${configs[@]}"; do
+  if [ "$preset" = fuzz ]; then
+    echo "== fuzz: every libFuzzer target under ASan+UBSan, ${DIORAMA_FUZZ_SECONDS:-5} s each"
+    scripts/fuzz.sh "${DIORAMA_FUZZ_SECONDS:-5}"
+    continue
+  fi
   echo "== $preset: configure and build"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
