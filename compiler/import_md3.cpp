@@ -319,17 +319,7 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& data,
 }  // namespace
 
 std::optional<ImportedModel> import_md3(const ResolvedFile& file, ImportContext& ctx) {
-  const Reporter r{ctx.diags, ctx.at, file.path.filename().string()};
-  try {
-    const auto bytes = read_resolved(ctx.policy, file, ctx.at, ctx.diags);
-    if (!bytes) return std::nullopt;
-    std::optional<ImportedModel> model = import_bytes(*bytes, r, ctx, file.path.parent_path());
-    if (model) report_material_warnings(*model, ctx);
-    return model;
-  } catch (const std::bad_alloc&) {
-    r.fail(Code::ModelMalformed, "not enough memory to import the file");
-  }
-  return std::nullopt;
+  return quake::import_file(file, ctx, import_bytes);
 }
 
 }  // namespace diorama

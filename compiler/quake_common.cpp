@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <map>
+#include <new>
 
 #include "common/extension.h"
 
@@ -171,6 +172,20 @@ int skin_material(ImportedModel& model, int image, std::string name) {
   m.specular = glm::vec3(0.0f);
   model.materials.push_back(std::move(m));
   return static_cast<int>(model.materials.size() - 1);
+}
+
+std::optional<ImportedModel> import_file(const ResolvedFile& file, ImportContext& ctx, QuakeBytesImporter import_bytes) {
+  const Reporter r{ctx.diags, ctx.at, file.path.filename().string()};
+  try {
+    const auto bytes = read_resolved(ctx.policy, file, ctx.at, ctx.diags);
+    if (!bytes) return std::nullopt;
+    std::optional<ImportedModel> model = import_bytes(*bytes, r, ctx, file.path.parent_path());
+    if (model) report_material_warnings(*model, ctx);
+    return model;
+  } catch (const std::bad_alloc&) {
+    r.fail(Code::ModelMalformed, "not enough memory to import the file");
+  }
+  return std::nullopt;
 }
 
 }  // namespace diorama::quake

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,6 +34,15 @@ struct Reporter {
   bool fail_at(Code code, std::uint64_t offset, std::string_view field, std::string_view message) const;
   void warn(std::string_view message) const;
 };
+
+// What an MD2 or MD3 reader does with a file's bytes once they are read: the model, or nullopt
+// with its errors reported through `r`. `dir` is the model file's folder, where skins are found.
+using QuakeBytesImporter = std::optional<ImportedModel> (*)(const std::vector<std::uint8_t>& data, const Reporter& r,
+                                                            ImportContext& ctx, const std::filesystem::path& dir);
+
+// The importers' shared entry: reads `file` under ctx's path policy, runs `import_bytes` on it,
+// reports the model's material warnings, and turns running out of memory into an E0301.
+std::optional<ImportedModel> import_file(const ResolvedFile& file, ImportContext& ctx, QuakeBytesImporter import_bytes);
 
 // Little-endian reads from a buffer whose ranges the caller has checked.
 struct Bytes {

@@ -13,8 +13,9 @@
 
 namespace diorama::pack {
 
-// Owning form, built by the compiler.
-struct PackContents {
+// The records both forms hold, decoded: one list per section, in file order, plus the AnimData
+// blob as floats (every value finite once verified).
+struct PackRecords {
   SceneRecord scene{};
   std::vector<CameraRecord> cameras;
   std::vector<LightRecord> lights;
@@ -36,7 +37,11 @@ struct PackContents {
   std::vector<ChannelRecord> channels;
   std::vector<SamplerRecord> samplers;
   std::vector<TagRecord> tags;
-  std::vector<float> anim_data;             // the AnimData blob, as floats
+  std::vector<float> anim_data;
+};
+
+// Owning form, built by the compiler.
+struct PackContents : PackRecords {
   std::vector<std::uint8_t> expression_data;  // the Expressions blob
   std::string strings;                      // the Strings blob
   std::vector<std::uint8_t> vertex_data;    // stream data, each stream 16-byte aligned
@@ -60,30 +65,8 @@ class StringTable {
 
 // Non-owning form, returned by the reader: records are decoded copies (small), blobs are
 // views into the caller's buffer, which must outlive the view.
-struct PackView {
+struct PackView : PackRecords {
   Header header{};
-  SceneRecord scene{};
-  std::vector<CameraRecord> cameras;
-  std::vector<LightRecord> lights;
-  std::vector<TextureRecord> textures;
-  std::vector<MaterialRecord> materials;
-  std::vector<MeshRecord> meshes;
-  std::vector<ModelRecord> models;
-  std::vector<PartRecord> parts;
-  std::vector<EntityRecord> entities;
-  std::vector<AnimatorRecord> animators;
-  std::vector<KeyframeRecord> keyframes;
-  std::vector<StreamRecord> streams;
-  std::vector<MorphTargetRecord> morphs;
-  std::vector<VertexFrameRecord> frames;
-  std::vector<NodeRecord> nodes;
-  std::vector<SkinRecord> skins;
-  std::vector<JointRecord> joints;
-  std::vector<ClipRecord> clips;
-  std::vector<ChannelRecord> channels;
-  std::vector<SamplerRecord> samplers;
-  std::vector<TagRecord> tags;
-  std::vector<float> anim_data;        // decoded copy of AnimData (every value finite)
   std::span<const std::uint8_t> expression_data;
   std::vector<SectionEntry> sections;  // as found in the file, for --info
   std::string_view strings;
