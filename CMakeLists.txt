@@ -47,6 +47,10 @@ find_package(nlohmann_json REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
+# glslang (Debian glslang-dev) checks custom GLSL at compile time; its CMake config expects
+# Threads::Threads to exist already.
+find_package(Threads REQUIRED)
+find_package(glslang CONFIG REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(pack)

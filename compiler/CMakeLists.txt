@@ -33,6 +33,12 @@ set_source_files_properties(import_mesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-mayb
 add_library(diorama_expression STATIC expression_parse.cpp)
 target_link_libraries(diorama_expression PUBLIC diorama_base diorama_pack PRIVATE diorama_warnings)
 
+# The GLSL front-end check of custom shaders (glslang, as desktop GLSL 3.30 for OpenGL).
+add_library(diorama_glsl STATIC glsl_check.cpp)
+target_link_libraries(diorama_glsl
+  PUBLIC diorama_base
+  PRIVATE diorama_warnings glslang::glslang glslang::glslang-default-resource-limits)
+
 add_library(diorama_scene STATIC
   scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp
   yaml_scalar.cpp yaml_valijson_adapter.cpp

@@ -54,6 +54,10 @@ target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlo
 diorama_test(quake_test md2_import_test.cpp md3_import_test.cpp image_formats_test.cpp)
 target_link_libraries(quake_test PRIVATE diorama_import)
 
+# The glslang check of custom shaders, errors mapped to the author's file.
+diorama_test(glsl_check_test glsl_check_test.cpp)
+target_link_libraries(glsl_check_test PRIVATE diorama_glsl)
+
 diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
 
