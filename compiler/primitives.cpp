@@ -107,7 +107,9 @@ MeshData sphere(float radius, int segments, int rings) {
       const std::uint32_t a = static_cast<std::uint32_t>(i) * row + static_cast<std::uint32_t>(j);
       const std::uint32_t b = a + row, c = b + 1, d = a + 1;
       if (i != r - 1) add_triangle(m, a, b, c);  // at the south pole b and c coincide
-      if (i != 0) add_triangle(m, a, c, d);      // at the north pole a and d coincide
+      // At the north pole a and d coincide. At the south pole the triangle takes b, the pole
+      // vertex of column j, whose u is this column's middle (c's is the next column's).
+      if (i != 0) add_triangle(m, a, i == r - 1 ? b : c, d);
     }
   }
   return m;
