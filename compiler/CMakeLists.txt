@@ -18,7 +18,7 @@ target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings
 
 add_library(diorama_import STATIC
   import.cpp import_gltf.cpp gltf_validate.cpp gltf_validate_mesh.cpp gltf_validate_nodes.cpp
-  gltf_resources.cpp gltf_extract.cpp gltf_motion.cpp model_transform.cpp import_mesh.cpp mesh_formats.cpp mesh_format_ply.cpp obj_materials.cpp primitives.cpp mesh_util.cpp
+  gltf_resources.cpp gltf_extract.cpp gltf_motion.cpp model_transform.cpp import_mesh.cpp mesh_formats.cpp mesh_format_ply.cpp obj_materials.cpp primitives.cpp mesh_util.cpp tangents.cpp
   import_md2.cpp import_md3.cpp quake_common.cpp md3_animation_cfg.cpp)
 target_link_libraries(diorama_import
   PUBLIC diorama_base diorama_image glm::glm

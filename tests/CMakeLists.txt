@@ -50,6 +50,10 @@ target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann
 diorama_test(gltf_pack_test gltf_pack_test.cpp)
 target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 
+# MikkTSpace-style tangent generation (compiler/tangents.h).
+diorama_test(tangents_test tangents_test.cpp)
+target_link_libraries(tangents_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
+
 # MD2 and MD3 models and the BMP, PCX and TGA images they use as skins.
 diorama_test(quake_test md2_import_test.cpp md3_import_test.cpp image_formats_test.cpp)
 target_link_libraries(quake_test PRIVATE diorama_import)
