@@ -13,7 +13,7 @@ add_library(diorama_base STATIC diagnostics.cpp paths.cpp)
 target_include_directories(diorama_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_base PUBLIC diorama_common PRIVATE diorama_warnings)
 
-add_library(diorama_image STATIC image.cpp image_pcx.cpp image_bmp_tga.cpp)
+add_library(diorama_image STATIC image.cpp image_pcx.cpp image_bmp_tga.cpp ibl.cpp)
 target_link_libraries(diorama_image PUBLIC diorama_base PRIVATE diorama_warnings diorama_png diorama_jpeg PkgConfig::STB)
 
 add_library(diorama_import STATIC

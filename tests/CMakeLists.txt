@@ -36,6 +36,10 @@ target_link_libraries(base_test PRIVATE diorama_base)
 diorama_test(image_test image_test.cpp)
 target_link_libraries(image_test PRIVATE diorama_image PkgConfig::STB)
 
+# Image-based lighting: prefiltered specular cube and SH irradiance (compiler/ibl.h).
+diorama_test(ibl_test ibl_test.cpp)
+target_link_libraries(ibl_test PRIVATE diorama_image)
+
 # The strict PNG decoder through the compiler's image stage and the diff tool; crafted files
 # get their CRCs and zlib streams from zlib.
 find_package(ZLIB REQUIRED)
