@@ -167,3 +167,12 @@ if(XVFB_RUN)
   set_tests_properties(GlfwUnderXvfb PROPERTIES LABELS gl ENVIRONMENT "LP_NUM_THREADS=2" TIMEOUT 120
                        FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
+
+# The CPU reference BRDFs of the analytic shading models against the mathematics (white
+# furnace, normalised distributions, reciprocity, anisotropy). TEMPORARY home of their library
+# until it joins shading/CMakeLists.txt.
+add_library(diorama_brdf_reference STATIC ${PROJECT_SOURCE_DIR}/shading/brdf_reference.cpp)
+target_include_directories(diorama_brdf_reference PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(diorama_brdf_reference PUBLIC glm::glm PRIVATE diorama_warnings)
+diorama_test(brdf_reference_test brdf_reference_test.cpp)
+target_link_libraries(brdf_reference_test PRIVATE diorama_brdf_reference)
