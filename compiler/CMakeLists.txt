@@ -40,7 +40,7 @@ target_link_libraries(diorama_glsl
   PRIVATE diorama_warnings glslang::glslang glslang::glslang-default-resource-limits)
 
 add_library(diorama_scene STATIC
-  scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp
+  scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp texgen.cpp
   yaml_scalar.cpp yaml_valijson_adapter.cpp
   ${schema_header})
 target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
