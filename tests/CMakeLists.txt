@@ -58,10 +58,6 @@ target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlo
 diorama_test(texgen_test texgen_test.cpp)
 target_link_libraries(texgen_test PRIVATE diorama_scene)
 
-# glTF motion compiled into packs and read back.
-diorama_test(gltf_pack_test gltf_pack_test.cpp)
-target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
-
 # MikkTSpace-style tangent generation (compiler/tangents.h).
 diorama_test(tangents_test tangents_test.cpp)
 target_link_libraries(tangents_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
