@@ -104,8 +104,8 @@ Rgb brdf(const CookTorrance& m, const Frame& f, const glm::dvec3& wi, const glm:
 
 Rgb brdf(const Ward& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& wo) {
   if (!above(f, wi, wo)) return Rgb(0.0);
-  const double ax = std::max(m.alpha_x, kMinRoughness);
-  const double ay = std::max(m.alpha_y, kMinRoughness);
+  const double ax = std::max(m.roughness_x, kMinWardRoughness);
+  const double ay = std::max(m.roughness_y, kMinWardRoughness);
   const glm::dvec3 h = half_vector(wi, wo);
   const double hn = glm::dot(h, f.n);
   const double hx = glm::dot(h, f.t) / ax;
@@ -117,8 +117,8 @@ Rgb brdf(const Ward& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& 
 
 Rgb brdf(const AshikhminShirley& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& wo) {
   if (!above(f, wi, wo)) return Rgb(0.0);
-  const double nu = std::max(m.nu, 1.0);
-  const double nv = std::max(m.nv, 1.0);
+  const double nu = std::max(m.exponent_u, 1.0);
+  const double nv = std::max(m.exponent_v, 1.0);
   const glm::dvec3 h = half_vector(wi, wo);
   const double n_wi = glm::dot(f.n, wi);
   const double n_wo = glm::dot(f.n, wo);
@@ -154,7 +154,7 @@ Rgb toon_radiance(const Toon& m, const Frame& f, const glm::dvec3& wo, const Rgb
     L += l.radiance * m.diffuse * (ramp ? ramp(t) : Rgb(toon_tone(m.bands, t)));
     if (n_wi <= 0.0) continue;
     const double spec = power(glm::dot(f.n, half_vector(l.wi, v)), m.shininess);
-    if (spec >= m.specular_cutoff) L += l.radiance * m.specular;
+    if (spec >= m.specular_threshold) L += l.radiance * m.specular;
   }
   return L;
 }

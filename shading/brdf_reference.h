@@ -80,7 +80,8 @@ Rgb brdf(const BlinnPhong& m, const Frame& f, const glm::dvec3& wi, const glm::d
 //     GGX       G1(v) = 2 (N.v) / (N.v + sqrt(alpha^2 + (1 - alpha^2) (N.v)^2))
 // F0 comes from `f0`, or from an index of refraction n as ((n - 1) / (n + 1))^2 when ior > 0.
 // roughness is clamped to [kMinRoughness, 1]: alpha = 0 is a mirror, a delta no pixel can show.
-enum class Distribution { Beckmann, Ggx };
+// In the catalogue's order of the `distribution` choice.
+enum class Distribution { Ggx = 0, Beckmann = 1 };
 inline constexpr double kMinRoughness = 0.02;
 struct CookTorrance {
   Rgb diffuse{0.0};
@@ -102,22 +103,24 @@ Rgb cook_torrance_specular(const CookTorrance& m, const Frame& f, const glm::dve
 Rgb brdf(const CookTorrance& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& wo);
 
 // ---- ward ----
-// Ward's (1992) normalised anisotropic Gaussian lobe, ax along the tangent, ay along the
-// bitangent, h = normalize(wi + wo):
+// Ward's (1992) normalised anisotropic Gaussian lobe, ax (roughness_x) along the tangent, ay
+// (roughness_y) along the bitangent, h = normalize(wi + wo):
 //   f = rho_d / pi + rho_s / (4 pi ax ay sqrt((N.wi)(N.wo)))
 //                    * exp(-((h.t / ax)^2 + (h.b / ay)^2) / (N.h)^2)
 // The 1 / (4 pi ax ay) makes the lobe's albedo rho_s at normal incidence for small
-// roughness. Roughness values are clamped to at least kMinRoughness.
+// roughness. Roughness values are clamped to at least kMinWardRoughness.
+inline constexpr double kMinWardRoughness = 0.01;
 struct Ward {
   Rgb diffuse{0.5};
   Rgb specular{0.3};
-  double alpha_x = 0.2;
-  double alpha_y = 0.2;
+  double roughness_x = 0.15;
+  double roughness_y = 0.4;
 };
 Rgb brdf(const Ward& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& wo);
 
 // ---- ashikhmin_shirley ----
-// Ashikhmin and Shirley (2000), exponents nu along the tangent and nv along the bitangent,
+// Ashikhmin and Shirley (2000), exponents nu (exponent_u) along the tangent and nv
+// (exponent_v) along the bitangent,
 // Rs the specular and Rd the diffuse reflectance, h = normalize(wi + wo), k either direction:
 //   f_s = sqrt((nu + 1)(nv + 1)) / (8 pi) * (N.h)^((nu (h.t)^2 + nv (h.b)^2) / (1 - (N.h)^2))
 //         / ((h.k) max(N.wi, N.wo)) * F(h.k),   F(c) = Rs + (1 - Rs)(1 - c)^5
@@ -128,8 +131,8 @@ Rgb brdf(const Ward& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& 
 struct AshikhminShirley {
   Rgb diffuse{0.5};   // Rd
   Rgb specular{0.05}; // Rs
-  double nu = 100;
-  double nv = 100;
+  double exponent_u = 10;
+  double exponent_v = 100;
 };
 Rgb brdf(const AshikhminShirley& m, const Frame& f, const glm::dvec3& wi, const glm::dvec3& wo);
 
@@ -148,16 +151,17 @@ Rgb radiance(const Model& m, const Frame& f, const glm::dvec3& wo, const Rgb& am
 //   t = max(0, N.wi); tone = ceil(t * bands) / bands   (bands >= 1; 0 on the unlit side)
 //   or, with a ramp, tone = ramp(t), the caller's lookup of the ramp texture at u = t (on the
 //   unlit side too, where t = 0: a ramp may tint the shadow side);
-//   highlight = rho_s where N.wi > 0 and max(0, N.h)^s >= specular_cutoff, else 0
+//   highlight = rho_s where N.wi > 0 and max(0, N.h)^s >= specular_threshold, else 0
 //   L = rho_d * Lambient + sum over lights of Llight * (rho_d * tone + highlight)
 // so a material lit head on shows the full diffuse colour, as Lambert does, and every lit
-// pixel one of `bands` tones of it. bands is clamped to at least 1.
+// pixel one of `bands` tones of it. bands is clamped to at least 1 (the catalogue's parameter
+// is a float; the GLSL drops its fraction).
 struct Toon {
   Rgb diffuse{0.8};
   Rgb specular{0.3};
   double shininess = 32;
   int bands = 3;
-  double specular_cutoff = 0.5;
+  double specular_threshold = 0.5;
 };
 double toon_tone(int bands, double n_dot_wi);
 // With `ramp` given, it replaces the bands: tone = ramp(t), per channel.
