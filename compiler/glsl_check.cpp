@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -277,7 +278,7 @@ class Mapper {
     const int line = std::max(e.line, 1);
     const int col = find_token(author.line(line), column_token(e.token, e.message));
     const std::string token = e.token == "assign" ? "=" : e.token;
-    add(line, std::max(col, 1), token.empty() ? tidy(e.message) : "'" + token + "': " + tidy(e.message));
+    add(line, std::max(col, 1), token.empty() ? tidy(e.message) : "'" + token + "': " + tidy(e.message), true);
   }
 
   // An error in generated code: a required function the author did not define, a name of the
@@ -299,7 +300,9 @@ class Mapper {
   void internal(std::string message) {
     if (internal_reported_) return;
     internal_reported_ = true;
+    const std::size_t before = errors_.size();
     add(1, 1, std::move(message));
+    if (errors_.size() > before) internal_index_ = before;
   }
 
   bool missing_required(std::string_view name) {
@@ -312,17 +315,31 @@ class Mapper {
     return false;
   }
 
-  void add(int line, int column, std::string message) {
-    GlslError e{line, column, std::move(message)};
+  // glslang goes on after an error and reports what follows from it, on the same line (an
+  // undeclared name, then the operator that cannot take it, then the assignment): the first
+  // error of a line is the one to fix.
+  void add(int line, int column, std::string message, bool first_of_line = false) {
     const bool seen = std::any_of(errors_.begin(), errors_.end(), [&](const GlslError& x) {
-      return x.line == e.line && x.column == e.column && x.message == e.message;
+      return x.line == line && (first_of_line || (x.column == column && x.message == message));
     });
-    if (!seen) errors_.push_back(std::move(e));
+    if (!seen) errors_.push_back({line, column, std::move(message)});
   }
+
+ public:
+  // Errors in generated code that follow one of the author's are its echo (a missing shade()
+  // leaves main's use of its result untyped), not a second problem: once the author has an
+  // error, ours are dropped.
+  void drop_echoes() {
+    if (internal_index_ && errors_.size() > 1) errors_.erase(errors_.begin() + static_cast<std::ptrdiff_t>(*internal_index_));
+    internal_index_.reset();
+  }
+
+ private:
 
   std::span<const std::string_view> required_;
   std::vector<GlslError>& errors_;
   bool internal_reported_ = false;
+  std::optional<std::size_t> internal_index_;  // where internal()'s error is in errors_
 };
 
 struct Stage {
@@ -376,6 +393,7 @@ GlslCheckResult check_glsl_program(const GlslFrontEnd& /*front_end*/, std::strin
     shaders.push_back(std::move(shader));
     authors.push_back(std::move(author));
   }
+  mapper.drop_echoes();
   if (!compiled || !result.errors.empty()) return result;
 
   glslang::TProgram program;
@@ -388,6 +406,7 @@ GlslCheckResult check_glsl_program(const GlslFrontEnd& /*front_end*/, std::strin
     if (result.errors.size() == before)
       result.errors.push_back({1, 1, "the program does not link, and glslang said why in no form we know"});
   }
+  mapper.drop_echoes();
   return result;
 }
 

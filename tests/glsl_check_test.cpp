@@ -157,6 +157,30 @@ TEST_F(GlslCheck, WrongParametersAreAMissingFunction) {
   EXPECT_NE(e.message.find("'vec3 shade(Surface s)'"), std::string::npos) << e.message;
 }
 
+TEST_F(GlslCheck, WhatFollowsFromAnErrorOnItsLineIsNotReportedAgain) {
+  // glslang reports the undeclared name, then the ?: that cannot take it, then the '='.
+  const GlslError e = only_error(check(
+      "vec3 shade(Surface s) {\n"
+      "  vec3 c = s.normal.x > 0.0 ? s.albedo : tint;\n"
+      "  return c;\n"
+      "}\n"));
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.column, 42);
+  EXPECT_NE(e.message.find("'tint'"), std::string::npos) << e.message;
+}
+
+TEST_F(GlslCheck, GeneratedCodesEchoOfAMissingFunctionIsDropped) {
+  // main stores shade()'s result: with no shade(), glslang also refuses that assignment in
+  // generated code, which is not a second problem.
+  GlslFrontEnd fe;
+  std::string frag = fragment("vec3 shade_it(Surface s) { return s.albedo; }\n", false);
+  frag.replace(frag.find("  frag_color = vec4(shade(s), 1.0);"), 34, "  vec3 L = shade(s);\n  frag_color = vec4(L, 1.0);");
+  const GlslCheckResult r = check_glsl_program(fe, kVertex, frag, kRequired);
+  const GlslError e = only_error(r);
+  EXPECT_NE(e.message.find("'vec3 shade(Surface s)'"), std::string::npos) << e.message;
+  EXPECT_NE(r.log.find("cannot convert"), std::string::npos) << "the echo this test is about: " << r.log;
+}
+
 TEST_F(GlslCheck, AuthorsOwnUndefinedFunctionAtItsDeclaration) {
   const GlslError e = only_error(check(
       "float helper(float x);\n"
