@@ -48,6 +48,7 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(SkinInvalid, "E0309", Input, "a model's skin is invalid (joints, weights, skeleton)")       \
   X(SkinLimit, "E0310", Input, "a skin has more joints than the player supports")               \
   X(WeightsFolded, "W0311", Input, "a vertex has more than 4 joint weights; the 4 largest are kept") \
+  X(TangentsNeedUvs, "E0312", Input, "a material needs tangents, but the mesh has neither tangents nor texture coordinates") \
   X(ImageFormat, "E0400", Input, "an image is not PNG, JPEG, BMP, PCX or TGA")                             \
   X(ImageMalformed, "E0401", Input, "an image cannot be decoded")                                \
   X(ImageLimit, "E0402", Input, "an image has too many pixels")                                  \
