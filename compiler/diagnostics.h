@@ -53,6 +53,9 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(ImageMalformed, "E0401", Input, "an image cannot be decoded")                                \
   X(ImageLimit, "E0402", Input, "an image has too many pixels")                                  \
   X(CubeMapShape, "E0403", Input, "cube map faces are not square or differ in size")             \
+  X(ShaderCompile, "E0450", Input, "a custom shader does not compile or link (reported at the shader's line)") \
+  X(ShaderText, "E0451", Input, "a custom shader file is not usable GLSL text (NUL, not UTF-8, #version, #line)") \
+  X(UniformName, "E0452", Input, "a custom shader's uniform has a name the program cannot give it")        \
   X(OutputWrite, "E0500", Io, "the pack cannot be written")                                      \
   X(Internal, "E0501", Internal, "an internal error (please report it)")                         \
   X(OutputIsInput, "E0502", Input, "the output is a file the compile reads (the scene, a model, an image)") \

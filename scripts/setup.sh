@@ -20,7 +20,7 @@ packages=(
   # video output, and a virtual display for the windowed player's smoke test
   ffmpeg xvfb xauth
   # the compiler's GLSL front end for custom shaders
-  glslang-dev
+  glslang-dev libutfcpp-dev
   # the libFuzzer targets (scripts/fuzz.sh): clang and its fuzzer and sanitizer runtimes
   clang libclang-rt-dev
 )
