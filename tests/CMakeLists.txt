@@ -180,3 +180,10 @@ target_include_directories(diorama_brdf_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_brdf_reference PUBLIC glm::glm PRIVATE diorama_warnings)
 diorama_test(brdf_reference_test brdf_reference_test.cpp)
 target_link_libraries(brdf_reference_test PRIVATE diorama_brdf_reference)
+
+# The same models rendered by the compiler and player and compared with the reference pixel
+# by pixel, each check shown to catch the usual mistakes (a wrong half-vector, no 4 (N.wi)(N.wo),
+# swapped tangent axes, Fresnel on the wrong angle).
+diorama_test(brdf_render_test brdf_render_test.cpp LABELS gl)
+target_link_libraries(brdf_render_test PRIVATE diorama_brdf_reference diorama_diff)
+add_dependencies(brdf_render_test diorama-play diorama-compile)
