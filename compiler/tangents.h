@@ -37,4 +37,17 @@ struct TangentError {
 // untouched, only when !mesh.has_uvs.
 Result<Ok, TangentError> generate_tangents(MeshData& mesh);
 
+// Whether a scene material shades with a tangent frame from the mesh: its model needs one
+// (shading/catalogue.h kNeedsTangents) or it sets normal_texture, and it does not generate
+// its texture coordinates (with texgen the fragment stage derives the frame from the
+// generated coordinates instead, docs/rendering.md).
+bool needs_mesh_tangents(const MaterialDesc& material);
+
+// The compile stage between import and bake (compiler/bake_tangents.cpp): every mesh an
+// entity draws with a material that needs_mesh_tangents() gets generate_tangents() where it
+// has texture coordinates and no tangents of its own; one without either is E0312 at the
+// entity's material, naming entity, material, model and mesh. Meshes the file gave tangents
+// keep them. Returns false when it reported an error.
+bool generate_needed_tangents(const SceneDesc& scene, std::vector<ImportedModel>& models, Diagnostics& diags);
+
 }  // namespace diorama

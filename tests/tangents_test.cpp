@@ -261,8 +261,8 @@ TEST(Tangents, OutOfRangeIndicesAreIgnoredNotRead) {
 // MikkTSpace) against ours, vertex by vertex.
 TEST(Tangents, AgreeWithTangentsThatGltfFilesCarry) {
   namespace fs = std::filesystem;
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
   const fs::path root = gltf_test_util::kAssets / "gltf";
-  if (!fs::is_directory(root)) GTEST_SKIP() << "no shared glTF assets at " << root;
   std::size_t compared = 0, close = 0;
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
     const fs::path& p = entry.path();
