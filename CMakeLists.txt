@@ -36,8 +36,6 @@ if(DIORAMA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-include(cmake/diorama_embed.cmake)
-
 find_package(PkgConfig REQUIRED)
 find_package(glm REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -51,9 +49,12 @@ pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
 # Threads::Threads to exist already.
 find_package(Threads REQUIRED)
 find_package(glslang CONFIG REQUIRED)
+# utf8cpp (Debian libutfcpp-dev): a custom shader file must be valid UTF-8.
+find_package(utf8cpp CONFIG REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(pack)
+add_subdirectory(shading)
 add_subdirectory(compiler)
 add_subdirectory(player)
 add_subdirectory(diff)

@@ -4,14 +4,11 @@
 # player's frame times are compared with (bench/player_bench.sh).
 find_package(OpenGL REQUIRED COMPONENTS EGL)  # imported targets are per directory
 
-# The same shader files the player embeds, embedded again into this directory's own headers so
-# the floor shares no code with the renderer but compiles byte-identical sources.
-diorama_embed_shaders(floor_shader_headers floor_shader_ mesh.vert shading.frag sky.vert sky.frag)
-
-add_executable(raw-gl-floor raw_gl_floor.cpp ${floor_shader_headers})
-target_include_directories(raw-gl-floor PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# It assembles its programs with the shading library, as the player does, so it shares no code
+# with the renderer but compiles byte-identical sources.
+add_executable(raw-gl-floor raw_gl_floor.cpp)
 target_link_libraries(raw-gl-floor PRIVATE
-  diorama_pack diorama_pose diorama_glad diorama_common OpenGL::EGL glm::glm PkgConfig::STB diorama_warnings)
+  diorama_shading diorama_pack diorama_pose diorama_glad diorama_common OpenGL::EGL glm::glm PkgConfig::STB diorama_warnings)
 
 # render-bench: N animated cubes drawn instanced, one draw per cube, and as one static mesh of
 # the same triangles, side by side in one process (bench/render_bench.cpp).

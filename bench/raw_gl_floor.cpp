@@ -43,14 +43,11 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "common/atomic_write.h"
-#include "floor_shader_mesh_vert.h"
-#include "floor_shader_shading_frag.h"
-#include "floor_shader_sky_frag.h"
-#include "floor_shader_sky_vert.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_streams.h"
 #include "player/camera.h"
 #include "player/pose.h"
+#include "shading/program_source.h"
 
 namespace {
 
@@ -159,15 +156,15 @@ void close_egl(Egl& egl) {
   eglReleaseThread();
 }
 
-// The player's exact source text (player/shader_program.cpp), so both programs compile the
+// The player's exact source text (shading/program_source.h), so both programs compile the
 // same bytes and share Mesa's shader cache entries alike.
-Error compile_program(const GladGLContext& gl, std::string_view vertex, std::string_view fragment,
-                      const std::string& defines, GLuint& program) {
+Error compile_program(const GladGLContext& gl, const diorama::shading::ProgramText& program_text, GLuint& program) {
   GLuint stages[2] = {0, 0};
   const GLenum kinds[2] = {GL_VERTEX_SHADER, GL_FRAGMENT_SHADER};
-  const std::string_view texts[2] = {vertex, fragment};
+  const std::string* texts[2] = {&program_text.vertex, &program_text.fragment};
+  const std::string& defines = program_text.label + " ";
   for (int i = 0; i < 2; ++i) {
-    const std::string text = "#version 330 core\n" + defines + "#line 1\n" + std::string(texts[i]);
+    const std::string& text = *texts[i];
     const char* ptr = text.c_str();
     const GLint len = static_cast<GLint>(text.size());
     stages[i] = gl.CreateShader(kinds[i]);
@@ -386,17 +383,14 @@ int main(int argc, char** argv) {
   std::array<DrawLocations, pack::kShadingCount> locations{};
   for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
     if (!used[s]) continue;
-    const std::string defines = "#define SHADING " + std::to_string(s) + "\n";
-    if (Error e = compile_program(gl, diorama::embedded::kShader_mesh_vert, diorama::embedded::kShader_shading_frag,
-                                  defines, programs[s]);
-        !e.empty())
+    diorama::shading::ProgramKey key;
+    key.shading = static_cast<pack::Shading>(s);
+    if (Error e = compile_program(gl, diorama::shading::assemble(key), programs[s]); !e.empty())
       return fail(e);
     locations[s] = draw_locations(gl, programs[s]);
   }
   GLuint sky = 0;
-  if (Error e = compile_program(gl, diorama::embedded::kShader_sky_vert, diorama::embedded::kShader_sky_frag,
-                                "#define SKY " + std::to_string(v.scene.sky_kind) + "\n", sky);
-      !e.empty())
+  if (Error e = compile_program(gl, diorama::shading::assemble_sky(v.scene.sky_kind), sky); !e.empty())
     return fail(e);
   const auto shaders_built = Clock::now();
 

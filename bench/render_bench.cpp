@@ -128,6 +128,7 @@ pack::PackContents base_contents(int n) {
   c.scene.sky_kind = u32(pack::SkyKind::Color);
   c.scene.sky_color = {0.05f, 0.06f, 0.08f};
   c.scene.environment = pack::kNone;
+  c.scene.ibl_specular = pack::kNone;
   c.scene.ambient_top = {0.2f, 0.2f, 0.2f};
   c.scene.ambient_bottom = {0.05f, 0.05f, 0.05f};
   // Looking down at the grid from above and in front, the whole grid in view.
@@ -137,7 +138,7 @@ pack::PackContents base_contents(int n) {
   c.cameras.push_back({names.add("overview"), {0.0f, extent * 0.75f, extent * 0.85f}, 60.0f,
                        {float(look.x), float(look.y), float(look.z), float(look.w)}, 0.1f, extent * 4, {}});
   c.lights.push_back({names.add("sun"), u32(pack::LightKind::Directional), 1.5f, {1, 1, 1}, 0, {0, 0, 0}, 0,
-                      {-0.3f, -0.8f, -0.5f}, 0, {1, 0, 0}, 0});
+                      {-0.3f, -0.8f, -0.5f}, 0, {1, 0, 0}, 0, 0, 0, 0, 0, 0, 0, 0, 0});
   pack::MaterialRecord m = pack::default_material();
   m.name = names.add("matte");
   m.diffuse = {0.7f, 0.5f, 0.3f};

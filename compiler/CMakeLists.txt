@@ -33,11 +33,12 @@ set_source_files_properties(import_mesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-mayb
 add_library(diorama_expression STATIC expression_parse.cpp)
 target_link_libraries(diorama_expression PUBLIC diorama_base diorama_pack PRIVATE diorama_warnings)
 
-# The GLSL front-end check of custom shaders (glslang, as desktop GLSL 3.30 for OpenGL).
-add_library(diorama_glsl STATIC glsl_check.cpp)
+# Custom shaders: the file's checks, the programs around it, and the GLSL front-end check
+# (glslang, as desktop GLSL 3.30 for OpenGL).
+add_library(diorama_glsl STATIC glsl_check.cpp custom_shader.cpp)
 target_link_libraries(diorama_glsl
-  PUBLIC diorama_base
-  PRIVATE diorama_warnings glslang::glslang glslang::glslang-default-resource-limits)
+  PUBLIC diorama_base diorama_shading glm::glm
+  PRIVATE diorama_warnings glslang::glslang glslang::glslang-default-resource-limits utf8cpp)
 
 add_library(diorama_scene STATIC
   scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp texgen.cpp
@@ -45,10 +46,10 @@ add_library(diorama_scene STATIC
   ${schema_header})
 target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_scene
-  PUBLIC diorama_base diorama_expression glm::glm yaml-cpp
+  PUBLIC diorama_base diorama_expression diorama_shading diorama_glsl glm::glm yaml-cpp
   PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json)
 
-add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_motion.cpp bake_scene.cpp pack_info.cpp)
+add_library(diorama_compiler STATIC compile.cpp bake.cpp bake_tangents.cpp bake_motion.cpp bake_scene.cpp pack_info.cpp)
 target_link_libraries(diorama_compiler
   PUBLIC diorama_scene diorama_import diorama_pack
   PRIVATE diorama_warnings PkgConfig::XXHASH nlohmann_json::nlohmann_json)

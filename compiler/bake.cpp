@@ -16,6 +16,8 @@
 
 #include "compiler/bake_internal.h"
 #include "compiler/compile.h"
+#include "compiler/custom_shader.h"
+#include "compiler/ibl.h"
 #include "pack/pack_streams.h"
 
 namespace diorama {
@@ -43,8 +45,10 @@ std::optional<Image> load_image(const PathPolicy& policy, const std::string& fil
 }
 
 // The sky's environment as one cube texture, from six faces or one panorama.
+// Its image-based lighting (compiler/ibl.h) goes into `scene`: the prefiltered cube as a second
+// Cube texture and the irradiance coefficients.
 std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPolicy& policy, const ImageLimits& limits,
-                                              ContentStore& store, Diagnostics& diags) {
+                                              ContentStore& store, pack::SceneRecord& scene, Diagnostics& diags) {
   std::array<Image, 6> faces;
   if (sky.kind == SkyDesc::Kind::CubeFaces) {
     static constexpr const char* kFaceNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
@@ -78,12 +82,29 @@ std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPoli
   }
   std::vector<std::vector<Image>> chains;
   for (const Image& f : faces) chains.push_back(build_mip_chain(f, true));
-  return store.add_texture("sky", pack::TextureKind::Cube, chains, pack::ColorSpace::Srgb, pack::Wrap::ClampToEdge,
-                           pack::Wrap::ClampToEdge, pack::Filter::Linear, pack::Filter::Linear);
+  auto ibl = compute_ibl(chains);
+  if (!ibl) {
+    // The chains are well formed by construction, so only memory can fail here.
+    const SourceLoc& at = sky.kind == SkyDesc::Kind::CubeFaces ? sky.face_locs[0] : sky.equirect_loc;
+    diags.error(Code::ImageLimit, at, "the sky's image-based lighting needs more memory than is available");
+    return std::nullopt;
+  }
+  const std::uint32_t env = store.add_texture("sky", pack::TextureKind::Cube, chains, pack::ColorSpace::Srgb,
+                                              pack::Wrap::ClampToEdge, pack::Wrap::ClampToEdge, pack::Filter::Linear,
+                                              pack::Filter::Linear);
+  scene.ibl_specular = store.add_texture("sky/ibl", pack::TextureKind::Cube, ibl->specular, pack::ColorSpace::Srgb,
+                                         pack::Wrap::ClampToEdge, pack::Wrap::ClampToEdge, pack::Filter::Linear,
+                                         pack::Filter::Linear);
+  scene.irradiance_sh = ibl->irradiance_sh;
+  return env;
 }
 
-pack::MaterialRecord material_record(const MaterialDesc& m, std::uint32_t texture, pack::StringTable& strings) {
-  pack::MaterialRecord r{};
+// The material's record, its parameter block appended to out.params. `texture` is the
+// diffuse texture's index (or none); `textures` maps the names the parameters use to indices.
+pack::MaterialRecord material_record(const MaterialDesc& m, std::uint32_t texture,
+                                     const std::map<std::string, std::uint32_t>& textures, pack::PackContents& out,
+                                     pack::StringTable& strings) {
+  pack::MaterialRecord r = pack::default_material();
   r.name = strings.add(m.name);
   r.shading = static_cast<std::uint32_t>(m.shading);
   r.diffuse_texture = texture;
@@ -93,6 +114,38 @@ pack::MaterialRecord material_record(const MaterialDesc& m, std::uint32_t textur
   r.reflectivity = m.reflectivity;
   r.emissive = arr(m.emissive);
   r.uv_transform = m.uv_transform;
+  r.alpha_mode = static_cast<std::uint32_t>(m.alpha_mode);
+  r.alpha_cutoff = m.alpha_cutoff;
+  r.flags = (m.double_sided ? pack::kMaterialDoubleSided : 0u) | (m.cast_shadows ? pack::kMaterialCastShadows : 0u) |
+            (m.receive_shadows ? pack::kMaterialReceiveShadows : 0u);
+  r.texgen = static_cast<std::uint32_t>(m.texgen);
+  r.texgen_space = static_cast<std::uint32_t>(m.texgen_space);
+  r.texgen_matrix = m.texgen_matrix;
+  r.outline_mode = static_cast<std::uint32_t>(m.outline.mode);
+  r.outline_width = m.outline.mode == pack::OutlineMode::None ? 0.0f : m.outline.width;
+  r.outline_color = arr(m.outline.color);
+  r.first_param = static_cast<std::uint32_t>(out.params.size());
+  // A custom shader's uniforms follow the catalogue's parameters in the block.
+  std::vector<ParamDesc> block = m.params;
+  if (m.shader) block.insert(block.end(), m.shader->uniforms.begin(), m.shader->uniforms.end());
+  for (const ParamDesc& p : block) {
+    pack::ParamRecord q{};
+    q.name = strings.add(p.name);
+    q.type = static_cast<std::uint32_t>(p.type);
+    q.texture = pack::kNone;
+    if (p.type == pack::ParamType::Texture) {
+      const auto it = textures.find(p.texture);
+      if (it == textures.end()) continue;  // a texture that failed to load, already reported
+      q.texture = it->second;
+      q.texcoord_set = p.texcoord_set;
+      q.uv_transform = p.uv_transform;
+    } else {
+      q.value = p.value;
+      q.uv_transform = pack::kIdentityUvTransform;
+    }
+    out.params.push_back(q);
+  }
+  r.param_count = static_cast<std::uint32_t>(out.params.size()) - r.first_param;
   return r;
 }
 
@@ -117,7 +170,8 @@ void check_uvs(const SceneDesc& scene, const std::vector<ImportedModel>& models,
       continue;
     }
     const MaterialDesc& m = *materials.at(e.material);
-    if (m.diffuse_texture.empty()) continue;
+    // texgen makes the coordinates the texture is read with.
+    if (m.diffuse_texture.empty() || m.texgen != pack::TexGen::None) continue;
     if (const auto mesh = without_uvs(models[mi], [](const ImportedPart&) { return true; })) {
       diags.error(Code::MissingUvs, e.material_loc,
                   "entity '" + e.name + "': material '" + m.name + "' has diffuse_texture '" + m.diffuse_texture +
@@ -518,17 +572,28 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     }
 
     out.scene.environment = pack::kNone;
+    out.scene.ibl_specular = pack::kNone;  // image-based lighting: none until an environment gives it
     if (scene.sky.kind == SkyDesc::Kind::CubeFaces || scene.sky.kind == SkyDesc::Kind::Equirect) {
-      if (auto env = bake_environment(scene.sky, policy, limits, store, diags)) out.scene.environment = *env;
+      if (auto env = bake_environment(scene.sky, policy, limits, store, out.scene, diags)) out.scene.environment = *env;
     }
     if (diags.error_count() != errors_before) return std::nullopt;
 
     std::map<std::string, std::uint32_t> material_index;
+    std::optional<GlslFrontEnd> glsl;
     for (const MaterialDesc& m : scene.materials) {
       const auto tex = m.diffuse_texture.empty() ? pack::kNone : texture_index.at(m.diffuse_texture);
       material_index[m.name] = static_cast<std::uint32_t>(out.materials.size());
-      out.materials.push_back(material_record(m, tex, store.strings()));
+      out.materials.push_back(material_record(m, tex, texture_index, out, store.strings()));
+      if (m.shading == pack::Shading::Custom && m.shader) {
+        // glslang's process state, held only while shaders are checked.
+        if (!glsl) glsl.emplace();
+        if (auto source = load_custom_shader(*glsl, scene, m, policy, diags)) {
+          out.materials.back().shader = static_cast<std::uint32_t>(out.shaders.size());
+          out.shaders.push_back({store.strings().add(m.shader->file), store.strings().add(*source)});
+        }
+      }
     }
+    glsl.reset();
 
     // Models: their meshes, their own materials and images, and the parts tying them together.
     std::vector<Bounds> bounds(scene.models.size());
@@ -546,6 +611,7 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
       // highlight where the format has no Phong specular to map (glTF's metallic-roughness),
       // with the file's where it has one (OBJ's Ks and Ns); a constant colour is unlit.
       std::vector<std::uint32_t> own_material;
+      const std::map<std::string, std::uint32_t> no_textures;
       for (const ImportedMaterial& m : model.materials) {
         MaterialDesc d;
         d.name = desc.name + "/" + m.name;
@@ -559,7 +625,7 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
                                        : pack::Shading::Phong;
         const std::uint32_t tex = m.texture >= 0 ? image_index.at(static_cast<std::size_t>(m.texture)) : pack::kNone;
         own_material.push_back(static_cast<std::uint32_t>(out.materials.size()));
-        out.materials.push_back(material_record(d, tex, store.strings()));
+        out.materials.push_back(material_record(d, tex, no_textures, out, store.strings()));
       }
       std::vector<std::uint32_t> mesh_index;
       for (const MeshData& mesh : model.meshes) mesh_index.push_back(store.add_mesh(mesh));

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/extension.h"
+#include "compiler/tangents.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 
@@ -50,6 +51,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
     models.push_back(imported ? std::move(*imported) : ImportedModel{});
   }
   if (diags.has_errors()) return std::nullopt;
+  if (!generate_needed_tangents(*scene, models, diags)) return std::nullopt;
 
   // bake → write
   auto contents = bake(*scene, models, policy, options.image_limits, diags);

@@ -27,6 +27,7 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(InvalidValue, "E0109", Input, "a value is out of its meaningful range")                      \
   X(ColorRange, "W0120", Input, "a colour component looks like a 0-255 value")                   \
   X(ZeroScale, "W0121", Input, "a scale component is zero, so the entity vanishes")              \
+  X(ParamIgnored, "W0122", Input, "a material parameter has no effect on its shading model")     \
   X(ExpressionSyntax, "E0110", Input, "an expression cannot be parsed")                         \
   X(ExpressionLimit, "E0111", Input, "an expression is too long or nested too deeply")          \
   X(ExpressionConstant, "E0112", Input, "an expression divides by a constant zero or is never finite") \

@@ -92,6 +92,7 @@ PackSummary summarize(const pack::PackView& v) {
   for (const auto& m : v.materials)
     if (m.diffuse_texture != pack::kNone) ++texture_refs[m.diffuse_texture];
   if (v.scene.environment != pack::kNone) ++texture_refs[v.scene.environment];
+  if (v.scene.ibl_specular != pack::kNone) ++texture_refs[v.scene.ibl_specular];
   for (const auto& [mesh, refs] : mesh_refs) {
     if (refs < 2) continue;
     ++s.shared_meshes;

@@ -119,10 +119,40 @@ struct TextureDesc {
   pack::Filter mag_filter = pack::Filter::Linear;
 };
 
+// One value of a material's parameter block (shading/catalogue.h says which names a model
+// takes and of what type; the parser has checked the type and range).
+struct ParamDesc {
+  std::string name;
+  SourceLoc loc;
+  pack::ParamType type = pack::ParamType::Float;
+  std::array<float, 4> value{};  // as pack::ParamRecord::value
+  std::string texture;           // Texture: a TextureDesc name
+  std::uint32_t texcoord_set = 0;
+  std::array<float, 6> uv_transform = pack::kIdentityUvTransform;
+};
+
+struct OutlineDesc {
+  pack::OutlineMode mode = pack::OutlineMode::None;
+  float width = 2.0f;  // pixels
+  glm::vec3 color{0.0f};
+  SourceLoc loc;
+};
+
+// A custom shader (shading: custom; docs/custom-shaders.md): the author's GLSL file, and the
+// uniforms the scene declares for it, u_<name> in GLSL, each one ParamRecord of the material's
+// parameter block after the catalogue's.
+struct ShaderDesc {
+  std::string file;  // as written, relative to the scene's folder
+  SourceLoc file_loc;
+  SourceLoc loc;     // the `shader:` key
+  std::vector<ParamDesc> uniforms;  // in file order; loc is the uniform's name
+};
+
 struct MaterialDesc {
   std::string name;
   SourceLoc loc;
   pack::Shading shading = pack::Shading::Lambert;
+  SourceLoc shading_loc;
   glm::vec3 diffuse{0.8f};
   std::string diffuse_texture;  // a TextureDesc name, or empty
   SourceLoc diffuse_texture_loc;
@@ -133,6 +163,20 @@ struct MaterialDesc {
   // The material's use of diffuse_texture: (u', v') = (m0 u + m1 v + m2, m3 u + m4 v + m5),
   // from `uv: {scale, offset, rotation}` (see docs/scene-format.md for the order).
   std::array<float, 6> uv_transform = pack::kIdentityUvTransform;
+  // Version 4: the model's own parameters, in file order, and what every model may set.
+  std::vector<ParamDesc> params;
+  pack::AlphaMode alpha_mode = pack::AlphaMode::Opaque;
+  float alpha_cutoff = 0.5f;
+  bool double_sided = false;
+  bool cast_shadows = true;
+  bool receive_shadows = true;
+  OutlineDesc outline;
+  // Texture-coordinate generation (pack::MaterialRecord::texgen*); None keeps the mesh's own.
+  pack::TexGen texgen = pack::TexGen::None;
+  pack::TexGenSpace texgen_space = pack::TexGenSpace::Object;
+  std::array<float, 12> texgen_matrix = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  SourceLoc texgen_loc;
+  std::optional<ShaderDesc> shader;  // shading: custom only
 };
 
 struct KeyframeDesc {

@@ -9,23 +9,14 @@
 #include <unordered_set>
 #include <vector>
 
+#include "compiler/custom_shader.h"
 #include "compiler/paths.h"
 #include "compiler/scene_stages.h"
 
+#include "shading/catalogue.h"
+
 namespace diorama {
 namespace {
-
-// What a shading needs besides its own parameters. New shadings without needs add nothing.
-struct ShadingNeeds {
-  pack::Shading shading;
-  std::string_view name;
-  bool diffuse_texture;
-  bool environment;
-};
-constexpr ShadingNeeds kShadingNeeds[] = {
-    {pack::Shading::PhongHemisphereTexture, "phong_hemisphere_texture", true, false},
-    {pack::Shading::PhongEnvironment, "phong_environment", false, true},
-};
 
 constexpr std::size_t kListedNames = 8;  // in "the models are: ..." when nothing is close
 
@@ -111,9 +102,20 @@ class Checker {
     const Names textures = names(scene_.textures);
     const Names entities = names(scene_.entities);
     for (const MaterialDesc& m : scene_.materials) {
+      for (const ParamDesc& p : m.params) {
+        if (p.type == pack::ParamType::Texture) {
+          reference(p.texture, p.loc, "material '" + m.name + "'", "texture", "textures", textures);
+        }
+      }
       if (!m.diffuse_texture.empty()) {
         reference(m.diffuse_texture, m.diffuse_texture_loc, "material '" + m.name + "'", "texture", "textures",
                   textures);
+      }
+      for (const ParamDesc& u : m.shader ? m.shader->uniforms : no_uniforms_) {
+        if (u.type == pack::ParamType::Texture) {
+          reference(u.texture, u.loc, "material '" + m.name + "', shader uniform '" + u.name + "'", "texture",
+                    "textures", textures);
+        }
       }
     }
     for (const EntityDesc& e : scene_.entities) {
@@ -261,15 +263,66 @@ class Checker {
     const bool environment =
         scene_.sky.kind == SkyDesc::Kind::CubeFaces || scene_.sky.kind == SkyDesc::Kind::Equirect;
     for (const MaterialDesc& m : scene_.materials) {
-      for (const ShadingNeeds& needs : kShadingNeeds) {
-        if (needs.shading != m.shading) continue;
-        const std::string who = "material '" + m.name + "': shading " + std::string(needs.name);
-        if (needs.diffuse_texture && m.diffuse_texture.empty()) {
-          diags_.error(Code::InvalidValue, m.loc, who + " needs a diffuse_texture");
+      // What the model needs, from the catalogue.
+      const shading::ModelSpec& spec = shading::model(m.shading);
+      const std::string who = "material '" + m.name + "': shading " + std::string(spec.name);
+      if ((spec.needs & shading::kNeedsDiffuseTexture) != 0 && m.diffuse_texture.empty()) {
+        diags_.error(Code::InvalidValue, m.loc, who + " needs a diffuse_texture");
+      }
+      if ((spec.needs & shading::kNeedsEnvironment) != 0 && !environment) {
+        diags_.error(Code::InvalidValue, m.loc,
+                     who + " reflects the environment, but the sky has none (give sky: {environment: ...})");
+      }
+      int textures = 0;
+      for (const ParamDesc& p : m.params) {
+        if (p.type == pack::ParamType::Texture) ++textures;
+      }
+      if (m.shader) textures += static_cast<int>(std::count_if(m.shader->uniforms.begin(), m.shader->uniforms.end(),
+                                                                [](const ParamDesc& u) { return u.type == pack::ParamType::Texture; }));
+      custom_shader(m);
+      if (textures > shading::kMaxParamTextures) {
+        diags_.error(Code::InvalidValue, m.loc,
+                     who + " has " + std::to_string(textures) + " textures besides diffuse_texture; a material may have at most " +
+                         std::to_string(shading::kMaxParamTextures));
+      }
+    }
+  }
+
+  // shading: custom and its shader: come together; a uniform takes no name the program around
+  // the shader already uses (docs/custom-shaders.md). The file itself is read and compiled by
+  // the bake stage (compiler/custom_shader.h).
+  void custom_shader(const MaterialDesc& m) {
+    const std::string who = "material '" + m.name + "'";
+    if (m.shading == pack::Shading::Custom && !m.shader) {
+      diags_.error(Code::InvalidValue, m.loc,
+                   who + ": shading custom needs shader: {file: ...}, the GLSL file defining vec3 shade(Surface s)");
+    }
+    if (!m.shader) return;
+    if (m.shading != pack::Shading::Custom) {
+      diags_.error(Code::InvalidValue, m.shader->loc,
+                   who + ": shader is only used with shading: custom (this material shades with " +
+                       std::string(shading::model(m.shading).name) + ")");
+      return;
+    }
+    if (taken_.empty()) taken_ = taken_uniform_names();
+    std::unordered_map<std::string, const ParamDesc*> generated;  // GLSL name -> the uniform declaring it
+    for (const ParamDesc& u : m.shader->uniforms) {
+      std::vector<std::string> names = {"u_" + u.name};
+      if (u.type == pack::ParamType::Texture) {
+        names.insert(names.end(), {"u_has_" + u.name, "u_" + u.name + "_uv0", "u_" + u.name + "_uv1", "sample_" + u.name});
+      }
+      for (const std::string& g : names) {
+        if (std::binary_search(taken_.begin(), taken_.end(), g)) {
+          diags_.error(Code::UniformName, u.loc,
+                       who + ": shader uniform '" + u.name + "' would be " + g +
+                           ", which the program around the shader already has; choose another name");
+          break;
         }
-        if (needs.environment && !environment) {
-          diags_.error(Code::InvalidValue, m.loc,
-                       who + " reflects the environment, but the sky has none (give sky: {environment: ...})");
+        const auto [it, inserted] = generated.emplace(g, &u);
+        if (!inserted && it->second != &u) {
+          diags_.error(Code::UniformName, u.loc,
+                       who + ": shader uniform '" + u.name + "' and '" + it->second->name + "' would both declare " + g);
+          break;
         }
       }
     }
@@ -311,6 +364,11 @@ class Checker {
       if (!m.primitive) resolve(m.file, m.file_loc, "model '" + m.name + "'");
     }
     for (const TextureDesc& t : scene_.textures) resolve(t.file, t.file_loc, "texture '" + t.name + "'");
+    for (const MaterialDesc& m : scene_.materials) {
+      if (m.shader && m.shading == pack::Shading::Custom) {
+        resolve(m.shader->file, m.shader->file_loc, "material '" + m.name + "': shader");
+      }
+    }
     if (scene_.sky.kind == SkyDesc::Kind::CubeFaces) {
       static constexpr std::string_view kFaces[6] = {"px", "nx", "py", "ny", "pz", "nz"};
       for (std::size_t i = 0; i < 6; ++i) {
@@ -323,6 +381,8 @@ class Checker {
 
   const SceneDesc& scene_;
   Diagnostics& diags_;
+  std::vector<std::string> taken_;  // taken_uniform_names(), once a material needs them
+  const std::vector<ParamDesc> no_uniforms_;
   std::size_t suggestions_left_ = 100;
 };
 

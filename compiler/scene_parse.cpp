@@ -16,20 +16,35 @@
 
 #include "compiler/expression_parse.h"
 #include "compiler/scene_stages.h"
+#include "compiler/texgen.h"
 #include "compiler/yaml_scalar.h"
+#include "shading/catalogue.h"
 
 namespace diorama {
 namespace {
 
-// The shading catalogue's names, in step with the schema's `shading` enum (a test checks).
-constexpr std::pair<std::string_view, pack::Shading> kShadings[] = {
-    {"lambert", pack::Shading::Lambert},
-    {"phong", pack::Shading::Phong},
-    {"phong_hemisphere_texture", pack::Shading::PhongHemisphereTexture},
-    {"phong_environment", pack::Shading::PhongEnvironment},
-    {"unlit", pack::Shading::Unlit},
-};
-static_assert(std::size(kShadings) == pack::kShadingCount, "every pack::Shading needs a scene name");
+constexpr std::pair<std::string_view, pack::AlphaMode> kAlphaModes[] = {
+    {"opaque", pack::AlphaMode::Opaque}, {"mask", pack::AlphaMode::Mask}, {"blend", pack::AlphaMode::Blend}};
+constexpr std::pair<std::string_view, pack::OutlineMode> kOutlineModes[] = {
+    {"hull", pack::OutlineMode::Hull}, {"screen", pack::OutlineMode::Screen}};
+constexpr std::pair<std::string_view, pack::TexGen> kTexGenModes[] = {
+    {"planar", pack::TexGen::Planar},       {"cylindrical", pack::TexGen::Cylindrical},
+    {"spherical", pack::TexGen::Spherical}, {"triplanar", pack::TexGen::Triplanar},
+    {"projector", pack::TexGen::Projector}};
+constexpr std::pair<std::string_view, pack::TexGenSpace> kTexGenSpaces[] = {
+    {"object", pack::TexGenSpace::Object}, {"world", pack::TexGenSpace::World}};
+constexpr std::pair<std::string_view, int> kTexGenAxes[] = {{"x", 0}, {"y", 1}, {"z", 2}};
+// The material keys that are not catalogue parameters (the record's version 4 fields, and
+// the uv transform); everything else a material holds is looked up in the catalogue.
+constexpr std::string_view kMaterialKeys[] = {"shading", "uv", "alpha_mode", "alpha_cutoff", "double_sided",
+                                              "cast_shadows", "receive_shadows", "outline", "texgen", "shader"};
+
+// The types of a custom shader's uniforms (docs/custom-shaders.md).
+constexpr std::pair<std::string_view, pack::ParamType> kUniformTypes[] = {
+    {"float", pack::ParamType::Float}, {"vec2", pack::ParamType::Vec2},   {"vec3", pack::ParamType::Vec3},
+    {"vec4", pack::ParamType::Vec4},   {"color", pack::ParamType::Color}, {"texture", pack::ParamType::Texture}};
+// Longer uniform names are not a shading function's; the cap keeps messages and packs small.
+constexpr std::size_t kMaxUniformName = 64;
 
 constexpr std::pair<std::string_view, PrimitiveDesc::Kind> kPrimitives[] = {
     {"cube", PrimitiveDesc::Kind::Cube},         {"sphere", PrimitiveDesc::Kind::Sphere},
@@ -564,8 +579,182 @@ class Parser {
     MaterialDesc m;
     m.name = key.Scalar();
     m.loc = loc(key);
+    TexGenDesc texgen;
+    // Parameters are looked up once the model is known, which may be named after them.
+    std::vector<std::tuple<std::string, YAML::Node, std::string>> params;
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
-      if (f == "shading") choice(v, p, kShadings, m.shading);
+      if (f == "shading") {
+        m.shading_loc = loc(v);
+        const shading::ModelSpec* spec = v.IsScalar() ? shading::find_model(v.Scalar()) : nullptr;
+        if (spec != nullptr) m.shading = spec->id;
+        else wrong_shape(v, p, "one of the shading models the schema lists");
+      }
+      if (f == "uv") parse_uv(v, p, m.uv_transform);
+      if (f == "alpha_mode") choice(v, p, kAlphaModes, m.alpha_mode);
+      if (f == "alpha_cutoff" && real(v, p, m.alpha_cutoff) && !(m.alpha_cutoff >= 0.0f && m.alpha_cutoff <= 1.0f)) {
+        invalid(v, p + ": must be between 0 and 1, found " + format_number(m.alpha_cutoff));
+      }
+      if (f == "double_sided") boolean(v, p, m.double_sided);
+      if (f == "cast_shadows") boolean(v, p, m.cast_shadows);
+      if (f == "receive_shadows") boolean(v, p, m.receive_shadows);
+      if (f == "outline") parse_outline(v, p, m.outline);
+      if (f == "texgen") parse_texgen(v, p, texgen);
+      if (f == "shader") parse_shader(v, p, m.shader.emplace());
+      if (std::find(std::begin(kMaterialKeys), std::end(kMaterialKeys), f) == std::end(kMaterialKeys)) {
+        params.emplace_back(f, v, p);
+      }
+    });
+    const shading::ModelSpec& spec = shading::model(m.shading);
+    for (const auto& [f, v, p] : params) parse_param(m, spec, f, v, p);
+    if (texgen.mode != pack::TexGen::None) {
+      m.texgen = texgen.mode;
+      m.texgen_space = texgen.space;
+      m.texgen_loc = texgen.loc;
+      m.texgen_matrix = texgen_matrix(texgen);
+      // Every texture of the material reads the generated coordinates, scaled and offset
+      // first (compiler/texgen.h says why this is not in the matrix).
+      m.uv_transform = fold_texgen_scale(texgen, m.uv_transform);
+      for (ParamDesc& d : m.params) {
+        if (d.type == pack::ParamType::Texture) d.uv_transform = fold_texgen_scale(texgen, d.uv_transform);
+      }
+    }
+    return m;
+  }
+
+  // shader: {file, uniforms: {name: {type, value}}}, for shading: custom (docs/custom-shaders.md).
+  // A uniform's name is judged here, on its own: an identifier GLSL lets the author use, which
+  // the program's own u_ and gl_ names cannot take. Whether it clashes with the program's
+  // names, and whether a texture it names exists, is check_scene's.
+  void parse_shader(const YAML::Node& n, const std::string& path, ShaderDesc& s) {
+    s.loc = loc(n);
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "file") {
+        text(v, p, s.file);
+        s.file_loc = loc(v);
+      }
+      if (f == "uniforms") {
+        each_named(v, p, [&](const YAML::Node& k, const YAML::Node& u, const std::string& q) {
+          s.uniforms.push_back(parse_uniform(k, u, q));
+        });
+      }
+    });
+  }
+
+  ParamDesc parse_uniform(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+    ParamDesc d;
+    d.name = key.Scalar();
+    d.loc = loc(key);
+    uniform_name(key, path, d.name);
+    YAML::Node value(YAML::NodeType::Undefined);
+    std::string value_path;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "type") choice(v, p, kUniformTypes, d.type);
+      if (f == "value") {
+        value = v;
+        value_path = p;
+      }
+    });
+    if (!value.IsDefined()) {
+      wrong_shape(n, path, "{type, value}");
+      return d;
+    }
+    switch (d.type) {
+      case pack::ParamType::Float: real(value, value_path, d.value[0]); break;
+      case pack::ParamType::Vec2: vec(value, value_path, d.value.data(), 2); break;
+      case pack::ParamType::Vec3: vec(value, value_path, d.value.data(), 3); break;
+      case pack::ParamType::Vec4: vec(value, value_path, d.value.data(), 4); break;
+      case pack::ParamType::Color: {
+        glm::vec3 c(0.0f);
+        color(value, value_path, c);
+        d.value = {c.r, c.g, c.b, 0.0f};
+        break;
+      }
+      case pack::ParamType::Texture:
+        text(value, value_path, d.texture);
+        break;
+      case pack::ParamType::Choice: break;  // not a uniform type (kUniformTypes has none)
+    }
+    return d;
+  }
+
+  void uniform_name(const YAML::Node& key, const std::string& path, const std::string& name) {
+    const bool identifier = !name.empty() && !(name[0] >= '0' && name[0] <= '9') &&
+                            std::all_of(name.begin(), name.end(), [](char c) {
+                              return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+                            });
+    const auto bad = [&](const std::string& why) {
+      diags_.error(Code::UniformName, loc(key), path + ": the uniform name '" + name + "' " + why);
+    };
+    if (!identifier) return bad("is not a GLSL identifier (letters, digits and _, not starting with a digit)");
+    if (name.size() > kMaxUniformName) return bad("is longer than " + std::to_string(kMaxUniformName) + " characters");
+    if (name.starts_with("gl_")) return bad("starts with gl_, which GLSL reserves");
+    if (name.starts_with("u_")) return bad("starts with u_; the shader sees it as u_" + name + " already, so leave the u_ out");
+    if (name.find("__") != std::string::npos) return bad("holds __, which GLSL reserves");
+  }
+
+  // texgen: {mode, space, axis, center, scale, offset, projector: {position, look_at, up, fov,
+  // aspect}}. What a schema cannot say is checked here: a projector must look somewhere, with
+  // an up that is not along its view.
+  void parse_texgen(const YAML::Node& n, const std::string& path, TexGenDesc& t) {
+    t.loc = loc(n);
+    YAML::Node projector(YAML::NodeType::Undefined);
+    std::string projector_path;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "mode") choice(v, p, kTexGenModes, t.mode);
+      if (f == "space") choice(v, p, kTexGenSpaces, t.space);
+      if (f == "axis") choice(v, p, kTexGenAxes, t.axis);
+      if (f == "center") vec3(v, p, t.center);
+      if (f == "scale" && vec(v, p, &t.scale.x, 2) && (t.scale.x == 0.0f || t.scale.y == 0.0f)) {
+        invalid(v, p + ": a texgen scale of 0 maps the whole surface to one line of texels; use a non-zero factor");
+      }
+      if (f == "offset") vec(v, p, &t.offset.x, 2);
+      if (f == "projector") {
+        projector = v;
+        projector_path = p;
+      }
+    });
+    if (t.mode == pack::TexGen::Projector) {
+      if (!projector.IsDefined()) {
+        invalid(n, path + ": mode projector needs projector: {position, look_at, fov}");
+        return;
+      }
+      each_field(projector, projector_path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+        if (f == "position") vec3(v, p, t.position);
+        if (f == "look_at") vec3(v, p, t.look_at);
+        if (f == "up") vec3(v, p, t.up);
+        if (f == "fov" && real(v, p, t.fov_degrees) && !(t.fov_degrees > 0.0f && t.fov_degrees < 180.0f)) {
+          invalid(v, p + ": must be more than 0 and less than 180 degrees, found " + format_number(t.fov_degrees));
+        }
+        if (f == "aspect") at_least(v, p, t.aspect, 0.0f, true);
+      });
+      const glm::vec3 view = t.look_at - t.position;
+      if (!(glm::length(view) > 0.0f)) {
+        invalid(projector, projector_path + ": look_at is the projector's position, so it looks nowhere");
+      } else if (!(glm::length(glm::cross(glm::normalize(view), t.up)) > 1e-4f)) {
+        invalid(projector, projector_path + ": up is along the direction the projector looks; give an up across it");
+      }
+    } else if (projector.IsDefined()) {
+      invalid(projector, projector_path + ": projector is only used with mode: projector");
+    }
+  }
+
+  // One catalogue parameter of `spec` (record fields go to their MaterialDesc members).
+  void parse_param(MaterialDesc& m, const shading::ModelSpec& spec, const std::string& f, const YAML::Node& v,
+                   const std::string& p) {
+    const shading::ParamSpec* ps = shading::find_param(spec, f);
+    if (ps == nullptr) {
+      std::string takers;
+      for (const shading::ModelSpec& other : shading::models()) {
+        if (shading::find_param(other, f) != nullptr) takers += (takers.empty() ? "" : ", ") + std::string(other.name);
+      }
+      // A warning, not an error: switching a material's model should not make its old
+      // parameters fatal; the author is told they do nothing now.
+      warn(Code::ParamIgnored, v,
+           p + ": shading " + std::string(spec.name) + " has no parameter '" + f + "'" +
+               (takers.empty() ? "" : " (" + takers + " do)") + "; it has no effect");
+      return;
+    }
+    if (ps->storage == shading::Storage::Record) {
       if (f == "diffuse") color(v, p, m.diffuse);
       if (f == "diffuse_texture") {
         text(v, p, m.diffuse_texture);
@@ -577,9 +766,84 @@ class Parser {
         invalid(v, p + ": must be between 0 and 1, found " + format_number(m.reflectivity));
       }
       if (f == "emissive") color(v, p, m.emissive);
-      if (f == "uv") parse_uv(v, p, m.uv_transform);
+      return;
+    }
+    ParamDesc d;
+    d.name = f;
+    d.loc = loc(v);
+    d.type = ps->type;
+    const auto in_range = [&](const YAML::Node& at, float x) {
+      if (x >= ps->minimum && x <= ps->maximum) return;
+      invalid(at, p + ": must be between " + format_number(ps->minimum) + " and " + format_number(ps->maximum) +
+                      ", found " + format_number(x));
+    };
+    switch (ps->type) {
+      case pack::ParamType::Float:
+        if (!real(v, p, d.value[0])) return;
+        in_range(v, d.value[0]);
+        break;
+      case pack::ParamType::Vec2:
+      case pack::ParamType::Vec3:
+      case pack::ParamType::Vec4: {
+        const std::size_t count = ps->type == pack::ParamType::Vec2 ? 2 : ps->type == pack::ParamType::Vec3 ? 3 : 4;
+        if (!vec(v, p, d.value.data(), count)) return;
+        for (std::size_t k = 0; k < count; ++k) in_range(v[k], d.value[k]);
+        break;
+      }
+      case pack::ParamType::Color: {
+        glm::vec3 c(0.0f);
+        if (!vec3(v, p, c)) return;
+        color(v, p, c);
+        d.value = {c.r, c.g, c.b, 0.0f};
+        for (std::size_t k = 0; k < 3; ++k) in_range(v[k], d.value[k]);
+        break;
+      }
+      case pack::ParamType::Choice: {
+        const auto it = v.IsScalar() ? std::find(ps->choices.begin(), ps->choices.end(), v.Scalar()) : ps->choices.end();
+        if (it == ps->choices.end()) {
+          std::string options;
+          for (std::string_view c : ps->choices) options += (options.empty() ? "" : ", ") + std::string(c);
+          return wrong_shape(v, p, "one of " + options);
+        }
+        d.value[0] = static_cast<float>(it - ps->choices.begin());
+        break;
+      }
+      case pack::ParamType::Texture:
+        // A texture's name, or {texture, set, uv} for its own coordinates.
+        if (v.IsScalar()) {
+          text(v, p, d.texture);
+        } else {
+          each_field(v, p, [&](const std::string& g, const YAML::Node& w, const std::string& q) {
+            if (g == "texture") {
+              text(w, q, d.texture);
+              d.loc = loc(w);
+            }
+            if (g == "set") {
+              int set = 0;
+              // The pack can say set 1, but the player binds only set 0 so far (GL 3.3's 16
+              // vertex attributes are all taken): refused rather than drawn with set 0's.
+              if (integer(w, q, set) && set == 0) d.texcoord_set = 0;
+              else invalid(w, q + ": only texture coordinate set 0 is drawn so far");
+            }
+            if (g == "uv") parse_uv(w, q, d.uv_transform);
+          });
+          if (d.texture.empty()) return wrong_shape(v, p, "a texture name or {texture: name, set, uv}");
+        }
+        break;
+    }
+    m.params.push_back(std::move(d));
+  }
+
+  void parse_outline(const YAML::Node& n, const std::string& path, OutlineDesc& out) {
+    out.loc = loc(n);
+    out.mode = pack::OutlineMode::Hull;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "mode") choice(v, p, kOutlineModes, out.mode);
+      if (f == "width" && real(v, p, out.width) && !(out.width > 0.0f && out.width <= 64.0f)) {
+        invalid(v, p + ": must be more than 0 and at most 64 pixels, found " + format_number(out.width));
+      }
+      if (f == "color") color(v, p, out.color);
     });
-    return m;
   }
 
   // uv: {scale, offset, rotation} as one affine map on texture coordinates: scale first, then

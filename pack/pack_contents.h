@@ -38,6 +38,8 @@ struct PackRecords {
   std::vector<SamplerRecord> samplers;
   std::vector<TagRecord> tags;
   std::vector<float> anim_data;
+  std::vector<ParamRecord> params;
+  std::vector<ShaderRecord> shaders;
 };
 
 // Owning form, built by the compiler.

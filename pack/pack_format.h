@@ -1,4 +1,4 @@
-// The Diorama pack format, version 3: the one contract between the compiler
+// The Diorama pack format, version 4: the one contract between the compiler
 // and the player. Every record is defined here and nowhere else.
 //
 // Layout (all integers and floats little-endian, IEEE-754 binary32 floats):
@@ -33,7 +33,7 @@ inline constexpr std::array<char, 8> kMagic = {'D', 'I', 'O', 'R', 'P', 'A', 'C'
 // enumeration value a reader must understand to draw correctly) bumps the major version. A
 // reader accepts a record size at least as large as the one it knows and ignores the tail, and
 // refuses a major version other than its own with a message saying to recompile the pack.
-inline constexpr std::uint16_t kVersionMajor = 3;  // bumped on any incompatible change
+inline constexpr std::uint16_t kVersionMajor = 4;  // bumped on any incompatible change
 inline constexpr std::uint16_t kVersionMinor = 0;  // bumped on additions old readers may ignore
 inline constexpr std::uint32_t kSectionAlignment = 16;
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -73,6 +73,9 @@ enum class SectionKind : std::uint32_t {
   Tags = fourcc('T', 'A', 'G', 'S'),       // TagRecord[]
   AnimData = fourcc('A', 'N', 'M', 'D'),   // blob: float32 sampler keys, tag frames, node weights
   Expressions = fourcc('E', 'X', 'P', 'R'),  // blob: expression bytecode (pack/expression.h)
+  // Version 4: the shading catalogue's parameter blocks and custom shaders.
+  Params = fourcc('P', 'A', 'R', 'M'),     // ParamRecord[]
+  Shaders = fourcc('S', 'H', 'D', 'R'),    // ShaderRecord[]
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -108,18 +111,68 @@ struct StringRef {
 // they do not know, so an old player never draws a pack it would misread.
 
 enum class SkyKind : std::uint32_t { Color = 0, Gradient = 1, Environment = 2 };
-enum class LightKind : std::uint32_t { Point = 0, Directional = 1 };
-// The shading catalogue. Keep in step with the schema's `shading` enum and docs/scene-format.md.
+enum class LightKind : std::uint32_t { Point = 0, Directional = 1, Spot = 2 };
+// The shading models. Their names, parameters, needs and GLSL live in one catalogue,
+// shading/catalogue.h, which the schema, the compiler and the player all take them from.
 enum class Shading : std::uint32_t {
   Lambert = 0,
   Phong = 1,
   PhongHemisphereTexture = 2,
   PhongEnvironment = 3,
   Unlit = 4,  // diffuse (times its texture) plus emissive; no lights, no ambient
+  // Version 4.
+  BlinnPhong = 5,
+  Toon = 6,
+  CookTorrance = 7,
+  Ward = 8,
+  AshikhminShirley = 9,
+  Pbr = 10,      // glTF metallic-roughness
+  Custom = 11,   // the material's own GLSL (MaterialRecord::shader)
 };
-inline constexpr std::uint32_t kShadingCount = 5;
+inline constexpr std::uint32_t kShadingCount = 12;
 inline constexpr std::uint32_t kSkyKindCount = 3;
-inline constexpr std::uint32_t kLightKindCount = 2;
+inline constexpr std::uint32_t kLightKindCount = 3;
+// The type of a material parameter (ParamRecord::type) and of the GLSL uniform it sets.
+enum class ParamType : std::uint32_t {
+  Float = 0,    // value[0]; uniform float
+  Vec2 = 1,     // value[0..1]
+  Vec3 = 2,     // value[0..2]
+  Vec4 = 3,     // value[0..3]
+  Color = 4,    // value[0..2], linear RGB; uniform vec3
+  Texture = 5,  // `texture`, a 2D texture; uniform sampler2D plus its uv transform and set
+  Choice = 6,   // value[0] holds a small whole number, the option's index; uniform int
+};
+inline constexpr std::uint32_t kParamTypeCount = 7;
+// glTF's alpha modes. Blend parts are drawn after every opaque one, sorted back to front.
+enum class AlphaMode : std::uint32_t { Opaque = 0, Mask = 1, Blend = 2 };
+inline constexpr std::uint32_t kAlphaModeCount = 3;
+// Texture coordinates made in the vertex stage from the position q = texgen_matrix * (p, 1)
+// (p in object or world space): Planar (q.x, q.y); Cylindrical (atan(q.x, q.z) / 2pi + 0.5,
+// q.y); Spherical (atan(q.x, q.z) / 2pi + 0.5, acos(-q.y / |q|) / pi) ; Triplanar: three planar
+// lookups (from q.zy, q.xz, q.xy, signed so no face is mirrored) blended by |n|^4 in q's axes; Projector (q.x / q.z, q.y / q.z)
+// for a projector looking down +z of q's space. docs/rendering.md has the details.
+enum class TexGen : std::uint32_t {
+  None = 0, Planar = 1, Cylindrical = 2, Spherical = 3, Triplanar = 4, Projector = 5,
+};
+inline constexpr std::uint32_t kTexGenCount = 6;
+enum class TexGenSpace : std::uint32_t { Object = 0, World = 1 };
+inline constexpr std::uint32_t kTexGenSpaceCount = 2;
+// How a material's outline is drawn (docs/rendering.md): the inverted hull (back faces pushed
+// out along the normal by a width in pixels) or a screen-space pass on depth and normals.
+enum class OutlineMode : std::uint32_t { None = 0, Hull = 1, Screen = 2 };
+inline constexpr std::uint32_t kOutlineModeCount = 3;
+// MaterialRecord::flags.
+inline constexpr std::uint32_t kMaterialDoubleSided = 1u << 0;    // both faces lit, no culling
+inline constexpr std::uint32_t kMaterialCastShadows = 1u << 1;
+inline constexpr std::uint32_t kMaterialReceiveShadows = 1u << 2;
+inline constexpr std::uint32_t kMaterialFlagsKnown = 0x7u;
+// EntityRecord::shadow_flags: an entity may opt out of what its materials say.
+inline constexpr std::uint32_t kEntityNoCastShadows = 1u << 0;
+inline constexpr std::uint32_t kEntityNoReceiveShadows = 1u << 1;
+inline constexpr std::uint32_t kEntityShadowFlagsKnown = 0x3u;
+// Shadow map edge limits, texels (LightRecord::shadow_resolution, a power of two).
+inline constexpr std::uint32_t kMinShadowResolution = 64;
+inline constexpr std::uint32_t kMaxShadowResolution = 8192;
 enum class ColorSpace : std::uint32_t { Linear = 0, Srgb = 1 };
 inline constexpr std::uint32_t kColorSpaceCount = 2;
 enum class Wrap : std::uint32_t { Repeat = 0, ClampToEdge = 1, MirroredRepeat = 2 };
@@ -217,6 +270,13 @@ struct SceneRecord {
   std::uint32_t pad2;
   std::array<float, 3> ambient_bottom;
   std::uint32_t pad3;
+  // Version 4: image-based lighting from the environment sky, computed by the compiler.
+  // ibl_specular: a Cube texture whose level k is the environment prefiltered with the GGX
+  // lobe of roughness k / (mip_count - 1), or kNone (no environment). irradiance_sh: 9
+  // order-2 spherical-harmonic coefficients (RGB, in the order of docs/rendering.md) of the
+  // cosine-weighted environment radiance, all zero without an environment.
+  std::uint32_t ibl_specular = kNone;
+  std::array<float, 27> irradiance_sh;
 };
 
 struct CameraRecord {
@@ -239,8 +299,18 @@ struct LightRecord {
   std::uint32_t pad1;
   std::array<float, 3> direction;  // Directional: unit vector the light travels along
   std::uint32_t pad2;
-  std::array<float, 3> attenuation;  // Point: constant, linear, quadratic; (1, 0, 0) is none
+  std::array<float, 3> attenuation;  // Point and Spot: constant, linear, quadratic; (1, 0, 0) is none
   std::uint32_t pad3;
+  // Version 4. Spot: `position` and `direction` as for Point and Directional; full radiance
+  // inside spot_inner_degrees of the axis, none beyond spot_outer_degrees, smoothstep between.
+  float spot_inner_degrees;       // Spot: 0 <= inner <= outer
+  float spot_outer_degrees;       // Spot: (0, 90)
+  std::uint32_t shadow;           // 1: Directional and Spot lights cast shadow maps; 0: none
+  std::uint32_t shadow_resolution;  // shadow map edge in texels, a power of two in [64, 8192]
+  float shadow_bias;              // constant depth bias, in shadow-map texels, >= 0
+  float shadow_slope_bias;        // slope-scaled bias factor, >= 0
+  float shadow_softness;          // percentage-closer filter radius in texels, >= 0
+  std::uint32_t pad4;
 };
 
 struct TextureRecord {
@@ -272,6 +342,43 @@ struct MaterialRecord {
   // Texture coordinates seen by diffuse_texture: (u', v') = (m[0] u + m[1] v + m[2],
   // m[3] u + m[4] v + m[5]), row-major 2x3. Identity when the scene sets no uv transform.
   std::array<float, 6> uv_transform;
+  // Version 4. The fields above are the parameters every shading model shares (the seed
+  // models' own); everything else a model takes is its parameter block: ParamRecords
+  // [first_param, first_param + param_count), each naming one of the model's catalogue
+  // parameters (or, for Custom, one of the author's uniforms). A parameter the block leaves
+  // out has the catalogue's default.
+  std::uint32_t first_param;
+  std::uint32_t param_count;
+  std::uint32_t shader;          // Custom: index into Shaders; every other model: kNone
+  std::uint32_t alpha_mode;      // AlphaMode; alpha is diffuse texture alpha times vertex alpha times `alpha` param
+  float alpha_cutoff;            // Mask: fragments with alpha below it are discarded; [0, 1]
+  std::uint32_t flags;           // kMaterial* bits
+  std::uint32_t texgen;          // TexGen; None: the mesh's own texture coordinates
+  std::uint32_t texgen_space;    // TexGenSpace the position is taken in
+  std::array<float, 12> texgen_matrix;  // row-major 3x4: q = M * (p, 1)
+  std::uint32_t outline_mode;    // OutlineMode
+  float outline_width;           // pixels, >= 0, the same at any distance and resolution
+  std::array<float, 3> outline_color;  // linear RGB
+  std::uint32_t pad1;
+};
+
+// One entry of a material's parameter block. Named, so the block does not depend on the
+// order of the catalogue's parameters, and the player sets the uniform u_<name>.
+struct ParamRecord {
+  StringRef name;                // a catalogue parameter of the material's model, or a custom uniform
+  std::uint32_t type;            // ParamType
+  std::uint32_t texture;         // Texture: index into Textures (a 2D texture); else kNone
+  std::array<float, 4> value;    // as ParamType says; unused components 0
+  std::uint32_t texcoord_set;    // Texture: 0 or 1
+  std::uint32_t pad0;
+  std::array<float, 6> uv_transform;  // Texture: as MaterialRecord::uv_transform
+};
+
+// A custom shading function, checked by the compiler against the program it is part of
+// (shading/program_source.h). The source is UTF-8 in the Strings blob.
+struct ShaderRecord {
+  StringRef name;    // the author's file, as the scene names it, for messages
+  StringRef source;  // the GLSL text as checked
 };
 
 inline constexpr std::array<float, 6> kIdentityUvTransform = {1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
@@ -288,6 +395,18 @@ constexpr MaterialRecord default_material() {
   m.reflectivity = 0.0f;
   m.emissive = {0.0f, 0.0f, 0.0f};
   m.uv_transform = kIdentityUvTransform;
+  m.first_param = 0;
+  m.param_count = 0;
+  m.shader = kNone;
+  m.alpha_mode = static_cast<std::uint32_t>(AlphaMode::Opaque);
+  m.alpha_cutoff = 0.5f;
+  m.flags = kMaterialCastShadows | kMaterialReceiveShadows;
+  m.texgen = static_cast<std::uint32_t>(TexGen::None);
+  m.texgen_space = static_cast<std::uint32_t>(TexGenSpace::Object);
+  m.texgen_matrix = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  m.outline_mode = static_cast<std::uint32_t>(OutlineMode::None);
+  m.outline_width = 0.0f;
+  m.outline_color = {0.0f, 0.0f, 0.0f};
   return m;
 }
 
@@ -477,7 +596,7 @@ struct EntityRecord {
   // Attachment to `parent` (which must then be set): world = parent_world * attach * local.
   std::uint32_t attach_kind;   // AttachKind
   std::uint32_t attach_index;  // a TagRecord or NodeRecord of the parent's model, as attach_kind says
-  std::uint32_t pad1;
+  std::uint32_t shadow_flags;  // Version 4: kEntity* bits, opting out of its materials' shadows
 };
 
 struct AnimatorRecord {
@@ -559,7 +678,7 @@ template <class F> constexpr void visit_fields(SceneRecord& r, F&& f) {
   f(r.sky_color, "sky_color"); f(r.environment, "environment"); f(r.sky_top, "sky_top");
   f(r.pad0, "pad0"); f(r.sky_bottom, "sky_bottom"); f(r.pad1, "pad1");
   f(r.ambient_top, "ambient_top"); f(r.pad2, "pad2"); f(r.ambient_bottom, "ambient_bottom");
-  f(r.pad3, "pad3");
+  f(r.pad3, "pad3"); f(r.ibl_specular, "ibl_specular"); f(r.irradiance_sh, "irradiance_sh");
 }
 template <class F> constexpr void visit_fields(CameraRecord& r, F&& f) {
   f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.position, "position");
@@ -571,6 +690,9 @@ template <class F> constexpr void visit_fields(LightRecord& r, F&& f) {
   f(r.intensity, "intensity"); f(r.color, "color"); f(r.pad0, "pad0"); f(r.position, "position");
   f(r.pad1, "pad1"); f(r.direction, "direction"); f(r.pad2, "pad2");
   f(r.attenuation, "attenuation"); f(r.pad3, "pad3");
+  f(r.spot_inner_degrees, "spot_inner_degrees"); f(r.spot_outer_degrees, "spot_outer_degrees");
+  f(r.shadow, "shadow"); f(r.shadow_resolution, "shadow_resolution"); f(r.shadow_bias, "shadow_bias");
+  f(r.shadow_slope_bias, "shadow_slope_bias"); f(r.shadow_softness, "shadow_softness"); f(r.pad4, "pad4");
 }
 template <class F> constexpr void visit_fields(TextureRecord& r, F&& f) {
   f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.kind, "kind");
@@ -584,6 +706,20 @@ template <class F> constexpr void visit_fields(MaterialRecord& r, F&& f) {
   f(r.diffuse_texture, "diffuse_texture"); f(r.diffuse, "diffuse"); f(r.shininess, "shininess");
   f(r.specular, "specular"); f(r.reflectivity, "reflectivity"); f(r.emissive, "emissive");
   f(r.pad0, "pad0"); f(r.uv_transform, "uv_transform");
+  f(r.first_param, "first_param"); f(r.param_count, "param_count"); f(r.shader, "shader");
+  f(r.alpha_mode, "alpha_mode"); f(r.alpha_cutoff, "alpha_cutoff"); f(r.flags, "flags");
+  f(r.texgen, "texgen"); f(r.texgen_space, "texgen_space"); f(r.texgen_matrix, "texgen_matrix");
+  f(r.outline_mode, "outline_mode"); f(r.outline_width, "outline_width");
+  f(r.outline_color, "outline_color"); f(r.pad1, "pad1");
+}
+template <class F> constexpr void visit_fields(ParamRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length"); f(r.type, "type");
+  f(r.texture, "texture"); f(r.value, "value"); f(r.texcoord_set, "texcoord_set"); f(r.pad0, "pad0");
+  f(r.uv_transform, "uv_transform");
+}
+template <class F> constexpr void visit_fields(ShaderRecord& r, F&& f) {
+  f(r.name.offset, "name.offset"); f(r.name.length, "name.length");
+  f(r.source.offset, "source.offset"); f(r.source.length, "source.length");
 }
 template <class F> constexpr void visit_fields(Vertex& r, F&& f) {
   f(r.position, "position"); f(r.normal, "normal"); f(r.uv, "uv");
@@ -660,7 +796,7 @@ template <class F> constexpr void visit_fields(EntityRecord& r, F&& f) {
   f(r.clip, "clip"); f(r.clip_speed, "clip_speed"); f(r.clip_mode, "clip_mode");
   f(r.clip_start, "clip_start"); f(r.fade_clip, "fade_clip"); f(r.fade_start, "fade_start");
   f(r.fade_duration, "fade_duration"); f(r.fade_speed, "fade_speed"); f(r.fade_mode, "fade_mode");
-  f(r.attach_kind, "attach_kind"); f(r.attach_index, "attach_index"); f(r.pad1, "pad1");
+  f(r.attach_kind, "attach_kind"); f(r.attach_index, "attach_index"); f(r.shadow_flags, "shadow_flags");
 }
 template <class F> constexpr void visit_fields(AnimatorRecord& r, F&& f) {
   f(r.kind, "kind"); f(r.channel, "channel"); f(r.component, "component");
@@ -701,6 +837,8 @@ template <> struct SectionOf<ClipRecord> { static constexpr SectionKind kind = S
 template <> struct SectionOf<ChannelRecord> { static constexpr SectionKind kind = SectionKind::Channels; };
 template <> struct SectionOf<SamplerRecord> { static constexpr SectionKind kind = SectionKind::Samplers; };
 template <> struct SectionOf<TagRecord> { static constexpr SectionKind kind = SectionKind::Tags; };
+template <> struct SectionOf<ParamRecord> { static constexpr SectionKind kind = SectionKind::Params; };
+template <> struct SectionOf<ShaderRecord> { static constexpr SectionKind kind = SectionKind::Shaders; };
 
 // Bytes a field or record takes on disk, summed over its field list: what a section's
 // record_size holds. Independent of the struct layout the compiler chose.
@@ -754,11 +892,13 @@ constexpr std::uint32_t full_mip_count(std::uint32_t width, std::uint32_t height
 DIORAMA_PACK_SIZE(Header, 64);
 DIORAMA_PACK_SIZE(SectionEntry, 32);
 DIORAMA_PACK_SIZE(StringRef, 8);
-DIORAMA_PACK_SIZE(SceneRecord, 104);
+DIORAMA_PACK_SIZE(SceneRecord, 216);
 DIORAMA_PACK_SIZE(CameraRecord, 56);
-DIORAMA_PACK_SIZE(LightRecord, 80);
+DIORAMA_PACK_SIZE(LightRecord, 112);
 DIORAMA_PACK_SIZE(TextureRecord, 64);
-DIORAMA_PACK_SIZE(MaterialRecord, 88);
+DIORAMA_PACK_SIZE(MaterialRecord, 192);
+DIORAMA_PACK_SIZE(ParamRecord, 64);
+DIORAMA_PACK_SIZE(ShaderRecord, 16);
 DIORAMA_PACK_SIZE(Vertex, 32);
 DIORAMA_PACK_SIZE(StreamRecord, 32);
 DIORAMA_PACK_SIZE(MeshRecord, 64);
@@ -807,6 +947,8 @@ DIORAMA_PACK_VISITS_ALL(ClipRecord);
 DIORAMA_PACK_VISITS_ALL(ChannelRecord);
 DIORAMA_PACK_VISITS_ALL(SamplerRecord);
 DIORAMA_PACK_VISITS_ALL(TagRecord);
+DIORAMA_PACK_VISITS_ALL(ParamRecord);
+DIORAMA_PACK_VISITS_ALL(ShaderRecord);
 #undef DIORAMA_PACK_VISITS_ALL
 
 static_assert(offsetof(Header, checksum) == 24);

@@ -276,6 +276,8 @@ ReadResult read_pack(std::span<const std::uint8_t> bytes) {
   decode_section(bytes, entry(kChannels), view.channels);
   decode_section(bytes, entry(kSamplers), view.samplers);
   decode_section(bytes, entry(kTags), view.tags);
+  decode_section(bytes, entry(kParams), view.params);
+  decode_section(bytes, entry(kShaders), view.shaders);
   {
     const auto anim = blob(bytes, entry(kAnimData));
     view.anim_data.reserve(anim.size() / sizeof(float));

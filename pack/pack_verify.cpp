@@ -44,6 +44,8 @@ template <> constexpr RecordInfo kInfo<ClipRecord> = {kClips, "clip"};
 template <> constexpr RecordInfo kInfo<ChannelRecord> = {kChannels, "channel"};
 template <> constexpr RecordInfo kInfo<SamplerRecord> = {kSamplers, "sampler"};
 template <> constexpr RecordInfo kInfo<TagRecord> = {kTags, "tag"};
+template <> constexpr RecordInfo kInfo<ParamRecord> = {kParams, "parameter"};
+template <> constexpr RecordInfo kInfo<ShaderRecord> = {kShaders, "shader"};
 
 template <class R> constexpr bool slot_matches() {
   return kKinds[kInfo<R>.slot].kind == SectionOf<R>::kind;
@@ -58,7 +60,7 @@ static_assert(slot_matches<SceneRecord>() && slot_matches<CameraRecord>() &&
               slot_matches<NodeRecord>() && slot_matches<SkinRecord>() &&
               slot_matches<JointRecord>() && slot_matches<ClipRecord>() &&
               slot_matches<ChannelRecord>() && slot_matches<SamplerRecord>() &&
-              slot_matches<TagRecord>(),
+              slot_matches<TagRecord>() && slot_matches<ParamRecord>() && slot_matches<ShaderRecord>(),
               "kInfo disagrees with kKinds");
 
 // ---------------------------------------------------------------------------------------------
@@ -83,7 +85,8 @@ class Verifier {
         common<NodeRecord>(v_.nodes.size()) && common<SkinRecord>(v_.skins.size()) &&
         common<JointRecord>(v_.joints.size()) && common<ClipRecord>(v_.clips.size()) &&
         common<ChannelRecord>(v_.channels.size()) && common<SamplerRecord>(v_.samplers.size()) &&
-        common<TagRecord>(v_.tags.size()) && scene() &&
+        common<TagRecord>(v_.tags.size()) && common<ParamRecord>(v_.params.size()) &&
+        common<ShaderRecord>(v_.shaders.size()) && scene() &&
         each(v_.cameras.size(), &Verifier::camera) && each(v_.lights.size(), &Verifier::light) &&
         each(v_.textures.size(), &Verifier::texture) &&
         each(v_.materials.size(), &Verifier::material) &&
@@ -92,7 +95,8 @@ class Verifier {
         each(v_.parts.size(), &Verifier::part) && each(v_.entities.size(), &Verifier::entity) &&
         each(v_.animators.size(), &Verifier::animator) && keyframe_easings() && anim_data() && models_v3() &&
         nodes_v3() && skins_v3() && parts_v3() && samplers_v3() && clips_v3() && vertex_frame_values() &&
-        tags_v3() && entities_v3();
+        tags_v3() && entities_v3() && scene_v4() && lights_v4() && each(v_.params.size(), &Verifier::param) &&
+        each(v_.shaders.size(), &Verifier::shader) && materials_v4() && entities_v4();
     return ok ? Failure() : Failure(failure_);
   }
 
@@ -112,7 +116,7 @@ class Verifier {
           std::tie(v_.cameras, v_.lights, v_.textures, v_.materials, v_.meshes, v_.models,
                    v_.parts, v_.entities, v_.animators, v_.keyframes, v_.streams, v_.morphs,
                    v_.frames, v_.nodes, v_.skins, v_.joints, v_.clips, v_.channels, v_.samplers,
-                   v_.tags))[i];
+                   v_.tags, v_.params, v_.shaders))[i];
     }
   }
 
@@ -1036,6 +1040,129 @@ class Verifier {
       if (!anim_range<R>(i, offsetof(R, data_offset), "data", t.data_offset, std::uint64_t(t.frame_count) * 12)) {
         return false;
       }
+    }
+    return true;
+  }
+
+  // ---- Version 4: image-based lighting, spot lights and shadows, parameter blocks, shaders.
+
+  bool scene_v4() {
+    using R = SceneRecord;
+    const R& s = v_.scene;
+    constexpr std::size_t at_ibl = offsetof(R, ibl_specular);
+    if (s.ibl_specular == kNone) return true;
+    if (!index<R>(0, at_ibl, "ibl_specular", s.ibl_specular, v_.textures.size(), "textures", true)) return false;
+    if (v_.textures[s.ibl_specular].kind == static_cast<std::uint32_t>(TextureKind::Cube)) return true;
+    return fail<R>(0, at_ibl, "ibl_specular is texture ", s.ibl_specular,
+                   ", which is not a cube texture; expected a cube texture");
+  }
+
+  bool lights_v4() {
+    using R = LightRecord;
+    for (std::size_t i = 0; i < v_.lights.size(); ++i) {
+      const R& l = v_.lights[i];
+      if (l.kind == static_cast<std::uint32_t>(LightKind::Spot)) {
+        if (!(l.spot_outer_degrees > 0 && l.spot_outer_degrees < 90)) {
+          return fail<R>(i, offsetof(R, spot_outer_degrees), "spot_outer_degrees is ", l.spot_outer_degrees,
+                         "; expected more than 0 and less than 90");
+        }
+        if (!(l.spot_inner_degrees >= 0 && l.spot_inner_degrees <= l.spot_outer_degrees)) {
+          return fail<R>(i, offsetof(R, spot_inner_degrees), "spot_inner_degrees is ", l.spot_inner_degrees,
+                         "; expected 0 to spot_outer_degrees (", l.spot_outer_degrees, ")");
+        }
+      }
+      if (l.shadow > 1) {
+        return fail<R>(i, offsetof(R, shadow), "shadow is ", l.shadow, "; expected 0 or 1");
+      }
+      if (l.shadow == 0) continue;
+      if (l.kind == static_cast<std::uint32_t>(LightKind::Point)) {
+        return fail<R>(i, offsetof(R, shadow), "a point light casts no shadow map; expected shadow 0");
+      }
+      const std::uint32_t r = l.shadow_resolution;
+      if (r < kMinShadowResolution || r > kMaxShadowResolution || (r & (r - 1)) != 0) {
+        return fail<R>(i, offsetof(R, shadow_resolution), "shadow_resolution is ", r, "; expected a power of two from ",
+                       kMinShadowResolution, " to ", kMaxShadowResolution);
+      }
+      if (!(l.shadow_bias >= 0) || !(l.shadow_slope_bias >= 0) || !(l.shadow_softness >= 0)) {
+        return fail<R>(i, offsetof(R, shadow_bias), "shadow_bias, shadow_slope_bias and shadow_softness are ",
+                       l.shadow_bias, ", ", l.shadow_slope_bias, ", ", l.shadow_softness, "; expected each 0 or more");
+      }
+    }
+    return true;
+  }
+
+  // A parameter's own framing; which material owns it and whether the model has it is the
+  // player's business (an unknown name sets no uniform, so it cannot misdraw).
+  bool param(std::size_t i) {
+    using R = ParamRecord;
+    const R& p = v_.params[i];
+    if (!known<R>(i, offsetof(R, type), "type", p.type, kParamTypeCount, "ParamType")) return false;
+    if (p.name.length == 0) return fail<R>(i, offsetof(R, name), "has no name; expected a uniform name");
+    if (p.type == static_cast<std::uint32_t>(ParamType::Texture)) {
+      if (!index<R>(i, offsetof(R, texture), "texture", p.texture, v_.textures.size(), "textures")) return false;
+      if (v_.textures[p.texture].kind != static_cast<std::uint32_t>(TextureKind::Texture2D)) {
+        return fail<R>(i, offsetof(R, texture), "texture is texture ", p.texture,
+                       ", which is not a 2D texture; expected a 2D texture");
+      }
+      if (p.texcoord_set > 1) {
+        return fail<R>(i, offsetof(R, texcoord_set), "texcoord_set is ", p.texcoord_set, "; expected 0 or 1");
+      }
+    } else if (p.texture != kNone) {
+      return fail<R>(i, offsetof(R, texture), "texture is ", p.texture, "; expected none for a ",
+                     "parameter that is not a texture");
+    }
+    if (p.type == static_cast<std::uint32_t>(ParamType::Choice) &&
+        !(p.value[0] >= 0 && p.value[0] <= 64 && p.value[0] == std::floor(p.value[0]))) {
+      return fail<R>(i, offsetof(R, value), "value[0] is ", p.value[0], "; expected a whole option index from 0 to 64");
+    }
+    return true;
+  }
+
+  bool shader(std::size_t i) {
+    using R = ShaderRecord;
+    const R& h = v_.shaders[i];
+    if (range_inside(h.source.offset, h.source.length, v_.strings.size())) return true;
+    return fail<R>(i, offsetof(R, source), "source (offset ", h.source.offset, ", length ", h.source.length,
+                   ") must lie inside the ", v_.strings.size(), "-byte Strings section");
+  }
+
+  bool materials_v4() {
+    using R = MaterialRecord;
+    for (std::size_t i = 0; i < v_.materials.size(); ++i) {
+      const R& m = v_.materials[i];
+      const bool custom = m.shading == static_cast<std::uint32_t>(Shading::Custom);
+      if (!range<R>(i, offsetof(R, first_param), "parameters", m.first_param, m.param_count, v_.params.size(),
+                    "parameters") ||
+          !index<R>(i, offsetof(R, shader), "shader", m.shader, v_.shaders.size(), "shaders", !custom) ||
+          !known<R>(i, offsetof(R, alpha_mode), "alpha_mode", m.alpha_mode, kAlphaModeCount, "AlphaMode") ||
+          !known<R>(i, offsetof(R, texgen), "texgen", m.texgen, kTexGenCount, "TexGen") ||
+          !known<R>(i, offsetof(R, texgen_space), "texgen_space", m.texgen_space, kTexGenSpaceCount, "TexGenSpace") ||
+          !known<R>(i, offsetof(R, outline_mode), "outline_mode", m.outline_mode, kOutlineModeCount, "OutlineMode")) {
+        return false;
+      }
+      if (!custom && m.shader != kNone) {
+        return fail<R>(i, offsetof(R, shader), "shader is ", m.shader, "; expected none for a built-in shading model");
+      }
+      if (!(m.alpha_cutoff >= 0 && m.alpha_cutoff <= 1)) {
+        return fail<R>(i, offsetof(R, alpha_cutoff), "alpha_cutoff is ", m.alpha_cutoff, "; expected 0 to 1");
+      }
+      if ((m.flags & ~kMaterialFlagsKnown) != 0) {
+        return fail<R>(i, offsetof(R, flags), "flags is ", hex(m.flags), "; expected only the bits ", hex(kMaterialFlagsKnown));
+      }
+      if (!(m.outline_width >= 0 && m.outline_width <= 64)) {
+        return fail<R>(i, offsetof(R, outline_width), "outline_width is ", m.outline_width, "; expected 0 to 64 pixels");
+      }
+    }
+    return true;
+  }
+
+  bool entities_v4() {
+    using R = EntityRecord;
+    for (std::size_t i = 0; i < v_.entities.size(); ++i) {
+      const std::uint32_t f = v_.entities[i].shadow_flags;
+      if ((f & ~kEntityShadowFlagsKnown) == 0) continue;
+      return fail<R>(i, offsetof(R, shadow_flags), "shadow_flags is ", hex(f), "; expected only the bits ",
+                     hex(kEntityShadowFlagsKnown));
     }
     return true;
   }

@@ -34,7 +34,7 @@ enum Slot : std::size_t {
   kStrings, kScene, kCameras, kLights, kTextures, kMaterials, kMeshes, kModels, kParts,
   kEntities, kAnimators, kKeyframes, kVertices, kIndices, kTexelData, kStreams, kMorphs,
   kFrames, kNodes, kSkins, kJoints, kClips, kChannels, kSamplers, kTags, kAnimData,
-  kExpressions, kSlotCount
+  kExpressions, kParams, kShaders, kSlotCount
 };
 
 template <class R> constexpr KindInfo records(const char* name) {
@@ -53,7 +53,8 @@ inline constexpr std::array<KindInfo, kSlotCount> kKinds = {{
     records<SkinRecord>("Skins"), records<JointRecord>("Joints"), records<ClipRecord>("Clips"),
     records<ChannelRecord>("Channels"), records<SamplerRecord>("Samplers"),
     records<TagRecord>("Tags"), {SectionKind::AnimData, "AnimData", 1},
-    {SectionKind::Expressions, "Expressions", 1},
+    {SectionKind::Expressions, "Expressions", 1}, records<ParamRecord>("Params"),
+    records<ShaderRecord>("Shaders"),
 }};
 
 // ---------------------------------------------------------------------------------------------

@@ -46,13 +46,15 @@ class ByteSink {
 // meaningful fields only, whatever the caller left in the pad members.
 void clear_padding(SceneRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = 0; }
 void clear_padding(CameraRecord& r) { r.pad = {}; }
-void clear_padding(LightRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = 0; }
+void clear_padding(LightRecord& r) { r.pad0 = r.pad1 = r.pad2 = r.pad3 = r.pad4 = 0; }
 void clear_padding(TextureRecord&) {}
-void clear_padding(MaterialRecord& r) { r.pad0 = 0; }
+void clear_padding(MaterialRecord& r) { r.pad0 = r.pad1 = 0; }
+void clear_padding(ParamRecord& r) { r.pad0 = 0; }
+void clear_padding(ShaderRecord&) {}
 void clear_padding(MeshRecord&) {}
 void clear_padding(ModelRecord& r) { r.pad0 = r.pad1 = 0; }
 void clear_padding(PartRecord&) {}
-void clear_padding(EntityRecord& r) { r.pad0 = r.pad1 = 0; }
+void clear_padding(EntityRecord& r) { r.pad0 = 0; }
 void clear_padding(AnimatorRecord& r) { r.pad0 = 0; }
 void clear_padding(KeyframeRecord&) {}
 void clear_padding(StreamRecord&) {}
@@ -168,7 +170,7 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
     return std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
   };
   // The fixed order of pack_format.h; readers must not depend on it, but stable output does.
-  std::array<Planned, 27> plan = {
+  std::array<Planned, 29> plan = {
       plan_blob(SectionKind::Strings, as_bytes(c.strings)),
       plan_records<SceneRecord>(1, [](ByteSink& s, const PackContents& pc) {
         put_records(s, std::span<const SceneRecord>(&pc.scene, 1));
@@ -198,6 +200,8 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
       plan_vector<&PackContents::tags>(c),
       plan_anim_data(c),
       plan_blob(SectionKind::Expressions, c.expression_data),
+      plan_vector<&PackContents::params>(c),
+      plan_vector<&PackContents::shaders>(c),
   };
 
   const std::uint64_t table_offset = sizeof(Header);

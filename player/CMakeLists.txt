@@ -18,9 +18,6 @@ add_custom_command(
 add_library(diorama_glad STATIC ${glad_dir}/src/gl.c)
 target_include_directories(diorama_glad SYSTEM PUBLIC ${glad_dir}/include)
 
-# Shaders are embedded so the binary never looks for files at run time.
-diorama_embed_shaders(shader_headers shader_ mesh.vert shading.frag sky.vert sky.frag)
-
 # Context backends behind gl_context.h.
 add_library(diorama_gl_context STATIC gl_context.cpp context_egl.cpp context_osmesa.cpp context_glfw.cpp play_error.cpp)
 target_include_directories(diorama_gl_context PUBLIC ${PROJECT_SOURCE_DIR})
@@ -34,10 +31,11 @@ target_include_directories(diorama_pose PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(diorama_pose PUBLIC diorama_pack glm::glm PRIVATE diorama_warnings)
 
 # The renderer: sees only GL and the verified pack.
-add_library(diorama_render STATIC renderer.cpp gpu_scene.cpp shader_program.cpp offscreen.cpp gl_util.cpp ${shader_headers})
-target_include_directories(diorama_render PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Its programs come from the shading catalogue (shading/), embedded so the binary never looks
+# for files at run time.
+add_library(diorama_render STATIC renderer.cpp gpu_scene.cpp shader_program.cpp offscreen.cpp gl_util.cpp)
 target_link_libraries(diorama_render
-  PUBLIC diorama_pose diorama_gl_context
+  PUBLIC diorama_pose diorama_gl_context diorama_shading
   PRIVATE diorama_warnings)
 
 # The program around them: options, pack loading, frame output, the run loop.

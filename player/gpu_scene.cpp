@@ -139,6 +139,7 @@ Result<GpuScene> GpuScene::upload(const GladGLContext& gl, const pack::PackView&
     bind(pack::StreamSemantic::Normal, 0, attribute::kNormal);
     bind(pack::StreamSemantic::TexCoord, 0, attribute::kTexCoord);
     g.has_color = bind(pack::StreamSemantic::Color, 0, attribute::kColor);
+    g.has_tangents = bind(pack::StreamSemantic::Tangent, 0, attribute::kTangent);
     g.has_joints = bind(pack::StreamSemantic::Joints, 0, attribute::kJoints);
     g.has_joints = bind(pack::StreamSemantic::Weights, 0, attribute::kWeights) && g.has_joints;
 

@@ -15,7 +15,7 @@
 
 namespace diorama::play {
 
-// Vertex attribute locations, shared with player/shaders/mesh.vert. A mesh binds what it has;
+// Vertex attribute locations, shared with shading/glsl/mesh.vert. A mesh binds what it has;
 // an attribute it lacks reads the current generic value, which the renderer sets once
 // (colour: opaque white).
 namespace attribute {
@@ -29,7 +29,8 @@ inline constexpr GLuint kPositionB = 6;  // frame b's, for frame blending
 inline constexpr GLuint kNormalB = 7;
 inline constexpr GLuint kInstanceModel = 8;   // mat4: locations 8..11, divisor 1
 inline constexpr GLuint kInstanceNormal = 12;  // mat3: locations 12..14, divisor 1
-inline constexpr GLuint kCount = 15;          // the renderer needs GL_MAX_VERTEX_ATTRIBS >= this
+inline constexpr GLuint kTangent = 15;        // xyzw; (0, 0, 0, 0) when the mesh has none
+inline constexpr GLuint kCount = 16;          // the renderer needs GL_MAX_VERTEX_ATTRIBS >= this (GL 3.3 guarantees 16)
 }  // namespace attribute
 
 struct GpuMesh {
@@ -38,6 +39,7 @@ struct GpuMesh {
   std::uintptr_t index_offset = 0;  // bytes into the index buffer
   std::uint32_t vertex_count = 0;
   bool has_color = false;    // a Color stream is bound at attribute::kColor
+  bool has_tangents = false; // a Tangent stream is bound at attribute::kTangent
   bool has_joints = false;   // Joints and Weights streams are bound
   // Morph targets: target k's position deltas are the vertex_count texels from
   // morph_base + 2 * k * vertex_count of morph_deltas(), its normal deltas the next

@@ -12,10 +12,6 @@
 
 #include "player/camera.h"
 #include "player/gl_util.h"
-#include "shader_mesh_vert.h"
-#include "shader_shading_frag.h"
-#include "shader_sky_frag.h"
-#include "shader_sky_vert.h"
 
 namespace diorama::play {
 
@@ -27,21 +23,40 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-constexpr ShaderSource kMeshVert{"player/shaders/mesh.vert", embedded::kShader_mesh_vert};
-constexpr ShaderSource kShadingFrag{"player/shaders/shading.frag", embedded::kShader_shading_frag};
-constexpr ShaderSource kSkyVert{"player/shaders/sky.vert", embedded::kShader_sky_vert};
-constexpr ShaderSource kSkyFrag{"player/shaders/sky.frag", embedded::kShader_sky_frag};
-
 glm::vec3 vec3_of(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
 
-// Texture units: the diffuse texture, the environment and the two texture buffers never share one.
-constexpr GLint kDiffuseUnit = 0;
-constexpr GLint kEnvironmentUnit = 1;
-constexpr GLint kMorphUnit = 2;
-constexpr GLint kJointUnit = 3;
+// Texture units: fixed for every program by the catalogue, so no two bindings share one.
+constexpr GLint kDiffuseUnit = shading::kDiffuseUnit;
+constexpr GLint kEnvironmentUnit = shading::kEnvironmentUnit;
+constexpr GLint kMorphUnit = shading::kMorphUnit;
+constexpr GLint kJointUnit = shading::kJointUnit;
 
 // MAX_MORPHS in mesh.vert.
 constexpr std::uint32_t kMaxMorphs = pack::kMaxActiveMorphTargets;
+
+bool flag(const pack::MaterialRecord& m, std::uint32_t bit) { return (m.flags & bit) != 0; }
+
+// The colour pass's program key of a part drawn with material `m`.
+shading::ProgramKey color_key(const pack::MaterialRecord& m, bool instanced) {
+  shading::ProgramKey k;
+  k.shading = static_cast<pack::Shading>(m.shading);
+  k.instanced = instanced;
+  k.pass = shading::Pass::Color;
+  k.texgen = static_cast<pack::TexGen>(m.texgen);
+  k.alpha = static_cast<pack::AlphaMode>(m.alpha_mode);
+  k.shader = k.shading == pack::Shading::Custom ? m.shader : pack::kNone;
+  return k;
+}
+
+// A pass that does not shade needs only how vertices are placed (and alpha-mask holes): one
+// program serves every model.
+shading::ProgramKey geometry_key(shading::ProgramKey k, shading::Pass pass) {
+  k.pass = pass;
+  k.shading = pack::Shading::Lambert;
+  k.shader = pack::kNone;
+  if (pass == shading::Pass::OutlineHull) k.alpha = pack::AlphaMode::Opaque;
+  return k;
+}
 
 // A scale animated through zero flattens a part to nothing; its normals are undefined and it
 // is not drawn.
@@ -99,54 +114,69 @@ Renderer::~Renderer() {
   if (empty_vertex_array_) gl_.DeleteVertexArrays(1, &empty_vertex_array_);
 }
 
-// The draw list: per shading model, entities and their parts in pack order; a rigid part joins
-// the instanced batch of its (mesh, material), made where the first such part is met.
+// The draw list: parts grouped by colour-pass program, entities and their parts in pack
+// order within each; a rigid part joins the instanced batch of its (mesh, material), made
+// where the first such part is met. Blended parts are always drawn one by one, since they are
+// sorted back to front every frame.
 void Renderer::plan(bool instancing) {
   std::vector<std::vector<std::uint32_t>> part_members;  // per batch, while planning
   const std::span<const PartSlot> slots = poser_.parts();
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    std::map<std::pair<std::uint32_t, const pack::MaterialRecord*>, std::size_t> open;  // -> batch
-    for (std::uint32_t e = 0; e < pack_.entities.size(); ++e) {
-      const pack::EntityRecord& entity = pack_.entities[e];
-      const EntitySlots& ranges = poser_.entity(e);
-      if (entity.model == pack::kNone) continue;  // a pivot: posed for its children, not drawn
-      for (std::uint32_t k = 0; k < ranges.part_count; ++k) {
-        const std::uint32_t slot = ranges.first_part + k;
-        const pack::PartRecord& part = pack_.parts[slots[slot].part];
-        const std::uint32_t m = entity.material != pack::kNone ? entity.material : part.material;
-        const pack::MaterialRecord* material = m != pack::kNone ? &pack_.materials[m] : &default_material_;
-        if (material->shading != s) continue;
-        const pack::MeshRecord& mesh = pack_.meshes[part.mesh];
-        const bool rigid = part.skin == pack::kNone && mesh.morph_count == 0 && mesh.frame_count == 0;
-        // Without instancing a rigid part is a draw of its own with its matrices in
-        // uniforms: the renderer as it was before instancing, for comparing the two.
-        if (rigid && instancing) {
-          const auto key = std::make_pair(part.mesh, material);
-          auto [at, inserted] = open.try_emplace(key, batches_.size());
-          if (inserted) {
-            batches_.push_back(Batch{s, Path::Instanced, part.mesh, material, 0, 0});
-            part_members.emplace_back();
-          }
-          part_members[at->second].push_back(slot);
-        } else {
-          batches_.push_back(Batch{s, Path::Posed, part.mesh, material, 0, 0});
-          part_members.push_back({slot});
+  // Every colour-pass key the pack uses, in a fixed order (std::map: sorted by key).
+  std::map<shading::ProgramKey, std::vector<std::size_t>> by_key;  // key -> batches
+  std::map<std::tuple<shading::ProgramKey, std::uint32_t, const pack::MaterialRecord*>, std::size_t> open;
+  for (std::uint32_t e = 0; e < pack_.entities.size(); ++e) {
+    const pack::EntityRecord& entity = pack_.entities[e];
+    const EntitySlots& ranges = poser_.entity(e);
+    if (entity.model == pack::kNone) continue;  // a pivot: posed for its children, not drawn
+    for (std::uint32_t k = 0; k < ranges.part_count; ++k) {
+      const std::uint32_t slot = ranges.first_part + k;
+      const pack::PartRecord& part = pack_.parts[slots[slot].part];
+      const std::uint32_t m = entity.material != pack::kNone ? entity.material : part.material;
+      const pack::MaterialRecord* material = m != pack::kNone ? &pack_.materials[m] : &default_material_;
+      const pack::MeshRecord& mesh = pack_.meshes[part.mesh];
+      const bool rigid = part.skin == pack::kNone && mesh.morph_count == 0 && mesh.frame_count == 0;
+      const bool blended = material->alpha_mode == static_cast<std::uint32_t>(pack::AlphaMode::Blend);
+      // Without instancing a rigid part is a draw of its own with its matrices in
+      // uniforms: the renderer as it was before instancing, for comparing the two.
+      const bool instanced = rigid && instancing && !blended;
+      const shading::ProgramKey key = color_key(*material, instanced);
+      if (instanced) {
+        auto [at, inserted] = open.try_emplace(std::make_tuple(key, part.mesh, material), batches_.size());
+        if (inserted) {
+          batches_.push_back(Batch{key, 0, part.mesh, material, 0, 0});
+          part_members.emplace_back();
+          by_key[key].push_back(at->second);
         }
+        part_members[at->second].push_back(slot);
+      } else {
+        by_key[key].push_back(batches_.size());
+        batches_.push_back(Batch{key, 0, part.mesh, material, 0, 0});
+        part_members.push_back({slot});
       }
     }
   }
-  // Each batch's members contiguous, in batch order.
-  for (std::size_t b = 0; b < batches_.size(); ++b) {
-    batches_[b].first_member = static_cast<std::uint32_t>(members_.size());
-    batches_[b].member_count = static_cast<std::uint32_t>(part_members[b].size());
-    members_.insert(members_.end(), part_members[b].begin(), part_members[b].end());
+  // Batches in key order, each key's in the order they were met; members contiguous.
+  std::vector<Batch> ordered;
+  ordered.reserve(batches_.size());
+  for (const auto& [key, list] : by_key) {
+    for (std::size_t b : list) {
+      Batch batch = batches_[b];
+      batch.first_member = static_cast<std::uint32_t>(members_.size());
+      batch.member_count = static_cast<std::uint32_t>(part_members[b].size());
+      members_.insert(members_.end(), part_members[b].begin(), part_members[b].end());
+      ordered.push_back(batch);
+    }
+  }
+  batches_ = std::move(ordered);
+  for (std::uint32_t b = 0; b < batches_.size(); ++b) {
+    if (batches_[b].key.alpha == pack::AlphaMode::Blend) blended_.push_back(b);
   }
 
   // Instanced batches read their matrices from the instance buffer: those attributes advance
   // per instance in every vertex array that is drawn instanced.
   std::vector<bool> done(scene_.mesh_count(), false);
   for (const Batch& b : batches_) {
-    if (b.path != Path::Instanced || done[b.mesh]) continue;
+    if (!b.key.instanced || done[b.mesh]) continue;
     done[b.mesh] = true;
     gl_.BindVertexArray(scene_.mesh(b.mesh).vertex_array);
     for (GLuint a = 0; a < 7; ++a) {
@@ -169,47 +199,88 @@ Result<bool> Renderer::check_joint_capacity() const {
   return true;
 }
 
+// The program of `key`, built the first time it is asked for.
+Result<std::uint32_t> Renderer::program_for(const shading::ProgramKey& key) {
+  for (std::uint32_t i = 0; i < programs_.size(); ++i) {
+    if (programs_[i].key == key) return i;
+  }
+  shading::ProgramText text;
+  if (key.shading == pack::Shading::Custom && key.pass == shading::Pass::Color) {
+    // The author's uniforms are the material's parameters the catalogue does not know; every
+    // material sharing a ShaderRecord declares the same ones (the compiler makes it so).
+    const pack::ShaderRecord& record = pack_.shaders[key.shader];
+    std::vector<std::string> names;
+    std::vector<shading::UniformDecl> uniforms;
+    const shading::ModelSpec& custom = shading::model(pack::Shading::Custom);
+    for (const Batch& b : batches_) {
+      if (b.key != key) continue;
+      for (std::uint32_t p = 0; p < b.material->param_count; ++p) {
+        const pack::ParamRecord& r = pack_.params[b.material->first_param + p];
+        if (shading::find_param(custom, pack_.str(r.name)) == nullptr) names.emplace_back(pack_.str(r.name));
+      }
+      for (std::uint32_t p = 0, n = 0; p < b.material->param_count; ++p) {
+        const pack::ParamRecord& r = pack_.params[b.material->first_param + p];
+        if (shading::find_param(custom, pack_.str(r.name)) != nullptr) continue;
+        uniforms.push_back({names[n++], static_cast<pack::ParamType>(r.type)});
+      }
+      break;
+    }
+    const shading::CustomShader shader{pack_.str(record.name), pack_.str(record.source), uniforms};
+    text = shading::assemble(key, &shader);
+  } else {
+    text = shading::assemble(key);
+  }
+  auto p = ShaderProgram::build(gl_, text);
+  if (!p) return p.error();
+  Program& entry = programs_.emplace_back(Program{key, std::move(*p), {}});
+  const ShaderProgram& q = *entry.program;
+  ShadingUniforms& u = entry.u;
+  u.view_projection = q.uniform("u_view_projection");
+  u.eye = q.uniform("u_eye");
+  u.model = q.uniform("u_model");
+  u.normal_matrix = q.uniform("u_normal_matrix");
+  u.diffuse = q.uniform("u_diffuse");
+  u.specular = q.uniform("u_specular");
+  u.shininess = q.uniform("u_shininess");
+  u.reflectivity = q.uniform("u_reflectivity");
+  u.has_diffuse_texture = q.uniform("u_has_diffuse_texture");
+  u.emissive = q.uniform("u_emissive");
+  u.uv_row0 = q.uniform("u_uv_row0");
+  u.uv_row1 = q.uniform("u_uv_row1");
+  u.texgen_rows = q.uniform("u_texgen_rows[0]");
+  u.texgen_space = q.uniform("u_texgen_space");
+  u.vertex_color = q.uniform("u_vertex_color");
+  u.alpha_cutoff = q.uniform("u_alpha_cutoff");
+  u.double_sided = q.uniform("u_double_sided");
+  u.outline_color = q.uniform("u_outline_color");
+  u.outline_width = q.uniform("u_outline_width");
+  u.viewport = q.uniform("u_viewport");
+  u.frames = q.uniform("u_frames");
+  u.frame_blend = q.uniform("u_frame_blend");
+  u.morph_count = q.uniform("u_morph_count");
+  u.morph_offset = q.uniform("u_morph_offset[0]");
+  u.morph_weight = q.uniform("u_morph_weight[0]");
+  u.morph_vertex_count = q.uniform("u_morph_vertex_count");
+  u.skinned = q.uniform("u_skinned");
+  u.joint_base = q.uniform("u_joint_base");
+  set_constant_uniforms(q);
+  return static_cast<std::uint32_t>(programs_.size() - 1);
+}
+
 Result<bool> Renderer::build_programs() {
-  programs_.resize(pack::kShadingCount * kPathCount);
-  uniforms_.resize(programs_.size());
-  std::vector<bool> used(programs_.size(), false);
-  for (const Batch& b : batches_) used[program_index(b.shading, b.path)] = true;
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    for (std::uint32_t path = 0; path < kPathCount; ++path) {
-      const std::uint32_t i = s * kPathCount + path;
-      if (!used[i]) continue;
-      std::string defines = "#define SHADING " + std::to_string(s) + "\n";
-      if (static_cast<Path>(path) == Path::Instanced) defines += "#define VERTEX_INSTANCED 1\n";
-      auto p = ShaderProgram::build(gl_, kMeshVert, kShadingFrag, defines);
-      if (!p) return p.error();
-      programs_[i].emplace(std::move(*p));
-      const ShaderProgram& q = *programs_[i];
-      ShadingUniforms& u = uniforms_[i];
-      u.view_projection = q.uniform("u_view_projection");
-      u.eye = q.uniform("u_eye");
-      u.model = q.uniform("u_model");
-      u.normal_matrix = q.uniform("u_normal_matrix");
-      u.diffuse = q.uniform("u_diffuse");
-      u.specular = q.uniform("u_specular");
-      u.shininess = q.uniform("u_shininess");
-      u.reflectivity = q.uniform("u_reflectivity");
-      u.has_diffuse_texture = q.uniform("u_has_diffuse_texture");
-      u.emissive = q.uniform("u_emissive");
-      u.uv_row0 = q.uniform("u_uv_row0");
-      u.uv_row1 = q.uniform("u_uv_row1");
-      u.vertex_color = q.uniform("u_vertex_color");
-      u.frames = q.uniform("u_frames");
-      u.frame_blend = q.uniform("u_frame_blend");
-      u.morph_count = q.uniform("u_morph_count");
-      u.morph_offset = q.uniform("u_morph_offset[0]");
-      u.morph_weight = q.uniform("u_morph_weight[0]");
-      u.morph_vertex_count = q.uniform("u_morph_vertex_count");
-      u.skinned = q.uniform("u_skinned");
-      u.joint_base = q.uniform("u_joint_base");
-      set_constant_uniforms(q);
+  for (Batch& b : batches_) {
+    auto p = program_for(b.key);
+    if (!p) return p.error();
+    b.program = *p;
+    bind_params(b, *programs_[b.program].program);
+    if (b.material->outline_mode == static_cast<std::uint32_t>(pack::OutlineMode::Hull) &&
+        b.material->outline_width > 0.0f) {
+      auto hull = program_for(geometry_key(b.key, shading::Pass::OutlineHull));
+      if (!hull) return hull.error();
+      b.outline_program = *hull;
     }
   }
-  auto sky = ShaderProgram::build(gl_, kSkyVert, kSkyFrag, "#define SKY " + std::to_string(pack_.scene.sky_kind) + "\n");
+  auto sky = ShaderProgram::build(gl_, shading::assemble_sky(pack_.scene.sky_kind));
   if (!sky) return sky.error();
   sky_program_.emplace(std::move(*sky));
   const ShaderProgram& k = *sky_program_;
@@ -221,6 +292,54 @@ Result<bool> Renderer::build_programs() {
   gl_.Uniform1i(k.uniform("u_environment"), kEnvironmentUnit);
   gl_.UseProgram(0);
   return true;
+}
+
+// The batch's parameter-block uniforms: each of its model's block parameters and the common
+// ones, from the material's ParamRecord of that name or the catalogue's default, then (custom
+// shaders) the author's uniforms. Texture parameters take units from kFirstParamUnit on.
+void Renderer::bind_params(Batch& b, const ShaderProgram& p) {
+  b.first_param = static_cast<std::uint32_t>(params_.size());
+  const pack::MaterialRecord& m = *b.material;
+  const auto record = [&](std::string_view name) -> const pack::ParamRecord* {
+    for (std::uint32_t i = 0; i < m.param_count; ++i) {
+      const pack::ParamRecord& r = pack_.params[m.first_param + i];
+      if (pack_.str(r.name) == name) return &r;
+    }
+    return nullptr;
+  };
+  GLint unit = shading::kFirstParamUnit;
+  const auto add = [&](std::string_view name, pack::ParamType type, const std::array<float, 4>& fallback) {
+    ParamBinding pb;
+    pb.type = type;
+    const std::string n(name);
+    pb.location = p.uniform(("u_" + n).c_str());
+    pb.value = fallback;
+    if (const pack::ParamRecord* r = record(name); r != nullptr && r->type == static_cast<std::uint32_t>(type)) {
+      pb.value = r->value;
+      pb.texture = r->texture;
+      pb.uv = r->uv_transform;
+    }
+    if (type == pack::ParamType::Texture) {
+      pb.has = p.uniform(("u_has_" + n).c_str());
+      pb.uv0 = p.uniform(("u_" + n + "_uv0").c_str());
+      pb.uv1 = p.uniform(("u_" + n + "_uv1").c_str());
+      if (unit >= shading::kFirstParamUnit + shading::kMaxParamTextures) return;  // the catalogue keeps below this
+      pb.unit = unit++;
+    }
+    params_.push_back(pb);
+  };
+  const shading::ModelSpec& spec = shading::model(static_cast<pack::Shading>(m.shading));
+  for (const shading::ParamSpec& ps : spec.params) {
+    if (ps.storage == shading::Storage::Block) add(ps.name, ps.type, ps.default_value);
+  }
+  for (const shading::ParamSpec& ps : shading::common_params()) add(ps.name, ps.type, ps.default_value);
+  if (spec.id == pack::Shading::Custom) {
+    for (std::uint32_t i = 0; i < m.param_count; ++i) {
+      const pack::ParamRecord& r = pack_.params[m.first_param + i];
+      if (shading::find_param(spec, pack_.str(r.name)) == nullptr) add(pack_.str(r.name), static_cast<pack::ParamType>(r.type), r.value);
+    }
+  }
+  b.param_count = static_cast<std::uint32_t>(params_.size()) - b.first_param;
 }
 
 // Uniform values live in the program object, so what the pack fixes is set once.
@@ -238,7 +357,19 @@ void Renderer::set_constant_uniforms(const ShaderProgram& p) {
     gl_.Uniform3fv(p.uniform(("u_light_position" + at).c_str()), 1, l.position.data());
     gl_.Uniform3fv(p.uniform(("u_light_direction" + at).c_str()), 1, l.direction.data());
     gl_.Uniform3fv(p.uniform(("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
+    const float to_radians = 3.14159265358979323846f / 180.0f;
+    const glm::vec2 spot_cos(std::cos(l.spot_inner_degrees * to_radians), std::cos(l.spot_outer_degrees * to_radians));
+    gl_.Uniform2fv(p.uniform(("u_light_spot_cos" + at).c_str()), 1, glm::value_ptr(spot_cos));
   }
+  gl_.Uniform1i(p.uniform("u_has_environment"), pack_.scene.environment != pack::kNone ? 1 : 0);
+  // Image-based lighting (docs/rendering.md): the prefiltered cube on its own unit, its level
+  // count for the roughness-to-level map, and the irradiance polynomial's 9 RGB coefficients.
+  const bool ibl = pack_.scene.ibl_specular != pack::kNone;
+  gl_.Uniform1i(p.uniform("u_has_ibl"), ibl ? 1 : 0);
+  gl_.Uniform1i(p.uniform("u_ibl_specular"), shading::kIblSpecularUnit);
+  gl_.Uniform1f(p.uniform("u_ibl_levels"),
+                ibl ? static_cast<float>(pack_.textures[pack_.scene.ibl_specular].mip_count) : 1.0f);
+  gl_.Uniform3fv(p.uniform("u_irradiance_sh"), 9, pack_.scene.irradiance_sh.data());
   gl_.Uniform1i(p.uniform("u_diffuse_texture"), kDiffuseUnit);
   gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
   gl_.Uniform1i(p.uniform("u_morph_deltas"), kMorphUnit);
@@ -246,7 +377,8 @@ void Renderer::set_constant_uniforms(const ShaderProgram& p) {
   gl_.UseProgram(0);
 }
 
-void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord& m, const GpuMesh& mesh) {
+void Renderer::set_material(const Batch& b, const ShadingUniforms& u, const GpuMesh& mesh) {
+  const pack::MaterialRecord& m = *b.material;
   gl_.Uniform3fv(u.diffuse, 1, m.diffuse.data());
   gl_.Uniform3fv(u.specular, 1, m.specular.data());
   gl_.Uniform1f(u.shininess, m.shininess);
@@ -254,11 +386,36 @@ void Renderer::set_material(const ShadingUniforms& u, const pack::MaterialRecord
   gl_.Uniform3fv(u.emissive, 1, m.emissive.data());
   gl_.Uniform3fv(u.uv_row0, 1, m.uv_transform.data());
   gl_.Uniform3fv(u.uv_row1, 1, m.uv_transform.data() + 3);
+  gl_.Uniform4fv(u.texgen_rows, 3, m.texgen_matrix.data());  // row-major 3x4: three vec4 rows
+  gl_.Uniform1i(u.texgen_space, static_cast<GLint>(m.texgen_space));
   gl_.Uniform1i(u.vertex_color, mesh.has_color ? 1 : 0);
+  gl_.Uniform1f(u.alpha_cutoff, m.alpha_cutoff);
+  gl_.Uniform1i(u.double_sided, flag(m, pack::kMaterialDoubleSided) ? 1 : 0);
   const bool textured = m.diffuse_texture != pack::kNone;
   gl_.Uniform1i(u.has_diffuse_texture, textured ? 1 : 0);
   gl_.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
   gl_.BindTexture(GL_TEXTURE_2D, textured ? scene_.texture(m.diffuse_texture).id : 0);
+  for (std::uint32_t i = 0; i < b.param_count; ++i) {
+    const ParamBinding& pb = params_[b.first_param + i];
+    switch (pb.type) {
+      case pack::ParamType::Float: gl_.Uniform1f(pb.location, pb.value[0]); break;
+      case pack::ParamType::Vec2: gl_.Uniform2fv(pb.location, 1, pb.value.data()); break;
+      case pack::ParamType::Vec3:
+      case pack::ParamType::Color: gl_.Uniform3fv(pb.location, 1, pb.value.data()); break;
+      case pack::ParamType::Vec4: gl_.Uniform4fv(pb.location, 1, pb.value.data()); break;
+      case pack::ParamType::Choice: gl_.Uniform1i(pb.location, static_cast<GLint>(pb.value[0])); break;
+      case pack::ParamType::Texture: {
+        const bool set = pb.texture != pack::kNone;
+        gl_.Uniform1i(pb.has, set ? 1 : 0);
+        gl_.Uniform1i(pb.location, pb.unit);
+        gl_.Uniform3fv(pb.uv0, 1, pb.uv.data());
+        gl_.Uniform3fv(pb.uv1, 1, pb.uv.data() + 3);
+        gl_.ActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(pb.unit));
+        gl_.BindTexture(GL_TEXTURE_2D, set ? scene_.texture(pb.texture).id : 0);
+        break;
+      }
+    }
+  }
 }
 
 void Renderer::draw_sky(const glm::mat4& view, const glm::mat4& projection) {
@@ -286,7 +443,7 @@ glm::mat4 Renderer::part_matrix(const PartSlot& slot) const {
 void Renderer::fill_instances() {
   instances_.clear();
   for (Batch& b : batches_) {
-    if (b.path != Path::Instanced) continue;
+    if (!b.key.instanced) continue;
     b.first_instance = static_cast<std::uint32_t>(instances_.size());
     for (std::uint32_t k = 0; k < b.member_count; ++k) {
       const glm::mat4 model = part_matrix(poser_.parts()[members_[b.first_member + k]]);
@@ -307,7 +464,7 @@ void Renderer::fill_instances() {
 void Renderer::draw_instanced(const Batch& b, const ShadingUniforms& u) {
   if (b.instance_count == 0) return;
   const GpuMesh& mesh = scene_.mesh(b.mesh);
-  set_material(u, *b.material, mesh);
+  set_material(b, u, mesh);
   gl_.BindVertexArray(mesh.vertex_array);
   gl_.BindBuffer(GL_ARRAY_BUFFER, instance_buffer_);
   constexpr auto stride = static_cast<GLsizei>(sizeof(Instance));
@@ -332,7 +489,7 @@ void Renderer::draw_posed(const Batch& b, const ShadingUniforms& u) {
   const glm::mat3 linear(model);
   if (degenerate(linear)) return;
   const GpuMesh& mesh = scene_.mesh(b.mesh);
-  set_material(u, *b.material, mesh);
+  set_material(b, u, mesh);
   const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
   gl_.UniformMatrix4fv(u.model, 1, GL_FALSE, glm::value_ptr(model));
   gl_.UniformMatrix3fv(u.normal_matrix, 1, GL_FALSE, glm::value_ptr(normal_matrix));
@@ -391,7 +548,9 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   gl.DepthFunc(GL_LESS);
   gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
   gl.Disable(GL_BLEND);
-  // Models may be open or double-sided (glTF): draw both faces; depth sorts closed ones.
+  // Models may be open, or wound inconsistently (OBJ, OFF, STL files often are): both faces are
+  // drawn, and depth sorts closed ones. A double-sided material lights its back faces as the
+  // other side (main.frag).
   gl.Disable(GL_CULL_FACE);
   gl.ClearColor(0.0f, 0.0f, 0.0f, 1.0f);
   gl.ClearDepth(1.0);
@@ -404,6 +563,9 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   gl.ActiveTexture(GL_TEXTURE0 + kEnvironmentUnit);
   gl.BindTexture(GL_TEXTURE_CUBE_MAP,
                  pack_.scene.environment != pack::kNone ? scene_.texture(pack_.scene.environment).id : 0);
+  gl.ActiveTexture(GL_TEXTURE0 + shading::kIblSpecularUnit);
+  gl.BindTexture(GL_TEXTURE_CUBE_MAP,
+                 pack_.scene.ibl_specular != pack::kNone ? scene_.texture(pack_.scene.ibl_specular).id : 0);
   gl.ActiveTexture(GL_TEXTURE0 + kMorphUnit);
   gl.BindTexture(GL_TEXTURE_BUFFER, scene_.morph_deltas());
 
@@ -428,22 +590,72 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
     gl.BindTexture(GL_TEXTURE_BUFFER, 0);
   }
 
-  std::uint32_t current = static_cast<std::uint32_t>(programs_.size());  // no program yet
-  for (const Batch& b : batches_) {
-    const std::uint32_t p = program_index(b.shading, b.path);
-    const ShadingUniforms& u = uniforms_[p];
-    if (p != current) {
-      gl.UseProgram(programs_[p]->id());
-      gl.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
-      gl.Uniform3fv(u.eye, 1, glm::value_ptr(cam.position));
-      current = p;
+  // Opaque and alpha-masked parts.
+  std::uint32_t current = pack::kNone;
+  const auto use = [&](std::uint32_t index) -> const ShadingUniforms& {
+    const Program& p = programs_[index];
+    if (index != current) {
+      gl.UseProgram(p.program->id());
+      gl.UniformMatrix4fv(p.u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+      gl.Uniform3fv(p.u.eye, 1, glm::value_ptr(cam.position));
+      gl.Uniform2f(p.u.viewport, static_cast<float>(request.width), static_cast<float>(request.height));
+      current = index;
     }
-    if (b.path == Path::Instanced) draw_instanced(b, u);
-    else draw_posed(b, u);
+    return p.u;
+  };
+  for (const Batch& b : batches_) {
+    if (b.key.alpha == pack::AlphaMode::Blend) continue;
+    draw_batch(b, use(b.program));
   }
+
+  // Outlines, inverted hull: the back faces of each outlined part pushed out by the width in
+  // pixels (mesh.vert, PASS_OUTLINE_HULL), drawn where they are not behind the part itself.
+  bool culling = false;
+  for (const Batch& b : batches_) {
+    if (b.outline_program == pack::kNone) continue;
+    if (!culling) {
+      gl.Enable(GL_CULL_FACE);
+      gl.CullFace(GL_FRONT);
+      culling = true;
+    }
+    const ShadingUniforms& u = use(b.outline_program);
+    gl.Uniform3fv(u.outline_color, 1, b.material->outline_color.data());
+    gl.Uniform1f(u.outline_width, b.material->outline_width);
+    draw_batch(b, u);
+  }
+  if (culling) {
+    gl.CullFace(GL_BACK);
+    gl.Disable(GL_CULL_FACE);
+  }
+
+  // The sky where nothing opaque was drawn, before anything blends over it.
   draw_sky(cam.view, cam.projection);
+  current = pack::kNone;
+
+  // Blended parts, back to front by the view depth of their origin, over everything else;
+  // they test depth but do not write it, so they never hide each other.
+  if (!blended_.empty()) {
+    for (std::uint32_t i : blended_) {
+      Batch& b = batches_[i];
+      const glm::vec4 origin = cam.view * part_matrix(poser_.parts()[members_[b.first_member]])[3];
+      b.sort_depth = origin.z;  // more negative is farther
+    }
+    std::stable_sort(blended_.begin(), blended_.end(),
+                     [&](std::uint32_t a, std::uint32_t c) { return batches_[a].sort_depth < batches_[c].sort_depth; });
+    gl.Enable(GL_BLEND);
+    gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    gl.DepthMask(GL_FALSE);
+    for (std::uint32_t i : blended_) draw_batch(batches_[i], use(batches_[i].program));
+    gl.DepthMask(GL_TRUE);
+    gl.Disable(GL_BLEND);
+  }
   gl.BindVertexArray(0);
   gl.UseProgram(0);
+}
+
+void Renderer::draw_batch(const Batch& b, const ShadingUniforms& u) {
+  if (b.key.instanced) draw_instanced(b, u);
+  else draw_posed(b, u);
 }
 
 }  // namespace diorama::play

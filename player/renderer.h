@@ -1,5 +1,6 @@
-// Draws a verified pack at a scene time: sky, then every entity's parts with its material's
-// shading model. An entity without a model (a pivot or group) is posed, so its children follow
+// Draws a verified pack at a scene time, in passes (docs/rendering.md): shadow maps, opaque
+// and alpha-masked parts, outlines, the sky, then blended parts back to front, each part with
+// its material's shading model from the catalogue (shading/catalogue.h). An entity without a model (a pivot or group) is posed, so its children follow
 // it, and draws nothing. The renderer sees only the GL function table and the pack; it does not know
 // which context backend it runs on, or whether the image goes to a window or a file.
 //
@@ -26,12 +27,14 @@
 #include "player/play_error.h"
 #include "player/pose.h"
 #include "player/shader_program.h"
+#include "shading/catalogue.h"
+#include "shading/program_source.h"
 
 namespace diorama::play {
 
 // The most lights one draw shades with; a pack with more is refused (PlayCode::Unsupported),
-// never drawn with some silently missing. Keep in step with MAX_LIGHTS in shading.frag.
-inline constexpr std::size_t kMaxLights = 16;
+// never drawn with some silently missing. GLSL's MAX_LIGHTS is defined from the same constant.
+inline constexpr std::size_t kMaxLights = shading::kMaxLights;
 
 struct FrameRequest {
   std::uint32_t camera = 0;  // index into the pack's cameras
@@ -74,35 +77,53 @@ class Renderer {
   const DrawStats& last_stats() const { return stats_; }
 
  private:
-  // How a batch's vertices reach world space: mesh.vert without or with VERTEX_INSTANCED.
-  enum class Path : std::uint32_t { Posed = 0, Instanced = 1 };
-  static constexpr std::uint32_t kPathCount = 2;
-
   // Where a program takes what changes between frames and draws; the uniforms that never
-  // change (lights, ambient, samplers) are set once when the renderer is made.
+  // change (lights, ambient, samplers) are set once when the program is made.
   struct ShadingUniforms {
     GLint view_projection = -1, eye = -1, model = -1, normal_matrix = -1;
     GLint diffuse = -1, specular = -1, shininess = -1, reflectivity = -1, has_diffuse_texture = -1;
     GLint emissive = -1, uv_row0 = -1, uv_row1 = -1, vertex_color = -1;
+    GLint texgen_rows = -1, texgen_space = -1;  // u_texgen_rows[3], u_texgen_space
+    GLint alpha_cutoff = -1, double_sided = -1, outline_color = -1, outline_width = -1, viewport = -1;
     GLint frames = -1, frame_blend = -1;
     GLint morph_count = -1, morph_offset = -1, morph_weight = -1, morph_vertex_count = -1;
     GLint skinned = -1, joint_base = -1;
   };
+  struct Program {
+    shading::ProgramKey key;
+    std::optional<ShaderProgram> program;
+    ShadingUniforms u;
+  };
+  // One parameter-block uniform of one batch's material: a value from the material's
+  // ParamRecord, or the catalogue's default where the block leaves it out. Uniform values live
+  // in the program, which batches share, so every draw sets all of its material's.
+  struct ParamBinding {
+    pack::ParamType type;
+    GLint location = -1;               // u_<name>
+    GLint has = -1, uv0 = -1, uv1 = -1;  // Texture: u_has_<name>, u_<name>_uv0/_uv1
+    std::array<float, 4> value{};
+    std::array<float, 6> uv = pack::kIdentityUvTransform;
+    std::uint32_t texture = pack::kNone;  // Texture: index into the pack's textures, or none
+    GLint unit = 0;                       // Texture: its texture unit
+  };
   // One draw call: an instanced batch of rigid parts sharing mesh and material (members
   // [first_member, first_member + member_count) of members_, each an index into
-  // Poser::parts()), or one posed part (member_count 1). The
-  // list is fixed by the pack, so it is built once: sorted by shading model (few program
-  // switches), and within each in pack order of each batch's first part (the same frame always
-  // rasterises the same way).
+  // Poser::parts()), or one posed part (member_count 1). The list is fixed by the pack, so it
+  // is built once: sorted by program (few switches), and within each in pack order of each
+  // batch's first part (the same frame always rasterises the same way).
   struct Batch {
-    std::uint32_t shading;
-    Path path;
+    shading::ProgramKey key;  // of its colour pass
+    std::uint32_t program;    // index into programs_ of the colour pass
     std::uint32_t mesh;
     const pack::MaterialRecord* material;
     std::uint32_t first_member;
     std::uint32_t member_count;
+    std::uint32_t first_param = 0;  // its material's bindings: params_[first_param, + param_count)
+    std::uint32_t param_count = 0;
+    std::uint32_t outline_program = pack::kNone;  // OutlineMode::Hull: the hull pass's program
     std::uint32_t first_instance = 0;  // per frame: into instances_
     std::uint32_t instance_count = 0;
+    float sort_depth = 0.0f;           // per frame, blended batches: view depth of the part
   };
   // Per-instance attributes (attribute::kInstanceModel, kInstanceNormal), tightly packed.
   struct Instance {
@@ -111,32 +132,33 @@ class Renderer {
   };
 
   Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene scene);
-  static std::uint32_t program_index(std::uint32_t shading, Path path) {
-    return shading * kPathCount + static_cast<std::uint32_t>(path);
-  }
-
   void plan(bool instancing);
   Result<bool> check_joint_capacity() const;
+  Result<std::uint32_t> program_for(const shading::ProgramKey& key);
   Result<bool> build_programs();
+  void bind_params(Batch& b, const ShaderProgram& p);
   void set_constant_uniforms(const ShaderProgram& p);
   void draw_sky(const glm::mat4& view, const glm::mat4& projection);
-  void set_material(const ShadingUniforms& u, const pack::MaterialRecord& m, const GpuMesh& mesh);
+  void set_material(const Batch& b, const ShadingUniforms& u, const GpuMesh& mesh);
   glm::mat4 part_matrix(const PartSlot& slot) const;
   void fill_instances();
+  void draw_batch(const Batch& b, const ShadingUniforms& u);
   void draw_instanced(const Batch& b, const ShadingUniforms& u);
   void draw_posed(const Batch& b, const ShadingUniforms& u);
 
   const GladGLContext& gl_;
   const pack::PackView& pack_;
   GpuScene scene_;
-  std::vector<std::optional<ShaderProgram>> programs_;  // by program_index(); built when used
-  std::vector<ShadingUniforms> uniforms_;               // likewise
+  std::vector<Program> programs_;  // every program a batch uses, each key once
+  std::vector<ParamBinding> params_;  // batch by batch
   std::optional<ShaderProgram> sky_program_;
   GLint sky_inverse_view_projection_ = -1;
   pack::MaterialRecord default_material_ = pack::default_material();
   Poser poser_;
   std::vector<std::uint32_t> members_;  // indices into poser_.parts(), batch by batch
   std::vector<Batch> batches_;
+  std::vector<std::uint32_t> blended_;  // indices into batches_ of blended parts, sorted per frame
+  int viewport_width_ = 1, viewport_height_ = 1;  // of the frame being drawn
   GLuint empty_vertex_array_ = 0;  // core profile needs one bound to draw the sky triangle
   GLuint instance_buffer_ = 0;
   GLuint joint_buffer_ = 0;

@@ -19,20 +19,7 @@ std::string info_log(const GladGLContext& gl, GLuint object, bool is_program) {
   return text;
 }
 
-std::string describe(const ShaderSource& s, std::string_view defines) {
-  std::string out(s.name);
-  if (!defines.empty()) {
-    std::string d(defines);
-    for (char& c : d) if (c == '\n') c = ' ';
-    while (!d.empty() && d.back() == ' ') d.pop_back();
-    out += " with " + d;
-  }
-  return out;
-}
-
-Result<GLuint> compile(const GladGLContext& gl, GLenum stage, const ShaderSource& source, std::string_view defines) {
-  // `#line 1` keeps the driver's line numbers those of the file under player/shaders/.
-  const std::string text = "#version 330 core\n" + std::string(defines) + "#line 1\n" + std::string(source.text);
+Result<GLuint> compile(const GladGLContext& gl, GLenum stage, const std::string& text, const std::string& label) {
   const GLuint shader = gl.CreateShader(stage);
   const char* ptr = text.c_str();
   const GLint len = static_cast<GLint>(text.size());
@@ -43,18 +30,18 @@ Result<GLuint> compile(const GladGLContext& gl, GLenum stage, const ShaderSource
   if (ok != GL_TRUE) {
     std::string log = info_log(gl, shader, false);
     gl.DeleteShader(shader);
-    return PlayError{PlayCode::Gl, describe(source, defines), "shader does not compile: " + log};
+    return PlayError{PlayCode::Gl, label + (stage == GL_VERTEX_SHADER ? " vertex shader" : " fragment shader"),
+                     "shader does not compile: " + log};
   }
   return shader;
 }
 
 }  // namespace
 
-Result<ShaderProgram> ShaderProgram::build(const GladGLContext& gl, const ShaderSource& vertex,
-                                           const ShaderSource& fragment, std::string_view defines) {
-  auto vs = compile(gl, GL_VERTEX_SHADER, vertex, defines);
+Result<ShaderProgram> ShaderProgram::build(const GladGLContext& gl, const shading::ProgramText& text) {
+  auto vs = compile(gl, GL_VERTEX_SHADER, text.vertex, text.label);
   if (!vs) return vs.error();
-  auto fs = compile(gl, GL_FRAGMENT_SHADER, fragment, defines);
+  auto fs = compile(gl, GL_FRAGMENT_SHADER, text.fragment, text.label);
   if (!fs) {
     gl.DeleteShader(*vs);
     return fs.error();
@@ -70,7 +57,7 @@ Result<ShaderProgram> ShaderProgram::build(const GladGLContext& gl, const Shader
   if (ok != GL_TRUE) {
     std::string log = info_log(gl, program, true);
     gl.DeleteProgram(program);
-    return PlayError{PlayCode::Gl, describe(fragment, defines), "program does not link: " + log};
+    return PlayError{PlayCode::Gl, text.label, "program does not link: " + log};
   }
   return ShaderProgram(gl, program);
 }

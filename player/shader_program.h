@@ -1,5 +1,4 @@
-// Building GLSL programs from the shaders embedded in the binary. Each source is compiled
-// with a `#version 330 core` line and the caller's defines in front of it.
+// Building GL programs from the complete texts shading/program_source.h assembles.
 #pragma once
 
 #include <string>
@@ -8,21 +7,15 @@
 #include <glad/gl.h>
 
 #include "player/play_error.h"
+#include "shading/program_source.h"
 
 namespace diorama::play {
-
-struct ShaderSource {
-  std::string_view name;  // e.g. "player/shaders/shading.frag", for messages
-  std::string_view text;
-};
 
 // A linked program; deleted with the GL table it was made with.
 class ShaderProgram {
  public:
-  // `defines` is inserted after the #version line, e.g. "#define SHADING 2\n". A compile or
-  // link failure is PlayCode::Gl with the driver's log, naming the shader and the defines.
-  static Result<ShaderProgram> build(const GladGLContext& gl, const ShaderSource& vertex,
-                                     const ShaderSource& fragment, std::string_view defines);
+  // A compile or link failure is PlayCode::Gl with the driver's log, naming the program.
+  static Result<ShaderProgram> build(const GladGLContext& gl, const shading::ProgramText& text);
 
   ShaderProgram(ShaderProgram&& o) noexcept : gl_(o.gl_), id_(o.id_) { o.id_ = 0; }
   ShaderProgram& operator=(ShaderProgram&&) = delete;

@@ -36,9 +36,9 @@ target_link_libraries(base_test PRIVATE diorama_base)
 diorama_test(image_test image_test.cpp)
 target_link_libraries(image_test PRIVATE diorama_image PkgConfig::STB)
 
-# Image-based lighting: prefiltered specular cube and SH irradiance (compiler/ibl.h).
-diorama_test(ibl_test ibl_test.cpp)
-target_link_libraries(ibl_test PRIVATE diorama_image)
+# Image-based lighting: the computation, and what the compiler stores of it.
+diorama_test(ibl_test ibl_test.cpp ibl_pack_test.cpp)
+target_link_libraries(ibl_test PRIVATE diorama_compiler diorama_diff)
 
 # The strict PNG decoder through the compiler's image stage and the diff tool; crafted files
 # get their CRCs and zlib streams from zlib.
@@ -57,10 +57,15 @@ target_link_libraries(gltf_pack_test PRIVATE diorama_compiler nlohmann_json::nlo
 # Texture-coordinate generation: the compiler's matrices (texgen_test.cpp).
 diorama_test(texgen_test texgen_test.cpp)
 target_link_libraries(texgen_test PRIVATE diorama_scene)
+diorama_test(texgen_render_test texgen_render_test.cpp LABELS gl)
+target_link_libraries(texgen_render_test PRIVATE diorama_diff)
+add_dependencies(texgen_render_test diorama-play diorama-compile)
 
 # MikkTSpace-style tangent generation (compiler/tangents.h).
 diorama_test(tangents_test tangents_test.cpp)
 target_link_libraries(tangents_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
+diorama_test(tangent_stage_test tangent_stage_test.cpp)
+target_link_libraries(tangent_stage_test PRIVATE diorama_compiler)
 
 # MD2 and MD3 models and the BMP, PCX and TGA images they use as skins.
 diorama_test(quake_test md2_import_test.cpp md3_import_test.cpp image_formats_test.cpp)
@@ -70,8 +75,22 @@ target_link_libraries(quake_test PRIVATE diorama_import)
 diorama_test(glsl_check_test glsl_check_test.cpp)
 target_link_libraries(glsl_check_test PRIVATE diorama_glsl)
 
+# Custom shaders through diorama-compile: refused at the author's line, stored when good.
+diorama_test(custom_shader_test custom_shader_test.cpp)
+target_link_libraries(custom_shader_test PRIVATE diorama_glsl diorama_pack)
+add_dependencies(custom_shader_test diorama-compile)
+
+# Every program the catalogue assembles passes the glslang check and links on llvmpipe; a custom
+# shader drawn end to end.
+diorama_test(program_link_test program_link_test.cpp gl_test_support.cpp LABELS gl)
+target_link_libraries(program_link_test PRIVATE diorama_glsl diorama_render diorama_diff)
+add_dependencies(program_link_test diorama-compile diorama-play)
+
 diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
+
+diorama_test(shading_catalogue_test shading_catalogue_test.cpp)
+target_link_libraries(shading_catalogue_test PRIVATE diorama_shading yaml-cpp)
 
 # Needs python3 with jsonschema (Debian python3-jsonschema) at run time: the independent
 # validator the schema's ranges are held to.
@@ -153,6 +172,11 @@ add_dependencies(golden_test diorama-play diorama-compile)
 diorama_test(render_motion_test render_motion_test.cpp gl_test_support.cpp LABELS gl)
 target_link_libraries(render_motion_test PRIVATE diorama_render diorama_pack)
 add_dependencies(render_motion_test diorama-compile)
+
+# Image-based lighting in the player, through the GLSL helpers, against compiler/ibl.h.
+diorama_test(ibl_render_test ibl_render_test.cpp LABELS gl)
+target_link_libraries(ibl_render_test PRIVATE diorama_image diorama_diff diorama_pack)
+add_dependencies(ibl_render_test diorama-play)
 
 diorama_test(player_render_test player_render_test.cpp shading_test.cpp LABELS gl)
 target_link_libraries(player_render_test PRIVATE diorama_diff diorama_pack nlohmann_json::nlohmann_json)

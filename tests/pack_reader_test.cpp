@@ -99,11 +99,11 @@ TEST(PackReader, RejectsWrongMagic) {
 
 TEST(PackReader, RejectsUnknownMajorVersion) {
   Bytes b = write_pack(make_contents());
-  put_le(b, 8, 4, 2);
+  put_le(b, 8, 5, 2);
   refix_checksum(b);
   const ReadFailure f = expect_refused(b, ReadError::UnsupportedVersion);
   EXPECT_EQ(f.message,
-            "pack version 4.0 was written by a newer diorama-compile; this reader reads version 3.x: "
+            "pack version 5.0 was written by a newer diorama-compile; this reader reads version 4.x: "
             "recompile the scene with this diorama-compile");
   EXPECT_EQ(f.offset, 8u);
   // A version 2 pack's meshes point into one interleaved vertex blob: read as version 3 they
@@ -111,7 +111,7 @@ TEST(PackReader, RejectsUnknownMajorVersion) {
   put_le(b, 8, 2, 2);
   refix_checksum(b);
   EXPECT_EQ(expect_refused(b, ReadError::UnsupportedVersion).message,
-            "pack version 2.0 was written by an older diorama-compile; this reader reads version 3.x: "
+            "pack version 2.0 was written by an older diorama-compile; this reader reads version 4.x: "
             "recompile the scene with this diorama-compile");
   put_le(b, 8, 0, 2);
   put_le(b, 10, 7, 2);
@@ -225,7 +225,7 @@ TEST(PackReader, RejectsBadSectionEntries) {
       {"record size 0", SectionKind::Vertices, [](auto& b, auto e) { put32(b, e + 4, 0); }},
       {"expected 1 for the Indices blob", SectionKind::Indices,  // a blob is bytes, whatever the version
        [](auto& b, auto e) { put32(b, e + 4, 4); put64(b, e + 24, get64(b, e + 24) / 4); }},
-      {"past the end", SectionKind::Expressions,
+      {"past the end", SectionKind::Shaders,
        [](auto& b, auto e) { put64(b, e + 16, get64(b, e + 16) + 16); put64(b, e + 24, get64(b, e + 24) + 16); }},
       {"past the end", SectionKind::Indices, [](auto& b, auto e) { put64(b, e + 8, ~std::uint64_t(15)); }},
       {"exactly one", SectionKind::Scene, [](auto& b, auto e) { put64(b, e + 16, 0); put64(b, e + 24, 0); }},
@@ -288,7 +288,7 @@ TEST(PackReader, ReadsLongerRecordsOfANewerMinorVersionIgnoringTheirTail) {
 TEST(PackReader, RefusesRecordsShorterThanItKnows) {
   const Bytes shorter = with_longer_records(write_pack(make_contents()), -4, kVersionMinor);
   const ReadFailure f = expect_refused(shorter, ReadError::BadSectionTable);
-  EXPECT_NE(f.message.find("record size is 100; expected at least 104 for Scene"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("record size is 212; expected at least 216 for Scene"), std::string::npos) << f.message;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -371,7 +371,32 @@ TEST(PackReader, RejectsInvalidRecords) {
       {"entity 1 \"arm\": clip is 0; expected an index below 0 or none", [](auto& c) { c.entities[1].clip = 0; }},
       {"entity 3 \"ground\": fade_clip is 1", [](auto& c) { c.entities[3].fade_clip = 1; }},
       // enumerations
-      {"kind is 2, not a known LightKind", [](auto& c) { c.lights[0].kind = 2; }},
+      {"kind is 3, not a known LightKind", [](auto& c) { c.lights[0].kind = 3; }},
+      // version 4: spot lights, shadows, parameter blocks, shaders
+      {"spot_outer_degrees is 0; expected more than 0 and less than 90", [](auto& c) { c.lights[1].kind = 2; }},
+      {"spot_inner_degrees is 50; expected 0 to spot_outer_degrees (40)",
+       [](auto& c) { c.lights[1].kind = 2; c.lights[1].spot_outer_degrees = 40; c.lights[1].spot_inner_degrees = 50; }},
+      {"shadow_resolution is 1000; expected a power of two from 64 to 8192", [](auto& c) { c.lights[0].shadow_resolution = 1000; }},
+      {"a point light casts no shadow map", [](auto& c) { c.lights[1].shadow = 1; }},
+      {"shadow is 2; expected 0 or 1", [](auto& c) { c.lights[0].shadow = 2; }},
+      {"shadow_bias, shadow_slope_bias and shadow_softness are -1", [](auto& c) { c.lights[0].shadow_bias = -1; }},
+      {"alpha_cutoff is 1.5; expected 0 to 1", [](auto& c) { c.materials[0].alpha_cutoff = 1.5f; }},
+      {"alpha_mode is 3, not a known AlphaMode", [](auto& c) { c.materials[0].alpha_mode = 3; }},
+      {"flags is 0x8; expected only the bits 0x7", [](auto& c) { c.materials[0].flags = 8; }},
+      {"shader is 0; expected none for a built-in shading model", [](auto& c) { c.materials[0].shader = 0; c.shaders.push_back({}); }},
+      {"material 3 \"lamp\": shader is none; expected an index below 0",
+       [](auto& c) { c.materials[3].shading = u(Shading::Custom); }},
+      {"parameters [0, 2) must lie inside", [](auto& c) { c.materials[2].param_count = 2; }},
+      {"outline_width is 100; expected 0 to 64 pixels", [](auto& c) { c.materials[1].outline_width = 100; }},
+      {"texgen is 6, not a known TexGen", [](auto& c) { c.materials[1].texgen = 6; }},
+      {"parameter 0 \"opacity\": type is 7, not a known ParamType", [](auto& c) { c.params[0].type = 7; }},
+      {"parameter 0 \"opacity\": texture is 0; expected none", [](auto& c) { c.params[0].texture = 0; }},
+      {"texture is texture 1, which is not a 2D texture",
+       [](auto& c) { c.params[0].type = u(ParamType::Texture); c.params[0].texture = 1; }},
+      {"value[0] is 0.5; expected a whole option index", [](auto& c) { c.params[0].type = u(ParamType::Choice); }},
+      {"parameter 0 \"opacity\": value[2] is nan", [](auto& c) { c.params[0].value[2] = kNaN; }},
+      {"shadow_flags is 0x4; expected only the bits 0x3", [](auto& c) { c.entities[1].shadow_flags = 4; }},
+      {"ibl_specular is texture 0, which is not a cube texture", [](auto& c) { c.scene.ibl_specular = 0; }},
       {"not a known Shading", [](auto& c) { c.materials[2].shading = kShadingCount; }},
       {"not a known SkyKind", [](auto& c) { c.scene.sky_kind = 3; }},
       {"wrap_t is 3", [](auto& c) { c.textures[0].wrap_t = 3; }},
@@ -573,11 +598,11 @@ TEST(PackReader, ReportsTheOffsetOfTheBadField) {
   c = make_contents();
   c.materials[2].emissive[2] = -2;
   b = write_pack(c);
-  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 2 * 88 + 48 + 8);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 2 * 192 + 48 + 8);
   c = make_contents();
   c.materials[1].uv_transform[4] = std::numeric_limits<float>::infinity();
   b = write_pack(c);
-  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 1 * 88 + 64 + 16);
+  EXPECT_EQ(expect_refused(b, ReadError::BadRecord).offset, section_offset(b, SectionKind::Materials) + 1 * 192 + 64 + 16);
 
   // The same kind of damage made to the file's bytes, checksum re-fixed.
   b = write_pack(make_contents());

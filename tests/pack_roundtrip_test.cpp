@@ -1,5 +1,5 @@
 // The pack writer and the reader's acceptance: byte layout, determinism, round trip of every
-// record and blob, the version 3.0 golden file, and newer minor versions.
+// record and blob, the version 4.0 golden file, and newer minor versions.
 #include <gtest/gtest.h>
 
 #include <xxhash.h>
@@ -51,7 +51,7 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get_le(b, 10, 2), kVersionMinor);
   EXPECT_EQ(get32(b, 12), 0u);
   EXPECT_EQ(get64(b, 16), b.size());
-  EXPECT_EQ(get32(b, 32), 27u);
+  EXPECT_EQ(get32(b, 32), 29u);
   EXPECT_EQ(get32(b, 36), kHeaderSize);
   for (std::size_t i = 40; i < kHeaderSize; ++i) EXPECT_EQ(b[i], 0) << "reserved byte " << i;
 
@@ -61,13 +61,13 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get64(b, kChecksumAt), XXH3_64bits(zeroed.data(), zeroed.size()));
   EXPECT_EQ(get64(b, kChecksumAt), compute_checksum(b.data(), b.size()));
 
-  const std::array<std::pair<const char*, std::uint32_t>, 27> order = {{
-      {"STRS", 1}, {"SCNE", 104}, {"CAMS", 56}, {"LGHT", 80}, {"TEXR", 64}, {"MATL", 88},
+  const std::array<std::pair<const char*, std::uint32_t>, 29> order = {{
+      {"STRS", 1}, {"SCNE", 216}, {"CAMS", 56}, {"LGHT", 112}, {"TEXR", 64}, {"MATL", 192},
       {"MESH", 64}, {"MODL", 80}, {"PART", 80}, {"ENTS", 136}, {"ANIM", 136}, {"KEYS", 48},
       {"VTXS", 1}, {"IDXS", 1}, {"TEXD", 1}, {"STRM", 32}, {"MRPH", 24}, {"FRMS", 40},
       {"NODE", 64}, {"SKIN", 24}, {"JNTS", 72}, {"CLIP", 24}, {"CHAN", 16}, {"SMPL", 24},
-      {"TAGS", 16}, {"ANMD", 1}, {"EXPR", 1}}};
-  std::uint64_t end = kHeaderSize + 27 * kEntrySize;
+      {"TAGS", 16}, {"ANMD", 1}, {"EXPR", 1}, {"PARM", 64}, {"SHDR", 16}}};
+  std::uint64_t end = kHeaderSize + 29 * kEntrySize;
   for (std::size_t i = 0; i < order.size(); ++i) {
     const std::size_t e = kHeaderSize + i * kEntrySize;
     EXPECT_EQ(std::string(b.begin() + e, b.begin() + e + 4), order[i].first);
@@ -102,11 +102,11 @@ TEST(PackWriter, LaysOutHeaderAndSectionsAsDocumented) {
   EXPECT_EQ(get32(b, ents + 0 * 136 + 12), kNone);  // entities[0].model: a pivot
   EXPECT_EQ(get32(b, ents + 0 * 136 + 88), kNone);  // entities[0].clip
   const std::uint64_t mats = section_offset(b, SectionKind::Materials);
-  EXPECT_EQ(get32(b, mats + 3 * 88 + 8), 4u);  // materials[3].shading: Unlit
-  EXPECT_EQ(get32(b, mats + 1 * 88 + 48 + 4), std::bit_cast<std::uint32_t>(0.5f));   // emissive.g
-  EXPECT_EQ(get32(b, mats + 1 * 88 + 60), 0u);                                       // pad0
-  EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 8), std::bit_cast<std::uint32_t>(0.25f));  // uv_transform[2]
-  EXPECT_EQ(get32(b, mats + 1 * 88 + 64 + 20), std::bit_cast<std::uint32_t>(-0.5f)); // uv_transform[5]
+  EXPECT_EQ(get32(b, mats + 3 * 192 + 8), 4u);  // materials[3].shading: Unlit
+  EXPECT_EQ(get32(b, mats + 1 * 192 + 48 + 4), std::bit_cast<std::uint32_t>(0.5f));   // emissive.g
+  EXPECT_EQ(get32(b, mats + 1 * 192 + 60), 0u);                                       // pad0
+  EXPECT_EQ(get32(b, mats + 1 * 192 + 64 + 8), std::bit_cast<std::uint32_t>(0.25f));  // uv_transform[2]
+  EXPECT_EQ(get32(b, mats + 1 * 192 + 64 + 20), std::bit_cast<std::uint32_t>(-0.5f)); // uv_transform[5]
   const std::uint64_t anims = section_offset(b, SectionKind::Animators);
   EXPECT_EQ(get32(b, anims + 2 * 136 + 48 + 4), 3u);  // animators[2].track_first[Rotate]
   const std::uint64_t strs = section_offset(b, SectionKind::Strings);
@@ -122,7 +122,8 @@ TEST(PackWriter, OutputIsDeterministicAndPaddingIsZeroed) {
   dirty.scene.pad2 = 0xDEADBEEF;
   dirty.cameras[0].pad = {1, 2};
   dirty.entities[3].pad0 = 9;
-  dirty.entities[2].pad1 = 5;
+  dirty.lights[1].pad4 = 5;
+  dirty.materials[2].pad1 = 7;
   dirty.animators[0].pad0 = 3;
   dirty.materials[1].pad0 = 0xFFFFFFFF;
   EXPECT_EQ(write_pack(dirty), first);
@@ -138,7 +139,7 @@ TEST(PackWriter, WritesEveryRecordSectionEvenWhenEmpty) {
   const ReadResult r = read_pack(b);
   ASSERT_FALSE(failure_of(r)) << describe(r);
   const PackView& v = std::get<PackView>(r);
-  EXPECT_EQ(v.sections.size(), 27u);
+  EXPECT_EQ(v.sections.size(), 29u);
   EXPECT_TRUE(v.entities.empty());
   EXPECT_TRUE(v.vertex_data.empty());
   for (const SectionEntry& e : v.sections) EXPECT_EQ(e.offset % kSectionAlignment, 0u);
@@ -182,10 +183,16 @@ TEST(PackReader, RoundTripsEveryRecordAndBlob) {
   EXPECT_EQ(v.materials[3].shading, u(Shading::Unlit));
   EXPECT_EQ(v.materials[1].emissive, (std::array<float, 3>{0.25f, 0.5f, 1.5f}));
   EXPECT_EQ(v.materials[1].uv_transform, (std::array<float, 6>{2, 0, 0.25f, 0, 3, -0.5f}));
-  ASSERT_EQ(v.sections.size(), 27u);
+  EXPECT_EQ(v.materials[1].alpha_mode, u(AlphaMode::Mask));
+  EXPECT_EQ(v.materials[1].outline_width, 3.0f);
+  EXPECT_EQ(v.materials[2].param_count, 1u);
+  EXPECT_EQ(v.lights[0].shadow_resolution, 1024u);
+  ASSERT_EQ(v.sections.size(), 29u);
   EXPECT_EQ(v.sections[0].kind, u(SectionKind::Strings));
   EXPECT_EQ(v.sections[14].kind, u(SectionKind::TexelData));
   EXPECT_EQ(v.sections[26].kind, u(SectionKind::Expressions));
+  EXPECT_EQ(v.sections[27].kind, u(SectionKind::Params));
+  EXPECT_EQ(v.sections[28].kind, u(SectionKind::Shaders));
   expect_drawable(v);
 }
 
@@ -204,15 +211,15 @@ Bytes read_bytes(const std::string& path) {
   return Bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// A version 3.0 pack kept as bytes: the writer's output may change only on purpose, and every
-// later reader of major version 3 must still accept it. On a mismatch the new bytes are left in
+// A version 4.0 pack kept as bytes: the writer's output may change only on purpose, and every
+// later reader of major version 4 must still accept it. On a mismatch the new bytes are left in
 // the working folder for review; copy them over the golden file only with a format change.
-TEST(PackFormat, MatchesTheVersion3GoldenBlob) {
-  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v3.0.pack";
+TEST(PackFormat, MatchesTheVersion4GoldenBlob) {
+  const std::string path = DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v4.0.pack";
   const Bytes golden = read_bytes(path);
   const Bytes written = write_pack(make_contents());
   if (golden != written) {
-    std::ofstream("demo-v3.0.actual.pack", std::ios::binary)
+    std::ofstream("demo-v4.0.actual.pack", std::ios::binary)
         .write(reinterpret_cast<const char*>(written.data()), std::streamsize(written.size()));
     const auto diff = std::mismatch(golden.begin(), golden.end(), written.begin(), written.end());
     ADD_FAILURE() << path << " (" << golden.size() << " bytes) differs from the writer's "
@@ -222,13 +229,16 @@ TEST(PackFormat, MatchesTheVersion3GoldenBlob) {
   ASSERT_FALSE(failure_of(r)) << describe(r);
   expect_same_records(std::get<PackView>(r).animators, make_contents().animators, "animator");
   expect_same_records(std::get<PackView>(r).materials, make_contents().materials, "material");
+  expect_same_records(std::get<PackView>(r).params, make_contents().params, "parameter");
+  expect_same_records(std::get<PackView>(r).lights, make_contents().lights, "light");
 }
 
-// The last version 1.0 and 2.0 goldens, kept to show that a pack from an older compiler is
-// refused by name and version (recompile it), not misread: their meshes point at one
-// interleaved vertex blob, which version 3 replaced with streams.
+// The last version 1.0, 2.0 and 3.0 goldens, kept to show that a pack from an older compiler
+// is refused by name and version (recompile it), not misread: 1 and 2 point meshes at one
+// interleaved vertex blob, which version 3 replaced with streams; version 4 grew the scene,
+// light and material records and added shading models.
 TEST(PackFormat, RefusesTheOlderGoldenBlobsByVersion) {
-  for (const char* version : {"1.0", "2.0"}) {
+  for (const char* version : {"1.0", "2.0", "3.0"}) {
     const Bytes old = read_bytes(std::string(DIORAMA_SOURCE_DIR "/tests/data/pack/demo-v") + version + ".pack");
     ASSERT_GT(old.size(), 64u);
     const ReadResult r = read_pack(old);
@@ -237,7 +247,7 @@ TEST(PackFormat, RefusesTheOlderGoldenBlobsByVersion) {
     EXPECT_EQ(f->code, ReadError::UnsupportedVersion);
     EXPECT_EQ(f->offset, 8u);
     EXPECT_EQ(f->message, std::string("pack version ") + version +
-                              " was written by an older diorama-compile; this reader reads version 3.x: "
+                              " was written by an older diorama-compile; this reader reads version 4.x: "
                               "recompile the scene with this diorama-compile");
   }
 }
@@ -253,8 +263,8 @@ TEST(PackReader, AcceptsNewerMinorVersionAndSkipsItsUnknownSections) {
   const ReadResult r = read_pack(extended);
   ASSERT_FALSE(failure_of(r)) << describe(r);
   const PackView& v = std::get<PackView>(r);
-  EXPECT_EQ(v.sections.size(), 28u);
-  EXPECT_EQ(v.sections[27].kind, fourcc('N', 'E', 'W', 'S'));
+  EXPECT_EQ(v.sections.size(), 30u);
+  EXPECT_EQ(v.sections[29].kind, fourcc('N', 'E', 'W', 'S'));
   expect_same_records(v.entities, make_contents().entities, "entity");
   EXPECT_TRUE(blob_equals(v.texel_data, make_contents().texel_data));
 }

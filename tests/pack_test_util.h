@@ -90,18 +90,19 @@ inline PackContents make_contents() {
   // sky_bottom, pad, ambient_top, pad, ambient_bottom, pad
   c.scene = {names.add("demo scene"), 4.0f, 30.0f, 1, u(SkyKind::Environment), {0.1f, 0.2f, 0.3f},
              1, {0.4f, 0.5f, 0.9f}, 0, {0.2f, 0.2f, 0.1f}, 0, {0.2f, 0.2f, 0.25f}, 0,
-             {0.05f, 0.04f, 0.03f}, 0};
+             {0.05f, 0.04f, 0.03f}, 0, kNone, {}};
   // name, position, yfov_degrees, rotation, near_plane, far_plane, pad
   c.cameras = {
       {names.add("overview"), {0, 2, 8}, 50, {0, 0, 0, 1}, 0.1f, 100, {}},
       {names.add("close-up"), {1, 1, 2}, 35, {0, 0.3826834f, 0, 0.9238795f}, 0.05f, 20, {}},
   };
-  // name, kind, intensity, color, pad, position, pad, direction, pad, attenuation, pad
+  // name, kind, intensity, color, pad, position, pad, direction, pad, attenuation, pad,
+  // spot inner and outer degrees, shadow, shadow_resolution, bias, slope bias, softness, pad
   c.lights = {
       {names.add("sun"), u(LightKind::Directional), 2.5f, {1, 0.95f, 0.9f}, 0, {0, 0, 0}, 0,
-       {0, -1, 0}, 0, {1, 0, 0}, 0},
+       {0, -1, 0}, 0, {1, 0, 0}, 0, 0, 0, 1, 1024, 1.0f, 2.0f, 1.5f, 0},
       {names.add("bulb"), u(LightKind::Point), 10, {1, 0.8f, 0.6f}, 0, {0, 3, 0}, 0, {0, -1, 0}, 0,
-       {1, 0.1f, 0.01f}, 0},
+       {1, 0.1f, 0.01f}, 0, 0, 0, 0, 0, 0, 0, 0, 0},
   };
   // A 4x2 2D texture with its full chain (4x2, 2x1, 1x1), and a 2x2 cube with two levels.
   // name, kind, width, height, faces, mip_count, color_space, wrap_s, wrap_t, min_filter,
@@ -118,16 +119,27 @@ inline PackContents make_contents() {
   for (std::size_t i = 0; i < c.texel_data.size(); ++i) c.texel_data[i] = std::uint8_t(i * 7 + 3);
   // name, shading, diffuse_texture, diffuse, shininess, specular, reflectivity, emissive, pad,
   // uv_transform. "checkered" glows and tiles its texture, so neither field is only ever neutral.
+  // then (version 4) first_param, param_count, shader, alpha_mode, alpha_cutoff, flags, texgen,
+  // texgen_space, texgen_matrix, outline_mode, outline_width, outline_color, pad. "checkered"
+  // is masked, double-sided, planar-mapped and outlined; "mirror" has a parameter block.
   c.materials = {
       {names.add("matte"), u(Shading::Lambert), kNone, {0.8f, 0.8f, 0.8f}, 1, {0, 0, 0}, 0,
-       {0, 0, 0}, 0, kIdentityUvTransform},
+       {0, 0, 0}, 0, kIdentityUvTransform, 0, 0, kNone, u(AlphaMode::Opaque), 0.5f, kMaterialCastShadows | kMaterialReceiveShadows, u(TexGen::None),
+       u(TexGenSpace::Object), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, u(OutlineMode::None), 0, {0, 0, 0}, 0},
       {names.add("checkered"), u(Shading::PhongHemisphereTexture), 0, {1, 1, 1}, 32,
-       {0.5f, 0.5f, 0.5f}, 0, {0.25f, 0.5f, 1.5f}, 0, {2, 0, 0.25f, 0, 3, -0.5f}},
+       {0.5f, 0.5f, 0.5f}, 0, {0.25f, 0.5f, 1.5f}, 0, {2, 0, 0.25f, 0, 3, -0.5f}, 0, 0, kNone,
+       u(AlphaMode::Mask), 0.25f, kMaterialDoubleSided | kMaterialCastShadows, u(TexGen::Planar), u(TexGenSpace::World),
+       {0.5f, 0, 0, 0.25f, 0, 0, 0.5f, 0, 0, 1, 0, 0}, u(OutlineMode::Hull), 3, {0.8f, 0.1f, 0.1f}, 0},
       {names.add("mirror"), u(Shading::PhongEnvironment), kNone, {0.1f, 0.1f, 0.1f}, 128,
-       {1, 1, 1}, 0.8f, {0, 0, 0}, 0, kIdentityUvTransform},
+       {1, 1, 1}, 0.8f, {0, 0, 0}, 0, kIdentityUvTransform, 0, 1, kNone, u(AlphaMode::Opaque), 0.5f,
+       kMaterialCastShadows | kMaterialReceiveShadows, u(TexGen::None), u(TexGenSpace::Object),
+       {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, u(OutlineMode::None), 0, {0, 0, 0}, 0},
       {names.add("lamp"), u(Shading::Unlit), kNone, {1, 0.9f, 0.6f}, 1, {0, 0, 0}, 0,
-       {2, 1.8f, 1.2f}, 0, kIdentityUvTransform},
+       {2, 1.8f, 1.2f}, 0, kIdentityUvTransform, 0, 0, kNone, u(AlphaMode::Opaque), 0.5f, kMaterialCastShadows | kMaterialReceiveShadows, u(TexGen::None),
+       u(TexGenSpace::Object), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, u(OutlineMode::None), 0, {0, 0, 0}, 0},
   };
+  // name, type, texture, value, texcoord_set, pad, uv_transform
+  c.params = {{names.add("opacity"), u(ParamType::Float), kNone, {0.5f, 0, 0, 0}, 0, 0, kIdentityUvTransform}};
 
   // Mesh 0: one triangle; mesh 1: a quad, its indices starting on the next 16-byte boundary.
   // Each has Position, Normal and TexCoord set 0 streams, each stream 16-byte aligned:

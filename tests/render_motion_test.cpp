@@ -89,11 +89,12 @@ pk::PackContents base_pack() {
   c.scene.sky_kind = u32(pk::SkyKind::Color);
   c.scene.sky_color = kSky;
   c.scene.environment = pk::kNone;
+  c.scene.ibl_specular = pk::kNone;
   c.scene.ambient_top = {0.2f, 0.2f, 0.2f};
   c.scene.ambient_bottom = {0.05f, 0.05f, 0.05f};
   c.cameras.push_back({name(c, "front"), {kEye.x, kEye.y, kEye.z}, kFov, {0, 0, 0, 1}, 0.1f, 100.0f, {}});
   c.lights.push_back({name(c, "sun"), u32(pk::LightKind::Directional), 1.2f, {1, 1, 1}, 0, {0, 0, 0}, 0,
-                      {-0.3f, -0.5f, -0.8f}, 0, {1, 0, 0}, 0});
+                      {-0.3f, -0.5f, -0.8f}, 0, {1, 0, 0}, 0, 0, 0, 0, 0, 0, 0, 0, 0});
   return c;
 }
 

@@ -400,13 +400,18 @@ TEST(SceneValid, DocumentedExampleIsValidInYamlAndJson) {
   expect_same_scene(*yaml.scene, *json.scene);
 }
 
-// The schema's shading list and the parser's table agree, and cover every pack::Shading.
+// The schema's shading list and the catalogue agree, and cover every pack::Shading. (custom
+// needs its shader file as well; tests/custom_shader_test.cpp parses it.)
 TEST(SceneValid, EveryShadingInTheSchemaParses) {
   const YAML::Node schema = YAML::LoadFile((fs::path(DIORAMA_SOURCE_DIR) / "schemas" / "scene.schema.json").string());
   const YAML::Node names = schema["definitions"]["material"]["properties"]["shading"]["enum"];
   ASSERT_EQ(names.size(), pack::kShadingCount);
   std::set<pack::Shading> seen;
   for (const YAML::Node& name : names) {
+    if (name.Scalar() == "custom") {
+      seen.insert(pack::Shading::Custom);
+      continue;
+    }
     const TempDir dir;
     dir.write("env.png", "x");
     const fs::path scene = dir.write("s.yaml", "sky: {environment: {equirect: env.png}}\ntextures: {t: {file: env.png}}\n"
@@ -670,7 +675,8 @@ TEST(SceneSchema, E0102UnknownKeyWithSuggestion) {
 TEST(SceneSchema, E0102BadEnumValue) {
   expect_one(kScenes / "invalid" / "e0102_bad_enum.yaml", Code::SceneSchema, 3, 20,
              "materials.shiny.shading: 'phonng' is not one of lambert, phong, phong_hemisphere_texture, "
-             "phong_environment, unlit (did you mean 'phong'?)");
+             "phong_environment, unlit, blinn_phong, toon, cook_torrance, ward, ashikhmin_shirley, pbr, custom "
+             "(did you mean 'phong'?)");
 }
 
 TEST(SceneSchema, E0102EveryShapeOfErrorOnceInFileOrder) {

@@ -700,12 +700,12 @@ pk::PackContents base_pack(const Camera& cam, const DirectionalLight& light, con
   EXPECT_EQ(glm::normalize(cam.target - cam.eye), glm::dvec3(0, 0, -1)) << "the camera record is unrotated";
   pk::PackContents c;
   c.scene = {name(c, "shading"), 1.0f, 10.0f, 0, u32(pk::SkyKind::Color), f3(sky), pk::kNone, {0, 0, 0}, 0,
-             {0, 0, 0}, 0, f3(ambient.top), 0, f3(ambient.bottom), 0};
+             {0, 0, 0}, 0, f3(ambient.top), 0, f3(ambient.bottom), 0, pk::kNone, {}};
   c.cameras = {{name(c, "front"), f3(cam.eye), float(cam.fov_degrees), {0, 0, 0, 1}, float(cam.near_plane),
                 float(cam.far_plane), {}}};
   // Half the radiance as colour and an intensity of 2, so both must reach Llight.
   c.lights = {{name(c, "sun"), u32(pk::LightKind::Directional), 2.0f, f3(light.radiance * 0.5), 0, {0, 0, 0}, 0,
-               f3(-light.wi), 0, {1, 0, 0}, 0}};
+               f3(-light.wi), 0, {1, 0, 0}, 0, 0, 0, 0, 0, 0, 0, 0, 0}};
   return c;
 }
 
@@ -756,8 +756,15 @@ std::uint32_t add_quad(pk::PackContents& c) {
 }
 
 pk::MaterialRecord material_record(pk::PackContents& c, pk::Shading shading, const Material& m, const Rgb& emissive) {
-  return {name(c, "surface"), u32(shading), pk::kNone, f3(m.diffuse), float(m.shininess), f3(m.specular),
-          float(m.reflectivity), f3(emissive), 0, pk::kIdentityUvTransform};
+  pk::MaterialRecord r = pk::default_material();
+  r.name = name(c, "surface");
+  r.shading = u32(shading);
+  r.diffuse = f3(m.diffuse);
+  r.shininess = float(m.shininess);
+  r.specular = f3(m.specular);
+  r.reflectivity = float(m.reflectivity);
+  r.emissive = f3(emissive);
+  return r;
 }
 
 pk::EntityRecord entity_record(pk::PackContents& c, const std::string& entity_name, std::uint32_t parent,

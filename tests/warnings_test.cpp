@@ -35,7 +35,7 @@ sky: {color: [0, 0, 100]}
 lights:
   l: {type: point, color: [1, 1.6, 1], intensity: 50}
 materials:
-  m: {diffuse: [1, 1, 1], specular: [0, 0, 3], emissive: [200, 0, 0]}
+  m: {shading: phong, diffuse: [1, 1, 1], specular: [0, 0, 3], emissive: [200, 0, 0]}
 )");
   ASSERT_TRUE(c.bytes) << c.messages();
   const auto w = c.with(Code::ColorRange);
@@ -44,8 +44,8 @@ materials:
   EXPECT_TRUE(starts_with(w[0], f + ":2:17: warning[W0120]: ambient.top[0] is 2")) << w[0];
   EXPECT_TRUE(starts_with(w[1], f + ":3:21: warning[W0120]: sky.color[2] is 100")) << w[1];
   EXPECT_TRUE(starts_with(w[2], f + ":5:31: warning[W0120]: lights.l.color[1] is 1.6")) << w[2];
-  EXPECT_TRUE(starts_with(w[3], f + ":7:44: warning[W0120]: materials.m.specular[2] is 3")) << w[3];
-  EXPECT_TRUE(starts_with(w[4], f + ":7:59: warning[W0120]: materials.m.emissive[0] is 200")) << w[4];
+  EXPECT_TRUE(starts_with(w[3], f + ":7:60: warning[W0120]: materials.m.specular[2] is 3")) << w[3];
+  EXPECT_TRUE(starts_with(w[4], f + ":7:75: warning[W0120]: materials.m.emissive[0] is 200")) << w[4];
 }
 
 TEST(ColorWarning, IsSilencedByTheScenesIgnoreList) {

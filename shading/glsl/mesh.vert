@@ -1,5 +1,6 @@
 // Transforms a pack vertex to clip space and hands the fragment shader world-space position,
-// normal, texture coordinates and vertex colour: all shading in Diorama happens in world space.
+// normal, tangent, texture coordinates and vertex colour: all shading in Diorama happens in
+// world space. Every pass uses it (PASS_COLOR, PASS_SHADOW_DEPTH, PASS_OUTLINE_HULL).
 //
 // Two ways in, chosen by the player's defines:
 //  - VERTEX_INSTANCED: a rigid mesh drawn once per instance, each instance's world-from-model
@@ -16,6 +17,7 @@
 // before or after interpolating is the same, and the identity leaves every coordinate as it was.
 
 // Attribute locations: keep in step with player/gpu_scene.h (attribute namespace).
+layout(location = 15) in vec4 a_tangent;  // xyz, w handedness; (0, 0, 0, 0) when the mesh has none
 layout(location = 0) in vec3 a_position;  // a vertex-animated mesh: frame a's
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
@@ -39,7 +41,6 @@ uniform float u_frame_blend;
 
 // Morph targets: target i's position deltas are texels u_morph_offset[i] + vertex of
 // u_morph_deltas, its normal deltas u_morph_vertex_count texels further on.
-#define MAX_MORPHS 8
 uniform int u_morph_count;  // 0..MAX_MORPHS
 uniform int u_morph_offset[MAX_MORPHS];
 uniform float u_morph_weight[MAX_MORPHS];
@@ -63,19 +64,34 @@ uniform mat4 u_view_projection;  // clip-from-world
 // pack::MaterialRecord::uv_transform's two rows: uv' = (dot(row0, (u, v, 1)), dot(row1, (u, v, 1)))
 uniform vec3 u_uv_row0;
 uniform vec3 u_uv_row1;
+// Texture-coordinate generation (TEXGEN != TEXGEN_NONE): q = M * (p, 1), M's rows here, p the
+// posed model-space position or (u_texgen_space == TEXGEN_WORLD) the world position. The
+// fragment stage maps q to (u, v): the angle of cylindrical and spherical and the projector's
+// division are not linear, so interpolating them from the vertices would smear the seam and
+// bend a projected image (docs/rendering.md).
+uniform vec4 u_texgen_rows[3];
+uniform int u_texgen_space;
 
 out vec3 v_world_position;
 out vec3 v_world_normal;
+out vec4 v_world_tangent;
 out vec2 v_uv;
+out vec2 v_texcoord;
 out vec4 v_color;
+out vec3 v_texgen_position;
+out vec3 v_texgen_normal;
 
 void main() {
 #ifdef VERTEX_INSTANCED
+  vec3 position = a_position;
+  vec3 normal = a_normal;
   vec4 world = i_model * vec4(a_position, 1.0);
   v_world_normal = i_normal_matrix * a_normal;
+  v_world_tangent = vec4(mat3(i_model) * a_tangent.xyz, a_tangent.w);
 #else
   vec3 position = a_position;
   vec3 normal = a_normal;
+  vec3 tangent = a_tangent.xyz;
   if (u_frames) {
     position = mix(a_position, a_position_b, u_frame_blend);
     normal = normalize(mix(a_normal, a_normal_b, u_frame_blend));
@@ -99,12 +115,26 @@ void main() {
     // normals; a skin matrix that flattens the vertex to nothing keeps the normal as it was.
     mat3 linear = mat3(skin);
     if (abs(determinant(linear)) > 1e-12) normal = transpose(inverse(linear)) * normal;
+    tangent = linear * tangent;  // tangents follow the surface, as positions do
   }
   vec4 world = u_model * vec4(position, 1.0);
   v_world_normal = u_normal_matrix * normal;
+  v_world_tangent = vec4(mat3(u_model) * tangent, a_tangent.w);
 #endif
   v_world_position = world.xyz;
-  vec3 uv1 = vec3(a_uv, 1.0);
+  vec2 texcoord = a_uv;
+  v_texgen_position = vec3(0.0);
+  v_texgen_normal = vec3(0.0);
+#if TEXGEN != TEXGEN_NONE
+  bool in_world = u_texgen_space == TEXGEN_WORLD;
+  vec4 p = in_world ? world : vec4(position, 1.0);
+  vec3 n = in_world ? v_world_normal : normal;
+  v_texgen_position = vec3(dot(u_texgen_rows[0], p), dot(u_texgen_rows[1], p), dot(u_texgen_rows[2], p));
+  // The compiler's triplanar matrix is a rotation about a centre, so normals take its 3x3 part.
+  v_texgen_normal = vec3(dot(u_texgen_rows[0].xyz, n), dot(u_texgen_rows[1].xyz, n), dot(u_texgen_rows[2].xyz, n));
+#endif
+  v_texcoord = texcoord;
+  vec3 uv1 = vec3(texcoord, 1.0);
   v_uv = vec2(dot(u_uv_row0, uv1), dot(u_uv_row1, uv1));
   v_color = a_color;
   gl_Position = u_view_projection * world;
