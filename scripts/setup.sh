@@ -19,6 +19,8 @@ packages=(
   libjpeg-dev
   # video output, and a virtual display for the windowed player's smoke test
   ffmpeg xvfb xauth
+  # the labels of docs/images/gallery.png (scripts/gallery-picture.sh: ffmpeg's drawtext)
+  fonts-dejavu-core
   # the compiler's GLSL front end for custom shaders
   glslang-dev libutfcpp-dev
   # the libFuzzer targets (scripts/fuzz.sh): clang and its fuzzer and sanitizer runtimes
