@@ -24,3 +24,9 @@ add_custom_command(
 add_library(diorama_shading STATIC catalogue.cpp program_source.cpp ${glsl_header})
 target_include_directories(diorama_shading PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_shading PUBLIC diorama_pack PRIVATE diorama_warnings)
+
+# The analytic models' formulas once more in double precision on the CPU (no GL), for the tests
+# that hold the GLSL to them (tests/brdf_reference_test.cpp, tests/brdf_render_test.cpp).
+add_library(diorama_brdf_reference STATIC brdf_reference.cpp)
+target_include_directories(diorama_brdf_reference PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(diorama_brdf_reference PUBLIC glm::glm PRIVATE diorama_warnings)

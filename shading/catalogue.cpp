@@ -40,11 +40,14 @@ constexpr ParamSpec kPhongEnvironment[] = {kDiffuse, kDiffuseTexture, kSpecular,
 constexpr ParamSpec kToon[] = {
     kDiffuse, kDiffuseTexture, kSpecular, kShininess, kEmissive,
     {"bands", ParamType::Float, Storage::Block, {3, 0, 0, 0}, 1, 16, {},
-     "Number of flat diffuse tones between dark and fully lit (ignored when ramp is set)."},
+     "Number of flat lit tones, a whole number (a fraction is dropped): where N.wi lies in ((k - 1) / bands, "
+     "k / bands] the surface shows k / bands of the diffuse colour, so facing the light it shows all of it. "
+     "Ignored when ramp is set."},
     {"ramp", ParamType::Texture, Storage::Block, {}, 0, 0, {},
-     "A ramp texture read along u at N.wi (v = 0.5) giving the diffuse tone; replaces bands."},
+     "A ramp texture read along u at max(0, N.wi) (v = 0.5) giving the diffuse tone, on the unlit side too "
+     "(u = 0), so its left end colours the shadow; replaces bands. Use filter: nearest for hard steps."},
     {"specular_threshold", ParamType::Float, Storage::Block, {0.5f, 0, 0, 0}, 0, 1, {},
-     "The specular band: where the Blinn-Phong highlight max(0, N.h)^shininess exceeds this, specular is added in full."},
+     "The specular band: where the Blinn-Phong highlight max(0, N.h)^shininess reaches this, specular is added in full."},
 };
 
 constexpr std::string_view kDistributions[] = {"ggx", "beckmann"};
@@ -63,17 +66,17 @@ constexpr ParamSpec kCookTorrance[] = {
 constexpr ParamSpec kWard[] = {
     kDiffuse, kDiffuseTexture, kSpecular, kEmissive,
     {"roughness_x", ParamType::Float, Storage::Block, {0.15f, 0, 0, 0}, 0.01f, 1, {},
-     "Ward's alpha_x: the highlight's spread along the tangent."},
+     "Ward's alpha_x: the highlight's spread along the tangent (the RMS slope of the surface's microfacets)."},
     {"roughness_y", ParamType::Float, Storage::Block, {0.4f, 0, 0, 0}, 0.01f, 1, {},
-     "Ward's alpha_y: the highlight's spread along the bitangent."},
+     "Ward's alpha_y: the highlight's spread along the bitangent (the RMS slope of the surface's microfacets)."},
 };
 
 constexpr ParamSpec kAshikhminShirley[] = {
     kDiffuse, kDiffuseTexture, kSpecular, kEmissive,
     {"exponent_u", ParamType::Float, Storage::Block, {10, 0, 0, 0}, 1, 10000, {},
-     "Phong-like exponent n_u along the tangent."},
+     "Phong-like exponent n_u along the tangent; higher is a narrower highlight across that direction."},
     {"exponent_v", ParamType::Float, Storage::Block, {100, 0, 0, 0}, 1, 10000, {},
-     "Phong-like exponent n_v along the bitangent."},
+     "Phong-like exponent n_v along the bitangent; higher is a narrower highlight across that direction."},
 };
 
 constexpr ParamSpec kPbr[] = {
@@ -104,7 +107,7 @@ constexpr ModelSpec kModels[] = {
     {Shading::Unlit, "unlit", "models/unlit.glsl", 0, kLambert,
      "The diffuse colour (times diffuse_texture) plus emissive; no lights, no ambient."},
     {Shading::BlinnPhong, "blinn_phong", "models/blinn_phong.glsl", kLit, kPhong,
-     "Diffuse and Blinn-Phong specular max(0, N.h)^shininess with the hemisphere's average ambient."},
+     "Diffuse and Blinn-Phong specular rho_s max(0, N.h)^shininess, both times max(0, N.wi), with the hemisphere's average ambient."},
     {Shading::Toon, "toon", "models/toon.glsl", kLit, kToon,
      "Cartoon shading: a few flat diffuse tones (bands or a ramp texture) and a hard specular band; pair with outline."},
     {Shading::CookTorrance, "cook_torrance", "models/cook_torrance.glsl", kLit, kCookTorrance,
