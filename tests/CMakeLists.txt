@@ -207,3 +207,10 @@ target_link_libraries(brdf_reference_test PRIVATE diorama_brdf_reference)
 diorama_test(brdf_render_test brdf_render_test.cpp LABELS gl)
 target_link_libraries(brdf_render_test PRIVATE diorama_brdf_reference diorama_diff)
 add_dependencies(brdf_render_test diorama-play diorama-compile)
+
+# Toon outlines, both techniques, through the compiler and player: the hull's width in pixels
+# at two distances and two resolutions, nothing changed away from an outlined part, the
+# screen-space pass at a silhouette and a crease (with and without MSAA).
+diorama_test(outline_test outline_test.cpp LABELS gl)
+target_link_libraries(outline_test PRIVATE diorama_diff)
+add_dependencies(outline_test diorama-play diorama-compile)

@@ -72,6 +72,26 @@ uniform vec3 u_uv_row1;
 uniform vec4 u_texgen_rows[3];
 uniform int u_texgen_space;
 
+#ifdef PASS_OUTLINE_HULL
+uniform float u_outline_width;  // pixels
+uniform vec2 u_viewport;        // pixels
+
+// The inverted hull: the vertex moved u_outline_width pixels across the screen, along where its
+// world normal points on screen. The offset is made in pixels and turned into clip space by
+// multiplying by w, so after the perspective division it is the same number of pixels at any
+// distance, and dividing by the viewport makes it so at any resolution. The screen direction
+// is the derivative of the projected position along the normal, d(xy / w) ~ n.xy w - xy n.w,
+// normalised in pixels (not NDC) so a wide viewport does not stretch it sideways.
+vec4 outline_hull(vec4 clip, vec3 world_normal) {
+  vec4 n = u_view_projection * vec4(world_normal, 0.0);
+  vec2 along = (n.xy * clip.w - clip.xy * n.w) * u_viewport;
+  float len = length(along);
+  if (len < 1e-12 || clip.w <= 0.0) return clip;  // the normal faces the eye: no silhouette here
+  vec2 ndc_offset = (along / len) * (2.0 * u_outline_width) / u_viewport;
+  return vec4(clip.xy + ndc_offset * clip.w, clip.zw);
+}
+#endif
+
 out vec3 v_world_position;
 out vec3 v_world_normal;
 out vec4 v_world_tangent;
@@ -138,4 +158,7 @@ void main() {
   v_uv = vec2(dot(u_uv_row0, uv1), dot(u_uv_row1, uv1));
   v_color = a_color;
   gl_Position = u_view_projection * world;
+#ifdef PASS_OUTLINE_HULL
+  gl_Position = outline_hull(gl_Position, v_world_normal);
+#endif
 }
