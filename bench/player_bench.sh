@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Start-up and frame times of diorama-play against raw-gl-floor (bench/raw_gl_floor.cpp: the
-# same triangles, shaders and uniforms with the least GL work), on the showcase at 1280x720
-# headless, in one run on this machine. Usage: bench/player_bench.sh BUILD_DIR [FRAMES]
+# same triangles, shaders and uniforms with the least GL work), on a scene (the showcase
+# unless SCENE says) at 1280x720 headless, in one run on this machine.
+# Usage: bench/player_bench.sh BUILD_DIR [FRAMES [SCENE]], e.g. build/release 30 scenes/gallery.yaml
 # Each program runs FRAMES frames (default 300: frames 0:299) three times, interleaved so a
 # change of load hits both; each figure is the best of the three. Prints the time from start
 # to the first frame's pixels, the steady time per frame (draw + read back, frames 2..N, PNG
@@ -10,8 +11,9 @@
 # anything: the floor setting them the way the player does (looked up by name at every use).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=${1:?usage: bench/player_bench.sh BUILD_DIR [FRAMES]}
+build=${1:?usage: bench/player_bench.sh BUILD_DIR [FRAMES [SCENE]]}
 frames=${2:-300}
+scene=${3:-scenes/showcase.yaml}
 compile="$build/compiler/diorama-compile"
 play="$build/player/diorama-play"
 floor="$build/bench/raw-gl-floor"
@@ -25,7 +27,7 @@ trap 'rm -rf "$work"' EXIT
 # llvmpipe's rasteriser threads: every core, the same for both programs.
 LP_NUM_THREADS=$(nproc)
 export LP_NUM_THREADS
-"$compile" scenes/showcase.yaml -o "$work/showcase.pack" -q
+"$compile" "$scene" -o "$work/showcase.pack" -q
 
 min() { python3 -c "import sys; print('%.2f' % min(float(x) for x in sys.argv[1:]))" "$@"; }
 ratio() { python3 -c "import sys; print('%.2f' % (float(sys.argv[1]) / float(sys.argv[2])))" "$1" "$2"; }
@@ -42,6 +44,7 @@ if ! "$diff" "$work/play0.png" "$work/floor0.png" >"$work/diff.txt"; then
   exit 1
 fi
 
+echo "scene: $scene"
 echo "load before: $(uptime | sed 's/.*load average: //'); LP_NUM_THREADS=$LP_NUM_THREADS; $frames frames"
 p_first=() p_frame=() f_first=() f_frame=() f_median=() u_first=() u_frame=()
 for _ in 1 2 3; do

@@ -32,6 +32,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,6 +48,7 @@
 #include "pack/pack_streams.h"
 #include "player/camera.h"
 #include "player/pose.h"
+#include "shading/catalogue.h"
 #include "shading/program_source.h"
 
 namespace {
@@ -56,9 +58,10 @@ namespace pack = diorama::pack;
 
 constexpr int kWidth = 1280;
 constexpr int kHeight = 720;
-constexpr std::size_t kMaxLights = 16;  // MAX_LIGHTS in shading.frag
-constexpr GLint kDiffuseUnit = 0;       // as in player/renderer.cpp
-constexpr GLint kEnvironmentUnit = 1;
+constexpr std::size_t kMaxLights = diorama::shading::kMaxLights;  // MAX_LIGHTS in surface.glsl
+constexpr GLint kDiffuseUnit = diorama::shading::kDiffuseUnit;    // the catalogue's units, as the player
+constexpr GLint kEnvironmentUnit = diorama::shading::kEnvironmentUnit;
+constexpr GLint kIblSpecularUnit = diorama::shading::kIblSpecularUnit;
 
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -190,6 +193,7 @@ Error compile_program(const GladGLContext& gl, const diorama::shading::ProgramTe
 struct DrawLocations {
   GLint model, normal_matrix, diffuse, specular, shininess, reflectivity, has_diffuse_texture;
   GLint emissive, uv_row0, uv_row1;
+  GLint texgen_rows, texgen_space, vertex_color, alpha_cutoff, double_sided, outline_color, outline_width;
 };
 
 DrawLocations draw_locations(const GladGLContext& gl, GLuint p) {
@@ -197,7 +201,85 @@ DrawLocations draw_locations(const GladGLContext& gl, GLuint p) {
           gl.GetUniformLocation(p, "u_diffuse"),  gl.GetUniformLocation(p, "u_specular"),
           gl.GetUniformLocation(p, "u_shininess"), gl.GetUniformLocation(p, "u_reflectivity"),
           gl.GetUniformLocation(p, "u_has_diffuse_texture"), gl.GetUniformLocation(p, "u_emissive"),
-          gl.GetUniformLocation(p, "u_uv_row0"), gl.GetUniformLocation(p, "u_uv_row1")};
+          gl.GetUniformLocation(p, "u_uv_row0"), gl.GetUniformLocation(p, "u_uv_row1"),
+          gl.GetUniformLocation(p, "u_texgen_rows[0]"), gl.GetUniformLocation(p, "u_texgen_space"),
+          gl.GetUniformLocation(p, "u_vertex_color"), gl.GetUniformLocation(p, "u_alpha_cutoff"),
+          gl.GetUniformLocation(p, "u_double_sided"), gl.GetUniformLocation(p, "u_outline_color"),
+          gl.GetUniformLocation(p, "u_outline_width")};
+}
+
+// One parameter-block uniform of a draw (player/renderer.cpp bind_params): the model's block
+// parameters and the common ones, from the material's ParamRecord or the catalogue's default,
+// then a custom shader's own uniforms; texture parameters on units from kFirstParamUnit on.
+struct ParamBinding {
+  pack::ParamType type = pack::ParamType::Float;
+  GLint location = -1, has = -1, uv0 = -1, uv1 = -1, unit = 0;
+  std::array<float, 4> value{};
+  std::uint32_t texture = pack::kNone;
+  std::array<float, 6> uv{1, 0, 0, 0, 1, 0};
+};
+
+std::vector<ParamBinding> param_bindings(const GladGLContext& gl, GLuint p, const pack::PackView& v,
+                                         const pack::MaterialRecord& m) {
+  namespace shading = diorama::shading;
+  std::vector<ParamBinding> out;
+  const auto record = [&](std::string_view name) -> const pack::ParamRecord* {
+    for (std::uint32_t i = 0; i < m.param_count; ++i) {
+      if (v.str(v.params[m.first_param + i].name) == name) return &v.params[m.first_param + i];
+    }
+    return nullptr;
+  };
+  GLint unit = shading::kFirstParamUnit;
+  const auto add = [&](std::string_view name, pack::ParamType type, const std::array<float, 4>& fallback) {
+    ParamBinding pb;
+    pb.type = type;
+    const std::string n(name);
+    pb.location = gl.GetUniformLocation(p, ("u_" + n).c_str());
+    pb.value = fallback;
+    if (const pack::ParamRecord* r = record(name); r != nullptr && r->type == static_cast<std::uint32_t>(type)) {
+      pb.value = r->value;
+      pb.texture = r->texture;
+      pb.uv = r->uv_transform;
+    }
+    if (type == pack::ParamType::Texture) {
+      pb.has = gl.GetUniformLocation(p, ("u_has_" + n).c_str());
+      pb.uv0 = gl.GetUniformLocation(p, ("u_" + n + "_uv0").c_str());
+      pb.uv1 = gl.GetUniformLocation(p, ("u_" + n + "_uv1").c_str());
+      if (unit >= shading::kFirstParamUnit + shading::kMaxParamTextures) return;
+      pb.unit = unit++;
+    }
+    out.push_back(pb);
+  };
+  const shading::ModelSpec& spec = shading::model(static_cast<pack::Shading>(m.shading));
+  for (const shading::ParamSpec& ps : spec.params) {
+    if (ps.storage == shading::Storage::Block) add(ps.name, ps.type, ps.default_value);
+  }
+  for (const shading::ParamSpec& ps : shading::common_params()) add(ps.name, ps.type, ps.default_value);
+  if (spec.id == pack::Shading::Custom) {
+    for (std::uint32_t i = 0; i < m.param_count; ++i) {
+      const pack::ParamRecord& r = v.params[m.first_param + i];
+      if (shading::find_param(spec, v.str(r.name)) == nullptr)
+        add(v.str(r.name), static_cast<pack::ParamType>(r.type), r.value);
+    }
+  }
+  return out;
+}
+
+// The program text of a colour-pass key, a custom shader's with its declared uniforms.
+diorama::shading::ProgramText program_text(const diorama::shading::ProgramKey& key, const pack::PackView& v,
+                                           const pack::MaterialRecord& m) {
+  namespace shading = diorama::shading;
+  if (key.shading != pack::Shading::Custom || key.pass != shading::Pass::Color) return shading::assemble(key);
+  const shading::ModelSpec& custom = shading::model(pack::Shading::Custom);
+  std::vector<shading::UniformDecl> uniforms;
+  for (std::uint32_t i = 0; i < m.param_count; ++i) {
+    const pack::ParamRecord& r = v.params[m.first_param + i];
+    if (shading::find_param(custom, v.str(r.name)) == nullptr)
+      uniforms.push_back({v.str(r.name), static_cast<pack::ParamType>(r.type)});
+  }
+  const pack::ShaderRecord& record = v.shaders[key.shader];
+  const shading::CustomShader shader{v.str(record.name), v.str(record.source), uniforms};
+  return shading::assemble(key, &shader);
 }
 
 // The uniforms that are the same for every draw of a shading program; `p` must be in use.
@@ -218,7 +300,18 @@ void set_scene_uniforms(const GladGLContext& gl, GLuint p, const pack::PackView&
     gl.Uniform3fv(gl.GetUniformLocation(p, ("u_light_position" + at).c_str()), 1, l.position.data());
     gl.Uniform3fv(gl.GetUniformLocation(p, ("u_light_direction" + at).c_str()), 1, l.direction.data());
     gl.Uniform3fv(gl.GetUniformLocation(p, ("u_light_attenuation" + at).c_str()), 1, l.attenuation.data());
+    const float to_radians = 3.14159265358979323846f / 180.0f;
+    const glm::vec2 spot_cos(std::cos(l.spot_inner_degrees * to_radians), std::cos(l.spot_outer_degrees * to_radians));
+    gl.Uniform2fv(gl.GetUniformLocation(p, ("u_light_spot_cos" + at).c_str()), 1, glm::value_ptr(spot_cos));
   }
+  gl.Uniform1i(gl.GetUniformLocation(p, "u_has_environment"), v.scene.environment != pack::kNone ? 1 : 0);
+  const bool ibl = v.scene.ibl_specular != pack::kNone;
+  gl.Uniform1i(gl.GetUniformLocation(p, "u_has_ibl"), ibl ? 1 : 0);
+  gl.Uniform1i(gl.GetUniformLocation(p, "u_ibl_specular"), kIblSpecularUnit);
+  gl.Uniform1f(gl.GetUniformLocation(p, "u_ibl_levels"),
+               ibl ? static_cast<float>(v.textures[v.scene.ibl_specular].mip_count) : 1.0f);
+  gl.Uniform3fv(gl.GetUniformLocation(p, "u_irradiance_sh"), 9, v.scene.irradiance_sh.data());
+  gl.Uniform2f(gl.GetUniformLocation(p, "u_viewport"), float(kWidth), float(kHeight));
   gl.Uniform1i(gl.GetUniformLocation(p, "u_diffuse_texture"), kDiffuseUnit);
   gl.Uniform1i(gl.GetUniformLocation(p, "u_environment"), kEnvironmentUnit);
   // mesh.vert's texture buffers (morphs, joints; unused by rigid draws) must not share unit 0
@@ -271,7 +364,16 @@ struct DrawItem {
   std::uint32_t entity;
   const pack::PartRecord* part;
   pack::MaterialRecord material;
-  std::uint32_t shading;
+  diorama::shading::ProgramKey key;  // the colour pass's, every part drawn one by one (not instanced)
+  std::size_t program = 0;           // index into the programs
+  std::size_t hull = SIZE_MAX;       // the outline hull pass's program, when the material has one
+  std::vector<ParamBinding> params;  // the colour program's parameter-block uniforms
+};
+
+struct FloorProgram {
+  diorama::shading::ProgramKey key;
+  GLuint id = 0;
+  DrawLocations loc{};
 };
 
 // Frame 0 as diorama-play writes it: rows top first, RGB.
@@ -329,6 +431,7 @@ int main(int argc, char** argv) {
   gl.BindBuffer(GL_ARRAY_BUFFER, buffers[0]);
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.vertex_data.size()), v.vertex_data.data(), GL_STATIC_DRAW);
   std::vector<GLuint> vertex_arrays(v.meshes.size());
+  std::vector<bool> has_color(v.meshes.size(), false);
   if (!vertex_arrays.empty()) gl.GenVertexArrays(static_cast<GLsizei>(vertex_arrays.size()), vertex_arrays.data());
   for (std::size_t m = 0; m < v.meshes.size(); ++m) {
     gl.BindVertexArray(vertex_arrays[m]);
@@ -337,24 +440,29 @@ int main(int argc, char** argv) {
       gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.index_data.size()), v.index_data.data(),
                     GL_STATIC_DRAW);
     }
-    // Position, Normal and TexCoord set 0 streams, as the player binds them (locations 0, 1, 2);
-    // a mesh without coordinates gets the constant (0, 0).
+    // Position, Normal, TexCoord set 0, Color and Tangent streams at the player's attribute
+    // locations (player/gpu_scene.h); the rigid parts the floor draws read nothing else. A mesh
+    // without coordinates reads (0, 0), without colours white, as the player's defaults.
     const pack::MeshRecord& mesh = v.meshes[m];
-    const pack::StreamSemantic semantics[3] = {pack::StreamSemantic::Position, pack::StreamSemantic::Normal,
-                                               pack::StreamSemantic::TexCoord};
-    for (GLuint a = 0; a < 3; ++a) {
-      const std::uint32_t k = pack::find_stream(v.streams, mesh.first_stream, mesh.stream_count, semantics[a]);
-      if (k == pack::kNone) {
-        gl.DisableVertexAttribArray(a);
-        gl.VertexAttrib4f(a, 0, 0, 0, 1);
-        continue;
-      }
+    const std::pair<pack::StreamSemantic, GLuint> semantics[5] = {
+        {pack::StreamSemantic::Position, 0}, {pack::StreamSemantic::Normal, 1}, {pack::StreamSemantic::TexCoord, 2},
+        {pack::StreamSemantic::Color, 3}, {pack::StreamSemantic::Tangent, 15}};
+    for (const auto& [semantic, a] : semantics) {
+      const std::uint32_t k = pack::find_stream(v.streams, mesh.first_stream, mesh.stream_count, semantic);
+      if (k == pack::kNone) continue;
+      if (semantic == pack::StreamSemantic::Color) has_color[m] = true;
+      const auto format = static_cast<pack::ComponentType>(v.streams[k].format);
+      if (format != pack::ComponentType::Float32) return fail("a vertex stream that is not float: the floor reads only those");
       gl.EnableVertexAttribArray(a);
       gl.VertexAttribPointer(a, static_cast<GLint>(v.streams[k].components), GL_FLOAT, GL_FALSE,
                              static_cast<GLsizei>(pack::stream_stride(v.streams[k])),
                              reinterpret_cast<const void*>(static_cast<std::uintptr_t>(v.streams[k].offset)));
     }
   }
+  gl.VertexAttrib4f(2, 0.0f, 0.0f, 0.0f, 1.0f);
+  gl.VertexAttrib4f(3, 1.0f, 1.0f, 1.0f, 1.0f);
+  gl.VertexAttribI4ui(4, 0, 0, 0, 0);
+  gl.VertexAttrib4f(5, 1.0f, 0.0f, 0.0f, 0.0f);
   GLuint empty_vertex_array = 0;
   gl.GenVertexArrays(1, &empty_vertex_array);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -362,32 +470,61 @@ int main(int argc, char** argv) {
   for (const pack::TextureRecord& t : v.textures) textures.push_back(upload_texture(gl, t, v.texel_data.data() + t.data_offset));
   const auto uploaded = Clock::now();
 
-  // What is drawn, in the player's order; only the shading models that occur are compiled.
-  std::vector<DrawItem> items;
-  std::array<bool, pack::kShadingCount> used{};
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    for (std::uint32_t e = 0; e < v.entities.size(); ++e) {
-      if (v.entities[e].model == pack::kNone) continue;  // a pivot, as in the player
-      const pack::ModelRecord& model = v.models[v.entities[e].model];
-      for (std::uint32_t k = 0; k < model.part_count; ++k) {
-        const pack::PartRecord& part = v.parts[model.first_part + k];
-        const std::uint32_t mi = v.entities[e].material != pack::kNone ? v.entities[e].material : part.material;
-        const pack::MaterialRecord material = mi != pack::kNone ? v.materials[mi] : pack::default_material();
-        if (material.shading != s) continue;
-        items.push_back({e, &part, material, s});
-        used[s] = true;
-      }
+  // What is drawn, in the player's order (colour-pass program key, then pack order); only the
+  // programs that occur are compiled.
+  namespace shading = diorama::shading;
+  std::map<shading::ProgramKey, std::vector<DrawItem>> by_key;
+  for (std::uint32_t e = 0; e < v.entities.size(); ++e) {
+    if (v.entities[e].model == pack::kNone) continue;  // a pivot, as in the player
+    const pack::ModelRecord& model = v.models[v.entities[e].model];
+    for (std::uint32_t k = 0; k < model.part_count; ++k) {
+      const pack::PartRecord& part = v.parts[model.first_part + k];
+      const std::uint32_t mi = v.entities[e].material != pack::kNone ? v.entities[e].material : part.material;
+      const pack::MaterialRecord material = mi != pack::kNone ? v.materials[mi] : pack::default_material();
+      if (material.alpha_mode == static_cast<std::uint32_t>(pack::AlphaMode::Blend))
+        return fail("a blended part: the floor draws opaque and masked parts only");
+      if (material.outline_mode == static_cast<std::uint32_t>(pack::OutlineMode::Screen))
+        return fail("a screen-space outline: the floor draws hull outlines only");
+      shading::ProgramKey key;
+      key.shading = static_cast<pack::Shading>(material.shading);
+      key.texgen = static_cast<pack::TexGen>(material.texgen);
+      key.alpha = static_cast<pack::AlphaMode>(material.alpha_mode);
+      key.shader = key.shading == pack::Shading::Custom ? material.shader : pack::kNone;
+      by_key[key].push_back({e, &part, material, key, 0, SIZE_MAX, {}});
     }
   }
-  std::array<GLuint, pack::kShadingCount> programs{};
-  std::array<DrawLocations, pack::kShadingCount> locations{};
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    if (!used[s]) continue;
-    diorama::shading::ProgramKey key;
-    key.shading = static_cast<pack::Shading>(s);
-    if (Error e = compile_program(gl, diorama::shading::assemble(key), programs[s]); !e.empty())
-      return fail(e);
-    locations[s] = draw_locations(gl, programs[s]);
+  std::vector<DrawItem> items;
+  for (auto& [key, list] : by_key) {
+    for (DrawItem& item : list) items.push_back(std::move(item));
+  }
+  std::vector<FloorProgram> programs;
+  const auto program_of = [&](const shading::ProgramKey& key, const pack::MaterialRecord& m, std::size_t& index) -> Error {
+    for (std::size_t i = 0; i < programs.size(); ++i) {
+      if (programs[i].key == key) {
+        index = i;
+        return {};
+      }
+    }
+    FloorProgram fp;
+    fp.key = key;
+    if (Error e = compile_program(gl, program_text(key, v, m), fp.id); !e.empty()) return e;
+    fp.loc = draw_locations(gl, fp.id);
+    index = programs.size();
+    programs.push_back(fp);
+    return {};
+  };
+  for (DrawItem& item : items) {
+    if (Error e = program_of(item.key, item.material, item.program); !e.empty()) return fail(e);
+    item.params = param_bindings(gl, programs[item.program].id, v, item.material);
+    if (item.material.outline_mode == static_cast<std::uint32_t>(pack::OutlineMode::Hull) &&
+        item.material.outline_width > 0.0f) {
+      shading::ProgramKey hull = item.key;  // the player's geometry_key(): one program for every model
+      hull.pass = shading::Pass::OutlineHull;
+      hull.shading = pack::Shading::Lambert;
+      hull.shader = pack::kNone;
+      hull.alpha = pack::AlphaMode::Opaque;
+      if (Error e = program_of(hull, item.material, item.hull); !e.empty()) return fail(e);
+    }
   }
   GLuint sky = 0;
   if (Error e = compile_program(gl, diorama::shading::assemble_sky(v.scene.sky_kind), sky); !e.empty())
@@ -422,10 +559,12 @@ int main(int argc, char** argv) {
   gl.ActiveTexture(GL_TEXTURE0 + kEnvironmentUnit);
   gl.BindTexture(GL_TEXTURE_CUBE_MAP, v.scene.environment != pack::kNone ? textures[v.scene.environment] : 0);
   gl.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
-  for (std::uint32_t s = 0; s < pack::kShadingCount; ++s) {
-    if (!used[s]) continue;
-    gl.UseProgram(programs[s]);
-    set_scene_uniforms(gl, programs[s], v, view_projection, cam.position);
+  gl.ActiveTexture(GL_TEXTURE0 + kIblSpecularUnit);
+  gl.BindTexture(GL_TEXTURE_CUBE_MAP, v.scene.ibl_specular != pack::kNone ? textures[v.scene.ibl_specular] : 0);
+  gl.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
+  for (const FloorProgram& fp : programs) {
+    gl.UseProgram(fp.id);
+    set_scene_uniforms(gl, fp.id, v, view_projection, cam.position);
   }
   gl.UseProgram(sky);
   set_sky_uniforms(gl, sky, v, sky_inverse);
@@ -443,19 +582,18 @@ int main(int argc, char** argv) {
     gl.DepthMask(GL_TRUE);
     gl.DepthFunc(GL_LESS);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    std::uint32_t bound_program = pack::kNone;
-    GLuint bound_texture = 0;
-    for (const DrawItem& item : items) {
+    std::size_t bound_program = SIZE_MAX;
+    const auto draw_item = [&](const DrawItem& item, std::size_t program, bool color) {
       const glm::mat4 model = world[item.entity] * glm::make_mat4(item.part->transform.data());
       const glm::mat3 linear(model);
-      if (std::abs(glm::determinant(linear)) < 1e-12f) continue;  // as the player: no normals
-      const GLuint p = programs[item.shading];
-      if (item.shading != bound_program) {
+      if (std::abs(glm::determinant(linear)) < 1e-12f) return;  // as the player: no normals
+      const GLuint p = programs[program].id;
+      if (program != bound_program) {
         gl.UseProgram(p);
         if (args.player_uniforms) set_scene_uniforms(gl, p, v, view_projection, cam.position);
-        bound_program = item.shading;
+        bound_program = program;
       }
-      const DrawLocations loc = args.player_uniforms ? draw_locations(gl, p) : locations[item.shading];
+      const DrawLocations loc = args.player_uniforms ? draw_locations(gl, p) : programs[program].loc;
       const pack::MaterialRecord& m = item.material;
       const bool textured = m.diffuse_texture != pack::kNone;
       const glm::mat3 normal_matrix = glm::inverseTranspose(linear);
@@ -469,15 +607,60 @@ int main(int argc, char** argv) {
       gl.Uniform3fv(loc.emissive, 1, m.emissive.data());
       gl.Uniform3fv(loc.uv_row0, 1, m.uv_transform.data());
       gl.Uniform3fv(loc.uv_row1, 1, m.uv_transform.data() + 3);
-      const GLuint texture = textured ? textures[m.diffuse_texture] : 0;
-      if (texture != bound_texture) {
-        gl.BindTexture(GL_TEXTURE_2D, texture);
-        bound_texture = texture;
+      gl.Uniform4fv(loc.texgen_rows, 3, m.texgen_matrix.data());
+      gl.Uniform1i(loc.texgen_space, static_cast<GLint>(m.texgen_space));
+      gl.Uniform1i(loc.vertex_color, has_color[item.part->mesh] ? 1 : 0);
+      gl.Uniform1f(loc.alpha_cutoff, m.alpha_cutoff);
+      gl.Uniform1i(loc.double_sided, (m.flags & pack::kMaterialDoubleSided) != 0 ? 1 : 0);
+      if (!color) {
+        gl.Uniform3fv(loc.outline_color, 1, m.outline_color.data());
+        gl.Uniform1f(loc.outline_width, m.outline_width);
+      }
+      gl.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
+      gl.BindTexture(GL_TEXTURE_2D, textured ? textures[m.diffuse_texture] : 0);
+      if (color) {
+        for (const ParamBinding& pb : item.params) {
+          switch (pb.type) {
+            case pack::ParamType::Float: gl.Uniform1f(pb.location, pb.value[0]); break;
+            case pack::ParamType::Vec2: gl.Uniform2fv(pb.location, 1, pb.value.data()); break;
+            case pack::ParamType::Vec3:
+            case pack::ParamType::Color: gl.Uniform3fv(pb.location, 1, pb.value.data()); break;
+            case pack::ParamType::Vec4: gl.Uniform4fv(pb.location, 1, pb.value.data()); break;
+            case pack::ParamType::Choice: gl.Uniform1i(pb.location, static_cast<GLint>(pb.value[0])); break;
+            case pack::ParamType::Texture: {
+              const bool set = pb.texture != pack::kNone;
+              gl.Uniform1i(pb.has, set ? 1 : 0);
+              gl.Uniform1i(pb.location, pb.unit);
+              gl.Uniform3fv(pb.uv0, 1, pb.uv.data());
+              gl.Uniform3fv(pb.uv1, 1, pb.uv.data() + 3);
+              gl.ActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(pb.unit));
+              gl.BindTexture(GL_TEXTURE_2D, set ? textures[pb.texture] : 0);
+              gl.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
+              break;
+            }
+          }
+        }
       }
       const pack::MeshRecord& mesh = v.meshes[item.part->mesh];
       gl.BindVertexArray(vertex_arrays[item.part->mesh]);
       gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.index_count), GL_UNSIGNED_INT,
                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>(mesh.index_offset)));
+    };
+    for (const DrawItem& item : items) draw_item(item, item.program, true);
+    // Inverted-hull outlines: front faces culled, as the player's outline pass.
+    bool culling = false;
+    for (const DrawItem& item : items) {
+      if (item.hull == SIZE_MAX) continue;
+      if (!culling) {
+        gl.Enable(GL_CULL_FACE);
+        gl.CullFace(GL_FRONT);
+        culling = true;
+      }
+      draw_item(item, item.hull, false);
+    }
+    if (culling) {
+      gl.CullFace(GL_BACK);
+      gl.Disable(GL_CULL_FACE);
     }
     // The sky last, only where the clear left depth 1.0.
     gl.UseProgram(sky);
