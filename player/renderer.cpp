@@ -54,7 +54,7 @@ shading::ProgramKey geometry_key(shading::ProgramKey k, shading::Pass pass) {
   k.pass = pass;
   k.shading = pack::Shading::Lambert;
   k.shader = pack::kNone;
-  if (pass == shading::Pass::OutlineHull) k.alpha = pack::AlphaMode::Opaque;
+  if (pass == shading::Pass::OutlineHull || pass == shading::Pass::OutlineEdges) k.alpha = pack::AlphaMode::Opaque;
   return k;
 }
 
@@ -108,6 +108,9 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
 }
 
 Renderer::~Renderer() {
+  if (edge_framebuffer_) gl_.DeleteFramebuffers(1, &edge_framebuffer_);
+  if (edge_textures_[0]) gl_.DeleteTextures(2, edge_textures_.data());
+  if (edge_depth_) gl_.DeleteRenderbuffers(1, &edge_depth_);
   if (joint_texture_) gl_.DeleteTextures(1, &joint_texture_);
   if (joint_buffer_) gl_.DeleteBuffers(1, &joint_buffer_);
   if (instance_buffer_) gl_.DeleteBuffers(1, &instance_buffer_);
@@ -280,6 +283,27 @@ Result<bool> Renderer::build_programs() {
       b.outline_program = *hull;
     }
   }
+  // The screen-space outline needs every opaque part in its target, outlined or not, so that
+  // a part in front hides the lines of one behind it.
+  const bool screen = std::any_of(batches_.begin(), batches_.end(), [](const Batch& b) {
+    return b.material->outline_mode == static_cast<std::uint32_t>(pack::OutlineMode::Screen) &&
+           b.material->outline_width > 0.0f;
+  });
+  if (screen) {
+    for (Batch& b : batches_) {
+      if (b.key.alpha == pack::AlphaMode::Blend) continue;
+      auto edges = program_for(geometry_key(b.key, shading::Pass::OutlineEdges));
+      if (!edges) return edges.error();
+      b.edge_program = *edges;
+    }
+    auto edges = ShaderProgram::build(gl_, shading::assemble_outline_screen());
+    if (!edges) return edges.error();
+    outline_screen_program_.emplace(std::move(*edges));
+    gl_.UseProgram(outline_screen_program_->id());
+    gl_.Uniform1i(outline_screen_program_->uniform("u_edge_geometry"), shading::kFrameUnit);
+    gl_.Uniform1i(outline_screen_program_->uniform("u_edge_outline"), kDiffuseUnit);
+    gl_.UseProgram(0);
+  }
   auto sky = ShaderProgram::build(gl_, shading::assemble_sky(pack_.scene.sky_kind));
   if (!sky) return sky.error();
   sky_program_.emplace(std::move(*sky));
@@ -416,6 +440,34 @@ void Renderer::set_material(const Batch& b, const ShadingUniforms& u, const GpuM
       }
     }
   }
+}
+
+// The screen-space outline's target at the frame's size: two RGBA16F colour attachments
+// (outline_edges.frag's outputs) and a depth buffer of its own. Half floats hold the relative
+// distance to 1 part in 2000, far finer than the edge test's 5 % per pixel.
+void Renderer::resize_edge_target(int width, int height) {
+  if (edge_framebuffer_ != 0 && width == edge_width_ && height == edge_height_) return;
+  if (edge_framebuffer_ == 0) {
+    gl_.GenFramebuffers(1, &edge_framebuffer_);
+    gl_.GenTextures(2, edge_textures_.data());
+    gl_.GenRenderbuffers(1, &edge_depth_);
+  }
+  edge_width_ = width;
+  edge_height_ = height;
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, edge_framebuffer_);
+  gl_.ActiveTexture(GL_TEXTURE0 + shading::kFrameUnit);
+  for (GLuint i = 0; i < 2; ++i) {
+    gl_.BindTexture(GL_TEXTURE_2D, edge_textures_[i]);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_TEXTURE_2D, edge_textures_[i], 0);
+  }
+  gl_.BindRenderbuffer(GL_RENDERBUFFER, edge_depth_);
+  gl_.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, edge_depth_);
+  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  gl_.DrawBuffers(2, buffers);
 }
 
 void Renderer::draw_sky(const glm::mat4& view, const glm::mat4& projection) {
@@ -626,6 +678,37 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   if (culling) {
     gl.CullFace(GL_BACK);
     gl.Disable(GL_CULL_FACE);
+  }
+
+  // Outlines, screen-space: every opaque part's normal and distance into the edge target (a
+  // part without a screen outline with width 0: it hides, draws no line), then one full-screen
+  // pass over the frame that draws the lines (outline_screen.frag). The frame's own depth
+  // buffer is not read: it may be multisampled, and the pass works the same either way.
+  if (outline_screen_program_) {
+    resize_edge_target(request.width, request.height);
+    gl.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);  // distance 0: nothing drawn there
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl.ClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    for (const Batch& b : batches_) {
+      if (b.edge_program == pack::kNone) continue;
+      const ShadingUniforms& u = use(b.edge_program);
+      const bool outlined = b.material->outline_mode == static_cast<std::uint32_t>(pack::OutlineMode::Screen);
+      gl.Uniform3fv(u.outline_color, 1, b.material->outline_color.data());
+      gl.Uniform1f(u.outline_width, outlined ? b.material->outline_width : 0.0f);
+      draw_batch(b, u);
+    }
+    gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    gl.ActiveTexture(GL_TEXTURE0 + shading::kFrameUnit);
+    gl.BindTexture(GL_TEXTURE_2D, edge_textures_[0]);
+    gl.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);  // every later draw binds its own texture here
+    gl.BindTexture(GL_TEXTURE_2D, edge_textures_[1]);
+    gl.UseProgram(outline_screen_program_->id());
+    current = pack::kNone;
+    gl.Disable(GL_DEPTH_TEST);
+    gl.BindVertexArray(empty_vertex_array_);
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl.Enable(GL_DEPTH_TEST);
+    ++stats_.draw_calls;
   }
 
   // The sky where nothing opaque was drawn, before anything blends over it.

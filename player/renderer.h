@@ -121,6 +121,7 @@ class Renderer {
     std::uint32_t first_param = 0;  // its material's bindings: params_[first_param, + param_count)
     std::uint32_t param_count = 0;
     std::uint32_t outline_program = pack::kNone;  // OutlineMode::Hull: the hull pass's program
+    std::uint32_t edge_program = pack::kNone;     // any screen outline in the pack: OutlineEdges's
     std::uint32_t first_instance = 0;  // per frame: into instances_
     std::uint32_t instance_count = 0;
     float sort_depth = 0.0f;           // per frame, blended batches: view depth of the part
@@ -139,6 +140,7 @@ class Renderer {
   void bind_params(Batch& b, const ShaderProgram& p);
   void set_constant_uniforms(const ShaderProgram& p);
   void draw_sky(const glm::mat4& view, const glm::mat4& projection);
+  void resize_edge_target(int width, int height);
   void set_material(const Batch& b, const ShadingUniforms& u, const GpuMesh& mesh);
   glm::mat4 part_matrix(const PartSlot& slot) const;
   void fill_instances();
@@ -153,6 +155,13 @@ class Renderer {
   std::vector<ParamBinding> params_;  // batch by batch
   std::optional<ShaderProgram> sky_program_;
   GLint sky_inverse_view_projection_ = -1;
+  // The screen-space outline (docs/rendering.md): built when a material asks for one. Its
+  // target is single-sampled whatever the frame's --msaa, so the lines are not antialiased.
+  std::optional<ShaderProgram> outline_screen_program_;
+  GLuint edge_framebuffer_ = 0;
+  std::array<GLuint, 2> edge_textures_{};  // normal + distance, outline colour + width (RGBA16F)
+  GLuint edge_depth_ = 0;
+  int edge_width_ = 0, edge_height_ = 0;
   pack::MaterialRecord default_material_ = pack::default_material();
   Poser poser_;
   std::vector<std::uint32_t> members_;  // indices into poser_.parts(), batch by batch

@@ -15,6 +15,7 @@ std::string_view pass_name(Pass p) {
     case Pass::Color: return "color";
     case Pass::ShadowDepth: return "shadow depth";
     case Pass::OutlineHull: return "outline hull";
+    case Pass::OutlineEdges: return "outline edges";
   }
   return "?";
 }
@@ -24,6 +25,7 @@ std::string_view pass_define(Pass p) {
     case Pass::Color: return "PASS_COLOR";
     case Pass::ShadowDepth: return "PASS_SHADOW_DEPTH";
     case Pass::OutlineHull: return "PASS_OUTLINE_HULL";
+    case Pass::OutlineEdges: return "PASS_OUTLINE_EDGES";
   }
   return "PASS_COLOR";
 }
@@ -122,6 +124,9 @@ ProgramText assemble(const ProgramKey& key, const CustomShader* custom) {
     case Pass::OutlineHull:
       out.fragment = head + file_part("outline.frag");
       break;
+    case Pass::OutlineEdges:
+      out.fragment = head + file_part("outline_edges.frag");
+      break;
     case Pass::Color: {
       out.fragment = head + file_part("surface.glsl") + block_declarations(m, is_custom ? custom : nullptr) +
                      library_parts();
@@ -147,6 +152,16 @@ ProgramText assemble_sky(std::uint32_t sky_kind) {
   head += "#define SKY " + std::to_string(sky_kind) + "\n";
   out.vertex = head + file_part("sky.vert");
   out.fragment = head + file_part("sky.frag");
+  return out;
+}
+
+ProgramText assemble_outline_screen() {
+  ProgramText out;
+  out.label = "screen-space outline";
+  std::string head(kVersion);
+  head += glsl_constants();
+  out.vertex = head + file_part("outline_screen.vert");
+  out.fragment = head + file_part("outline_screen.frag");
   return out;
 }
 

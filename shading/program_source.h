@@ -36,8 +36,9 @@ enum class Pass : std::uint32_t {
   Color = 0,        // the lit surface (opaque, masked and blended parts)
   ShadowDepth = 1,  // depth only, from a light (alpha-masked parts discard as in Color)
   OutlineHull = 2,  // the inverted hull: back faces pushed out along the normal, flat colour
+  OutlineEdges = 3,  // the screen-space outline's input: each opaque part's normal, distance, outline
 };
-inline constexpr std::uint32_t kPassCount = 3;
+inline constexpr std::uint32_t kPassCount = 4;
 
 // Everything that selects a distinct program. Materials that agree on all of it share one.
 struct ProgramKey {
@@ -73,6 +74,10 @@ ProgramText assemble(const ProgramKey& key, const CustomShader* custom = nullptr
 
 // The sky's program for a pack::SkyKind value.
 ProgramText assemble_sky(std::uint32_t sky_kind);
+
+// The screen-space outline's full-screen pass (outline_screen.frag): reads the OutlineEdges
+// pass's two targets and draws each outlined part's colour where depth or normal changes.
+ProgramText assemble_outline_screen();
 
 // The text of an embedded file under shading/glsl/ ("mesh.vert", "models/toon.glsl"), or
 // empty when there is none.
