@@ -111,6 +111,18 @@ TEST(Outline, HullRingIsItsWidthInPixelsAtAnyDistanceAndResolution) {
   }
 }
 
+// The posed path (one draw per part, matrices in uniforms) pushes the hull out the same way:
+// a blended part is never instanced, and at opacity 1 over the sky it looks opaque.
+TEST(Outline, HullRingOnThePosedPath) {
+  TempDir tmp;
+  const Shot shot{4.0, 128, 96, ""};
+  const std::string material = std::string("  body: {shading: unlit, diffuse: ") + kBody +
+                               ", alpha_mode: blend, opacity: 1, outline: {mode: hull, width: 3, color: [0, 0, 0]}}\n";
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render(tmp, shot, scene(shot, kBall, material, "  ball: {model: ball, material: body}\n"), img));
+  for (const int r : ring_thickness(img, shot.height / 2)) EXPECT_NEAR(r, 3, 1);
+}
+
 // An outline changes only the pixels near its own part: a second sphere without one, and the
 // sky away from the outlined one, are exactly as they are with no outline at all.
 TEST(Outline, AnOutlineChangesNothingAwayFromItsPart) {
