@@ -600,18 +600,43 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     for (std::size_t mi = 0; mi < scene.models.size(); ++mi) {
       const ModelDesc& desc = scene.models[mi];
       const ImportedModel& model = models[mi];
-      std::vector<std::uint32_t> image_index;
-      for (const ImportedImage& img : model.images) {
-        image_index.push_back(store.add_texture(desc.name + "/" + img.name, pack::TextureKind::Texture2D,
-                                                {build_mip_chain(img.image, true)}, pack::ColorSpace::Srgb,
-                                                img.wrap_s, img.wrap_t, img.min_filter, img.mag_filter));
+      // Each image is stored in the colour space its users read it in: colour (base colour,
+      // emissive, every non-glTF texture) as sRGB, data (metallic-roughness, normal,
+      // occlusion) as linear; an image used both ways is stored twice. `image_texture` holds
+      // the pack textures by the names the materials' parameters give them.
+      std::vector<bool> as_color(model.images.size(), false), as_data(model.images.size(), false);
+      const auto mark = [&](int image, std::vector<bool>& use) {
+        if (image >= 0 && static_cast<std::size_t>(image) < use.size()) use[static_cast<std::size_t>(image)] = true;
+      };
+      for (const ImportedMaterial& m : model.materials) {
+        mark(m.texture, as_color);
+        if (!m.pbr || m.unlit) continue;
+        mark(m.pbr->emissive.image, as_color);
+        mark(m.pbr->metallic_roughness.image, as_data);
+        mark(m.pbr->normal.image, as_data);
+        mark(m.pbr->occlusion.image, as_data);
       }
-      // A model's own materials keep the look the file gives them under the seed shading
-      // models: textured ones take the textured Phong model, the rest plain Phong, without a
-      // highlight where the format has no Phong specular to map (glTF's metallic-roughness),
-      // with the file's where it has one (OBJ's Ks and Ns); a constant colour is unlit.
+      const auto texture_name = [](int image, bool srgb) {
+        return std::to_string(image) + (srgb ? " srgb" : " linear");
+      };
+      std::map<std::string, std::uint32_t> image_texture;
+      for (std::size_t k = 0; k < model.images.size(); ++k) {
+        const ImportedImage& img = model.images[k];
+        for (const bool srgb : {true, false}) {
+          // An image no material reads keeps the colour copy it always had.
+          if (srgb ? !(as_color[k] || !as_data[k]) : !as_data[k]) continue;
+          image_texture[texture_name(static_cast<int>(k), srgb)] = store.add_texture(
+              desc.name + "/" + img.name, pack::TextureKind::Texture2D, {build_mip_chain(img.image, srgb)},
+              srgb ? pack::ColorSpace::Srgb : pack::ColorSpace::Linear, img.wrap_s, img.wrap_t, img.min_filter,
+              img.mag_filter);
+        }
+      }
+      // A model's own materials keep the look the file gives them: glTF's metallic-roughness
+      // becomes the pbr model with every texture and factor (KHR_materials_unlit the unlit
+      // one); the other formats take the seed models, textured ones the textured Phong model,
+      // the rest plain Phong with the file's highlight where it has one (OBJ's Ks and Ns); a
+      // constant colour is unlit.
       std::vector<std::uint32_t> own_material;
-      const std::map<std::string, std::uint32_t> no_textures;
       for (const ImportedMaterial& m : model.materials) {
         MaterialDesc d;
         d.name = desc.name + "/" + m.name;
@@ -620,12 +645,43 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
         d.shininess = m.specular ? m.shininess : d.shininess;
         d.emissive = m.emissive;
         d.uv_transform = m.uv_transform;
+        d.alpha_mode = m.alpha_mode;
+        d.alpha_cutoff = m.alpha_cutoff;
+        d.double_sided = m.double_sided;
         d.shading = m.unlit            ? pack::Shading::Unlit
+                    : m.pbr            ? pack::Shading::Pbr
                     : m.texture >= 0   ? pack::Shading::PhongHemisphereTexture
                                        : pack::Shading::Phong;
-        const std::uint32_t tex = m.texture >= 0 ? image_index.at(static_cast<std::size_t>(m.texture)) : pack::kNone;
+        const auto value = [&d](const char* name, float v) {
+          ParamDesc p;
+          p.name = name;
+          p.type = pack::ParamType::Float;
+          p.value = {v, 0.0f, 0.0f, 0.0f};
+          d.params.push_back(p);
+        };
+        const auto texture = [&](const char* name, const ImportedMaterial::TextureRef& t, bool srgb) {
+          if (t.image < 0) return;
+          ParamDesc p;
+          p.name = name;
+          p.type = pack::ParamType::Texture;
+          p.texture = texture_name(t.image, srgb);
+          p.uv_transform = t.uv_transform;
+          d.params.push_back(p);
+        };
+        if (m.pbr) value("opacity", m.pbr->opacity);
+        if (m.pbr && !m.unlit) {
+          value("metallic", m.pbr->metallic);
+          value("roughness", m.pbr->roughness);
+          texture("metallic_roughness_texture", m.pbr->metallic_roughness, false);
+          texture("normal_texture", m.pbr->normal, false);
+          value("normal_scale", m.pbr->normal_scale);
+          texture("occlusion_texture", m.pbr->occlusion, false);
+          value("occlusion_strength", m.pbr->occlusion_strength);
+          texture("emissive_texture", m.pbr->emissive, true);
+        }
+        const std::uint32_t tex = m.texture >= 0 ? image_texture.at(texture_name(m.texture, true)) : pack::kNone;
         own_material.push_back(static_cast<std::uint32_t>(out.materials.size()));
-        out.materials.push_back(material_record(d, tex, no_textures, out, store.strings()));
+        out.materials.push_back(material_record(d, tex, image_texture, out, store.strings()));
       }
       std::vector<std::uint32_t> mesh_index;
       for (const MeshData& mesh : model.meshes) mesh_index.push_back(store.add_mesh(mesh));

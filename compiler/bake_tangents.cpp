@@ -25,7 +25,22 @@ bool generate_needed_tangents(const SceneDesc& scene, std::vector<ImportedModel>
   const std::size_t errors_before = diags.error_count();
   std::set<std::pair<std::size_t, std::uint32_t>> done;  // (model, mesh) already given tangents
   for (const EntityDesc& e : scene.entities) {
-    if (e.model.empty() || e.material.empty()) continue;
+    if (e.model.empty()) continue;
+    if (e.material.empty()) {
+      // The model's own materials: a glTF normal map on a mesh the file gave no TANGENT. The
+      // glTF validator already refused a texture on a mesh without its TEXCOORD.
+      const auto own = model_index.find(e.model);
+      if (own == model_index.end()) continue;
+      ImportedModel& model = models[own->second];
+      for (const ImportedPart& part : model.parts) {
+        if (part.material < 0 || static_cast<std::size_t>(part.material) >= model.materials.size()) continue;
+        const ImportedMaterial& m = model.materials[static_cast<std::size_t>(part.material)];
+        if (!m.pbr || m.unlit || m.pbr->normal.image < 0 || part.mesh >= model.meshes.size()) continue;
+        MeshData& mesh = model.meshes[part.mesh];
+        if (mesh.tangents.empty() && mesh.has_uvs && generate_tangents(mesh).ok()) done.insert({own->second, part.mesh});
+      }
+      continue;
+    }
     const auto mi = model_index.find(e.model);
     const auto mat = materials.find(e.material);
     if (mi == model_index.end() || mat == materials.end() || !needs_mesh_tangents(*mat->second)) continue;

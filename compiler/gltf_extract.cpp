@@ -449,30 +449,154 @@ int Extractor::image_for(int texture, const std::string& place) {
   return result;
 }
 
+// KHR_texture_transform of a textureInfo object as the pack's 2x3 uv transform: glTF's
+// T * R * S, R = [cos sin; -sin cos] (the rotation turns the image counter-clockwise as seen).
+// A malformed extension is warned about and ignored rather than refusing the model.
+std::array<float, 6> Extractor::texture_transform(const Json* info, const std::string& place, int& texcoord) {
+  std::array<float, 6> out = pack::kIdentityUvTransform;
+  if (info == nullptr || !info->is_object()) return out;
+  const auto ext = info->find("extensions");
+  if (ext == info->end() || !ext->is_object()) return out;
+  const auto t = ext->find("KHR_texture_transform");
+  if (t == ext->end()) return out;
+  double offset[2] = {0.0, 0.0}, scale[2] = {1.0, 1.0}, rotation = 0.0;
+  bool ok = t->is_object();
+  const auto pair = [&](const char* key, double (&v)[2]) {
+    const auto it = t->find(key);
+    if (it == t->end()) return;
+    if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number()) {
+      ok = false;
+      return;
+    }
+    v[0] = (*it)[0].get<double>();
+    v[1] = (*it)[1].get<double>();
+    ok = ok && std::isfinite(v[0]) && std::isfinite(v[1]);
+  };
+  if (ok) {
+    pair("offset", offset);
+    pair("scale", scale);
+    if (const auto r = t->find("rotation"); r != t->end()) {
+      ok = ok && r->is_number() && std::isfinite(r->get<double>());
+      if (ok) rotation = r->get<double>();
+    }
+    if (const auto c = t->find("texCoord"); c != t->end()) {
+      ok = ok && c->is_number_unsigned();
+      if (ok) texcoord = static_cast<int>(std::min<std::uint64_t>(c->get<std::uint64_t>(), 1u << 20));
+    }
+  }
+  if (!ok) {
+    material_warning("transform", member(place, "extensions.KHR_texture_transform"),
+                     "offset, scale, rotation or texCoord is malformed; the transform is ignored");
+    return out;
+  }
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  out = {static_cast<float>(c * scale[0]), static_cast<float>(s * scale[1]), static_cast<float>(offset[0]),
+         static_cast<float>(-s * scale[0]), static_cast<float>(c * scale[1]), static_cast<float>(offset[1])};
+  return out;
+}
+
+int Extractor::uv_set_of(int index) const {
+  if (index < 0 || static_cast<std::size_t>(index) >= m_.materials.size()) return 0;
+  const tinygltf::TextureInfo& base = m_.materials[static_cast<std::size_t>(index)].pbrMetallicRoughness.baseColorTexture;
+  if (base.index < 0) return 0;
+  int set = std::max(0, base.texCoord);
+  const Json& mat = root_.at("materials").at(static_cast<std::size_t>(index));
+  const auto pbr = mat.find("pbrMetallicRoughness");
+  if (pbr != mat.end() && pbr->is_object()) {
+    const auto info = pbr->find("baseColorTexture");
+    if (info != pbr->end() && info->is_object()) {
+      if (const auto ext = info->find("extensions"); ext != info->end() && ext->is_object()) {
+        if (const auto t = ext->find("KHR_texture_transform"); t != ext->end() && t->is_object()) {
+          if (const auto c = t->find("texCoord"); c != t->end() && c->is_number_unsigned()) {
+            set = static_cast<int>(std::min<std::uint64_t>(c->get<std::uint64_t>(), 1u << 20));
+          }
+        }
+      }
+    }
+  }
+  return set;
+}
+
 int Extractor::material_for(int index) {
   if (index < 0 || static_cast<std::size_t>(index) >= m_.materials.size()) return -1;
   if (const auto it = materials_.find(index); it != materials_.end()) return it->second;
   const tinygltf::Material& mat = m_.materials[static_cast<std::size_t>(index)];
+  const Json& json = root_.at("materials").at(static_cast<std::size_t>(index));
   const std::string place = item("materials", static_cast<std::size_t>(index));
   ImportedMaterial out;
   out.name = mat.name.empty() ? place : mat.name;
+  ImportedMaterial::Pbr pbr;
   const auto& factor = mat.pbrMetallicRoughness.baseColorFactor;
   if (factor.size() >= 3) {
     out.base_color = {static_cast<float>(factor[0]), static_cast<float>(factor[1]),
                       static_cast<float>(factor[2])};
   }
+  if (factor.size() >= 4) pbr.opacity = static_cast<float>(factor[3]);
+  pbr.metallic = static_cast<float>(std::clamp(mat.pbrMetallicRoughness.metallicFactor, 0.0, 1.0));
+  pbr.roughness = static_cast<float>(std::clamp(mat.pbrMetallicRoughness.roughnessFactor, 0.0, 1.0));
+  if (mat.emissiveFactor.size() >= 3) {
+    out.emissive = {static_cast<float>(std::max(0.0, mat.emissiveFactor[0])),
+                    static_cast<float>(std::max(0.0, mat.emissiveFactor[1])),
+                    static_cast<float>(std::max(0.0, mat.emissiveFactor[2]))};
+  }
+  const auto object = [](const Json& o, const char* key) -> const Json* {
+    if (!o.is_object()) return nullptr;
+    const auto it = o.find(key);
+    return it != o.end() ? &*it : nullptr;
+  };
+  const Json* pbr_json = object(json, "pbrMetallicRoughness");
+  // The mesh carries one uv set, the base colour texture's (uv_set_of): a texture reading
+  // another is read with that one, and said so.
+  const int mesh_set = uv_set_of(index);
+  const auto texture = [&](int tex, int texcoord, const Json* info, const std::string& where) {
+    ImportedMaterial::TextureRef ref;
+    if (tex < 0) return ref;
+    int set = std::max(0, texcoord);
+    ref.uv_transform = texture_transform(info, where, set);
+    ref.image = image_for(tex, where);
+    if (ref.image >= 0 && set != mesh_set) {
+      material_warning("texcoord" + where, where,
+                       "reads TEXCOORD_" + std::to_string(set) + ", but the mesh carries only TEXCOORD_" +
+                           std::to_string(mesh_set) + " (the base colour texture's); it is read with that set");
+    }
+    return ref;
+  };
+  const std::string pbr_place = member(place, "pbrMetallicRoughness");
   const tinygltf::TextureInfo& base = mat.pbrMetallicRoughness.baseColorTexture;
-  if (base.index >= 0) {
-    out.texture = image_for(base.index, member(place, "pbrMetallicRoughness.baseColorTexture"));
+  const ImportedMaterial::TextureRef base_ref =
+      texture(base.index, base.texCoord, pbr_json ? object(*pbr_json, "baseColorTexture") : nullptr,
+              member(pbr_place, "baseColorTexture"));
+  out.texture = base_ref.image;
+  out.uv_transform = base_ref.uv_transform;
+  const tinygltf::TextureInfo& mr = mat.pbrMetallicRoughness.metallicRoughnessTexture;
+  pbr.metallic_roughness = texture(mr.index, mr.texCoord, pbr_json ? object(*pbr_json, "metallicRoughnessTexture") : nullptr,
+                                   member(pbr_place, "metallicRoughnessTexture"));
+  pbr.normal = texture(mat.normalTexture.index, mat.normalTexture.texCoord, object(json, "normalTexture"),
+                       member(place, "normalTexture"));
+  pbr.normal_scale = static_cast<float>(std::clamp(mat.normalTexture.scale, 0.0, 10.0));
+  pbr.occlusion = texture(mat.occlusionTexture.index, mat.occlusionTexture.texCoord, object(json, "occlusionTexture"),
+                          member(place, "occlusionTexture"));
+  pbr.occlusion_strength = static_cast<float>(std::clamp(mat.occlusionTexture.strength, 0.0, 1.0));
+  pbr.emissive = texture(mat.emissiveTexture.index, mat.emissiveTexture.texCoord, object(json, "emissiveTexture"),
+                         member(place, "emissiveTexture"));
+  if (mat.alphaMode == "MASK") {
+    out.alpha_mode = pack::AlphaMode::Mask;
+    out.alpha_cutoff = static_cast<float>(std::max(0.0, mat.alphaCutoff));
+  } else if (mat.alphaMode == "BLEND") {
+    out.alpha_mode = pack::AlphaMode::Blend;
   }
-  if (!mat.alphaMode.empty() && mat.alphaMode != "OPAQUE") {
-    material_warning("alpha", place, "alphaMode " + mat.alphaMode + " is ignored; materials are opaque");
+  out.double_sided = mat.doubleSided;
+  // KHR_materials_unlit: the base colour as it is, no lights (the unlit model).
+  const Json* ext = object(json, "extensions");
+  out.unlit = ext != nullptr && ext->is_object() && ext->contains("KHR_materials_unlit");
+  if (ext != nullptr && ext->is_object()) {
+    for (const auto& [name, value] : ext->items()) {
+      if (name == "KHR_materials_unlit") continue;
+      material_warning("extension " + name, member(place, "extensions"),
+                       "material extension '" + name + "' is ignored; the metallic-roughness values are used");
+    }
   }
-  if (mat.normalTexture.index >= 0 || mat.occlusionTexture.index >= 0 ||
-      mat.emissiveTexture.index >= 0 ||
-      mat.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0) {
-    material_warning("textures", place, "only the base colour texture is imported");
-  }
+  out.pbr = pbr;
   const int result = static_cast<int>(out_.materials.size());
   out_.materials.push_back(std::move(out));
   materials_[index] = result;
@@ -545,8 +669,7 @@ bool Extractor::place_node(std::size_t root, const glm::mat4& parent) {
         const std::string prim = item(member(item("meshes", mesh_index), "primitives"), k);
         int uv_set = 0;
         if (p.material >= 0 && static_cast<std::size_t>(p.material) < m_.materials.size()) {
-          uv_set = std::max(0, m_.materials[static_cast<std::size_t>(p.material)]
-                                   .pbrMetallicRoughness.baseColorTexture.texCoord);
+          uv_set = uv_set_of(p.material);
           if (uv_set != 0) {
             material_warning("texcoord", prim,
                              "the base colour texture reads TEXCOORD_" + std::to_string(uv_set) +

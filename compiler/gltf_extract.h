@@ -57,6 +57,12 @@ class Extractor {
   bool triangles(int indices, int mode, const std::string& place, std::size_t vertices,
                  std::vector<std::uint32_t>& out);
   int material_for(int index);
+  // The uv set the primitives of material `index` carry: its base colour texture's (texCoord,
+  // or KHR_texture_transform's texCoord), 0 without one.
+  int uv_set_of(int index) const;
+  // A textureInfo's KHR_texture_transform as the pack's 2x3 uv transform (identity without);
+  // its texCoord, where it has one, replaces `texcoord`.
+  std::array<float, 6> texture_transform(const Json* info, const std::string& place, int& texcoord);
   // Warnings about the file's materials wait in the model: report_material_warnings() gives
   // them only if an entity draws the model with them.
   void material_warning(const std::string& key, const std::string& place,

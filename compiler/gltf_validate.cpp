@@ -373,6 +373,8 @@ void check_asset(Doc& d) {
     }
   }
 
+  // The extensions the importer reads (gltf_extract.cpp's materials); every other is ignored.
+  const std::set<std::string> kReadExtensions = {"KHR_materials_unlit", "KHR_texture_transform"};
   std::set<std::string> used;
   if (const Json* u = root.array("extensionsUsed", false)) {
     for (std::size_t i = 0; i < u->size(); ++i) {
@@ -400,15 +402,17 @@ void check_asset(Doc& d) {
         d.r.error(Code::ModelMalformed, place,
                   in_quotes(name) + " is required but not in extensionsUsed");
       }
-      // No extension changes what this importer reads, so a required one cannot be honoured.
-      d.r.error(Code::ModelUnsupported, place,
-                "requires extension " + in_quotes(name) + ", which this importer does not support");
+      // Only the material extensions the importer reads can be honoured when required.
+      if (!kReadExtensions.count(name)) {
+        d.r.error(Code::ModelUnsupported, place,
+                  "requires extension " + in_quotes(name) + ", which this importer does not support");
+      }
     }
   }
   std::string ignored;
   std::size_t listed = 0;
   for (const std::string& name : used) {
-    if (required.count(name)) continue;
+    if (required.count(name) || kReadExtensions.count(name)) continue;
     if (listed++ < 8) ignored += (ignored.empty() ? "" : ", ") + in_quotes(name);
   }
   if (listed > 8) ignored += " and " + std::to_string(listed - 8) + " more";

@@ -79,6 +79,29 @@ struct ImportedMaterial {
   glm::vec3 emissive{0.0f};
   bool unlit = false;  // a constant colour (OBJ illum 0)
   std::array<float, 6> uv_transform = pack::kIdentityUvTransform;  // as pack::MaterialRecord's
+
+  // glTF's metallic-roughness material (the `pbr` model), set by the glTF importer only; other
+  // formats keep the fields above and their seed models. Texture images are read with the
+  // mesh's one uv set, each through its own KHR_texture_transform.
+  struct TextureRef {
+    int image = -1;  // index into ImportedModel::images, -1: none
+    std::array<float, 6> uv_transform = pack::kIdentityUvTransform;
+  };
+  struct Pbr {
+    float metallic = 1.0f;
+    float roughness = 1.0f;
+    float opacity = 1.0f;  // baseColorFactor's alpha
+    TextureRef metallic_roughness;  // linear data
+    TextureRef normal;              // linear data
+    float normal_scale = 1.0f;
+    TextureRef occlusion;           // linear data
+    float occlusion_strength = 1.0f;
+    TextureRef emissive;            // colour (sRGB) data
+  };
+  std::optional<Pbr> pbr;
+  pack::AlphaMode alpha_mode = pack::AlphaMode::Opaque;
+  float alpha_cutoff = 0.5f;
+  bool double_sided = false;
 };
 
 struct ImportedPart {

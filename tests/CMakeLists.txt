@@ -201,6 +201,12 @@ endif()
 diorama_test(brdf_reference_test brdf_reference_test.cpp)
 target_link_libraries(brdf_reference_test PRIVATE diorama_brdf_reference)
 
+# The pbr model (glTF metallic-roughness) against its CPU reference, and glTF files' own
+# materials (alpha modes, KHR_texture_transform) through the compiler and player.
+diorama_test(pbr_test pbr_test.cpp LABELS gl)
+target_link_libraries(pbr_test PRIVATE diorama_compiler diorama_diff)
+add_dependencies(pbr_test diorama-play diorama-compile)
+
 # The same models rendered by the compiler and player and compared with the reference pixel
 # by pixel, each check shown to catch the usual mistakes (a wrong half-vector, no 4 (N.wi)(N.wo),
 # swapped tangent axes, Fresnel on the wrong angle).

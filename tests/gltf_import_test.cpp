@@ -65,7 +65,8 @@ TEST(GltfSamples, MotionFeaturesNoLongerWarn) {
   const Result quad = import_file(kAssets / "gltf/simple_skin/quad_skin.glb");
   EXPECT_TRUE(quad.diags.contains(Code::WeightsFolded)) << quad.text();
   const Result transform = import_file(kAssets / "gltf/textureTransform/TextureTransformTest.gltf");
-  EXPECT_TRUE(transform.message_contains("'KHR_texture_transform' is ignored")) << transform.text();
+  // KHR_texture_transform is read now (each texture's uv transform): no "ignored" warning.
+  EXPECT_FALSE(transform.message_contains("'KHR_texture_transform' is ignored")) << transform.text();
   const Result cameras = import_file(kAssets / "gltf/cameras/Cameras.gltf");
   EXPECT_FALSE(cameras.message_contains("cameras are ignored")) << cameras.text();
   EXPECT_TRUE(cameras.message_contains("cameras[1]: orthographic cameras are not supported")) << cameras.text();

@@ -179,14 +179,14 @@ TEST(MissingUvs, AModelsOwnTexturedMaterialWithoutUvsIsAnErrorWhereTheModelIsNam
   EXPECT_TRUE(o.bytes) << o.messages();
 }
 
-// A glTF triangle with POSITION only and a blended material. (A glTF material whose texture
+// A glTF triangle with POSITION only and a material with an extension the importer ignores. (A glTF material whose texture
 // reads a TEXCOORD the primitive lacks is refused by the glTF validator itself, E0301.)
 std::string gltf_without_uvs() {
   return R"({"asset": {"version": "2.0"},
  "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
  "bufferViews": [{"buffer": 0, "byteLength": 36}],
  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
- "materials": [{"alphaMode": "BLEND"}],
+ "materials": [{"alphaMode": "BLEND", "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 2}}}],
  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
  "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0})";
 }
@@ -211,12 +211,12 @@ TEST(MaterialWarnings, AreNotGivenWhenEveryEntityOverridesTheMaterial) {
   const Compiled all = compile_scene(tmp, head + "  a: {model: m, material: p}\n  b: {model: m, material: p}\n");
   ASSERT_TRUE(all.bytes) << all.messages();
   EXPECT_EQ(all.warnings(), 0u) << all.messages();
-  // One entity drawing the model's own material: its alphaMode warning is given, once.
+  // One entity drawing the model's own material: its extension's warning is given, once.
   const Compiled one = compile_scene(tmp, head + "  a: {model: m, material: p}\n  b: {model: m}\n  c: {model: m}\n");
   ASSERT_TRUE(one.bytes) << one.messages();
   const auto w = one.with(Code::ModelIgnored);
   ASSERT_EQ(w.size(), 1u) << one.messages();
-  EXPECT_NE(w[0].find("alphaMode BLEND"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("'KHR_materials_emissive_strength' is ignored"), std::string::npos) << w[0];
 }
 
 TEST(MaterialWarnings, AreSilencedByTheIgnoreList) {
