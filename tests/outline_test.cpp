@@ -84,12 +84,14 @@ std::array<int, 2> ring_thickness(const diff::Image& img, int y) {
 
 const std::string kBall = "  ball: {primitive: {type: sphere, radius: 1, segments: 128, rings: 64}}\n";
 
-std::string hull_material(const char* shading, double width) {
+std::string outline_material(const char* shading, double width, const char* mode) {
   std::ostringstream s;
-  s << "  body: {shading: " << shading << ", diffuse: " << kBody << ", outline: {mode: hull, width: " << width
-    << ", color: [0, 0, 0]}}\n";
+  s << "  body: {shading: " << shading << ", diffuse: " << kBody << ", outline: {mode: " << mode
+    << ", width: " << width << ", color: [0, 0, 0]}}\n";
   return s.str();
 }
+
+std::string hull_material(const char* shading, double width) { return outline_material(shading, width, "hull"); }
 
 // The ring's thickness along the centre row is the width in pixels, whether the sphere is near
 // (about half the image) or far (a small disc), at 128 and 256 pixels wide.
@@ -106,6 +108,25 @@ TEST(Outline, HullRingIsItsWidthInPixelsAtAnyDistanceAndResolution) {
         for (const int r : runs) {
           EXPECT_NEAR(r, 3, 1) << "distance " << distance << ", " << width << " wide, row " << y;
         }
+      }
+    }
+  }
+}
+
+// The screen-space line is its width too, at the same distances and sizes: inside the
+// silhouette where the hull's ring is outside it.
+TEST(Outline, ScreenLineIsItsWidthInPixelsAtAnyDistanceAndResolution) {
+  TempDir tmp;
+  for (const double distance : {4.0, 14.0}) {
+    for (const int width : {128, 256}) {
+      const Shot shot{distance, width, width * 3 / 4, ""};
+      diff::Image img;
+      ASSERT_NO_FATAL_FAILURE(render(tmp, shot,
+                                     scene(shot, kBall, outline_material("unlit", 3, "screen"),
+                                           "  ball: {model: ball, material: body}\n"),
+                                     img));
+      for (const int r : ring_thickness(img, shot.height / 2)) {
+        EXPECT_NEAR(r, 3, 1) << "distance " << distance << ", " << width << " wide";
       }
     }
   }
