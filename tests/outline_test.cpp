@@ -175,11 +175,21 @@ TEST(Outline, ToonWithHullOutline) {
   TempDir tmp;
   const Shot shot{5.0, 128, 96, ""};
   diff::Image img;
-  const std::string material = std::string("  body: {shading: toon, diffuse: ") + kBody +
-                               ", bands: 3, outline: {mode: hull, width: 3, color: [0, 0, 0]}}\n";
+  // Dark enough that ambient plus the light does not saturate every band to white.
+  const std::string material =
+      "  body: {shading: toon, diffuse: [0.3, 0.3, 0.3], bands: 3, outline: {mode: hull, width: 3, color: [0, 0, 0]}}\n";
   ASSERT_NO_FATAL_FAILURE(render(tmp, shot, scene(shot, kBall, material, "  ball: {model: ball, material: body}\n"), img));
-  const auto runs = ring_thickness(img, shot.height / 2);
+  const int y = shot.height / 2;
+  const auto runs = ring_thickness(img, y);
   for (const int r : runs) EXPECT_NEAR(r, 3, 1);
+  std::vector<Rgb8> tones;
+  for (int x = 0; x < img.width; ++x) {
+    const Rgb8 c = pixel(img, x, y);
+    if (dark(c) || c == pixel(img, 0, y)) continue;  // the ring, the sky
+    if (std::find(tones.begin(), tones.end(), c) == tones.end()) tones.push_back(c);
+  }
+  EXPECT_GE(tones.size(), 2u) << "the toon bands are gone under the outline";
+  EXPECT_LE(tones.size(), 4u) << "more tones than toon's bands on the row: not flat bands";
 }
 
 // The screen-space pass draws at the silhouette and at the inner crease of a box turned to show
