@@ -144,8 +144,9 @@ TEST(Outline, HullRingOnThePosedPath) {
   for (const int r : ring_thickness(img, shot.height / 2)) EXPECT_NEAR(r, 3, 1);
 }
 
-// An outline changes only the pixels near its own part: a second sphere without one, and the
-// sky away from the outlined one, are exactly as they are with no outline at all.
+// An outline, of either kind, changes only the pixels near its own part: a second sphere
+// without one, and the sky away from the outlined one, are exactly as with no outline at all
+// (the screen pass draws every part into its target, but lines only on outlined ones).
 TEST(Outline, AnOutlineChangesNothingAwayFromItsPart) {
   TempDir tmp;
   const Shot shot{8.0, 128, 96, ""};
@@ -157,16 +158,19 @@ TEST(Outline, AnOutlineChangesNothingAwayFromItsPart) {
   diff::Image without, with;
   const std::string body = std::string("  body: {shading: unlit, diffuse: ") + kBody + "}\n";
   ASSERT_NO_FATAL_FAILURE(render(tmp, shot, scene(shot, models, body + plain, entities), without));
-  ASSERT_NO_FATAL_FAILURE(render(tmp, shot, scene(shot, models, hull_material("unlit", 4) + plain, entities), with));
-  int changed_right = 0, changed_left = 0;
-  for (int y = 0; y < shot.height; ++y) {
-    for (int x = 0; x < shot.width; ++x) {
-      if (pixel(without, x, y) == pixel(with, x, y)) continue;
-      ++(x < shot.width / 2 ? changed_left : changed_right);
+  for (const char* mode : {"hull", "screen"}) {
+    ASSERT_NO_FATAL_FAILURE(
+        render(tmp, shot, scene(shot, models, outline_material("unlit", 4, mode) + plain, entities), with));
+    int changed_right = 0, changed_left = 0;
+    for (int y = 0; y < shot.height; ++y) {
+      for (int x = 0; x < shot.width; ++x) {
+        if (pixel(without, x, y) == pixel(with, x, y)) continue;
+        ++(x < shot.width / 2 ? changed_left : changed_right);
+      }
     }
+    EXPECT_EQ(changed_right, 0) << mode << ": pixels of the sphere without an outline changed";
+    EXPECT_GT(changed_left, 0) << mode << ": the outline drew nothing";
   }
-  EXPECT_EQ(changed_right, 0) << "pixels of the sphere without an outline changed";
-  EXPECT_GT(changed_left, 0) << "the outline drew nothing";
 }
 
 // Toon bands and a hull outline together: the outline ring is there and the body keeps its
