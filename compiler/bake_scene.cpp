@@ -320,6 +320,7 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     r.animator_count = static_cast<std::uint32_t>(e.animators.size());
     for (const AnimatorDesc& a : e.animators) out.animators.push_back(bake_animator(a, out));
     play_clips(scene, e, m, out, r, diags);
+    r.shadow_flags = (e.cast_shadows ? 0u : pack::kEntityNoCastShadows) | (e.receive_shadows ? 0u : pack::kEntityNoReceiveShadows);
     r.attach_kind = static_cast<std::uint32_t>(pack::AttachKind::None);
     r.attach_index = pack::kNone;
     if (e.attach && e.attach->kind != pack::AttachKind::None) {
@@ -391,6 +392,18 @@ void bake_scene_records(const SceneDesc& scene, const std::map<std::string, std:
     r.position = arr(l.position);
     r.direction = arr(safe_normalize(l.direction, {0, -1, 0}));
     r.attenuation = arr(l.attenuation);
+    if (l.kind == pack::LightKind::Spot) {
+      r.spot_inner_degrees = l.spot_inner_degrees;
+      r.spot_outer_degrees = l.spot_outer_degrees;
+    }
+    // Without a map the settings stay zero, so a scene without shadows packs as before.
+    if (l.shadow) {
+      r.shadow = 1;
+      r.shadow_resolution = l.shadow_resolution;
+      r.shadow_bias = l.shadow_bias;
+      r.shadow_slope_bias = l.shadow_slope_bias;
+      r.shadow_softness = l.shadow_softness;
+    }
     out.lights.push_back(r);
   }
 

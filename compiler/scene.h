@@ -58,6 +58,15 @@ struct LightDesc {
   glm::vec3 position{0.0f};
   glm::vec3 direction{0.0f, -1.0f, 0.0f};  // the way the light travels
   glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // constant, linear, quadratic
+  // Spot: half-angles in degrees from the axis, 0 <= inner <= outer < 90.
+  float spot_inner_degrees = 20.0f;
+  float spot_outer_degrees = 30.0f;
+  // `shadow:` (directional and spot only): a shadow map with these settings (docs/rendering.md).
+  bool shadow = false;
+  std::uint32_t shadow_resolution = 1024;  // a power of two in [64, 8192]
+  float shadow_bias = 1.0f;                // texels, >= 0
+  float shadow_slope_bias = 2.0f;          // >= 0
+  float shadow_softness = 1.5f;            // PCF radius in texels, >= 0
 };
 
 struct AmbientDesc {
@@ -260,6 +269,8 @@ struct EntityDesc {
   std::optional<ClipPlayDesc> fade;  // its `start` is the fade's start
   float fade_duration = 0.25f;
   std::optional<AttachDesc> attach;
+  bool cast_shadows = true;     // false: casts none, whatever its materials say
+  bool receive_shadows = true;  // false: no shadow falls on it, whatever its materials say
 };
 
 struct SceneDesc {

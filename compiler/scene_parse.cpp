@@ -6,6 +6,7 @@
 // The walk does not trust the schema stage to have run: a value of the wrong shape is an
 // E0102 here too, never an exception.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -58,7 +59,7 @@ constexpr std::pair<std::string_view, pack::Filter> kFilters[] = {
 constexpr std::pair<std::string_view, pack::ColorSpace> kColorSpaces[] = {
     {"srgb", pack::ColorSpace::Srgb}, {"linear", pack::ColorSpace::Linear}};
 constexpr std::pair<std::string_view, pack::LightKind> kLightKinds[] = {
-    {"point", pack::LightKind::Point}, {"directional", pack::LightKind::Directional}};
+    {"point", pack::LightKind::Point}, {"directional", pack::LightKind::Directional}, {"spot", pack::LightKind::Spot}};
 constexpr std::pair<std::string_view, pack::PathMode> kPathModes[] = {
     {"loop", pack::PathMode::Loop}, {"once", pack::PathMode::Once}, {"pingpong", pack::PathMode::PingPong}};
 constexpr std::pair<std::string_view, pack::Channel> kChannels[] = {
@@ -424,6 +425,7 @@ class Parser {
 
   LightDesc parse_light(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
     LightDesc l;
+    std::optional<YAML::Node> cone, shadow;  // where they are, for the checks that need the light's type
     l.name = key.Scalar();
     l.loc = loc(key);
     each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
@@ -433,8 +435,61 @@ class Parser {
       if (f == "position") vec3(v, p, l.position);
       if (f == "direction") direction(v, p, l.direction, true);
       if (f == "attenuation") parse_attenuation(v, p, l.attenuation);
+      if (f == "cone") {
+        cone.emplace(v);
+        parse_cone(v, p, l);
+      }
+      if (f == "shadow") {
+        shadow.emplace(v);
+        parse_shadow(v, p, l);
+      }
     });
+    // After the loop: `type` may come after the keys that depend on it.
+    if (cone && l.kind != pack::LightKind::Spot) invalid(*cone, join(path, "cone") + ": only a spot light has a cone");
+    if (shadow && l.shadow && l.kind == pack::LightKind::Point) {
+      invalid(*shadow, join(path, "shadow") + ": a point light casts no shadow map (directional and spot lights do)");
+    }
     return l;
+  }
+
+  void parse_cone(const YAML::Node& n, const std::string& path, LightDesc& l) {
+    const auto angle = [&](const YAML::Node& v, const std::string& p, float& out, bool zero_ok) {
+      if (!real(v, p, out)) return;
+      if (!((zero_ok ? out >= 0.0f : out > 0.0f) && out < 90.0f)) {
+        invalid(v, p + ": must be " + (zero_ok ? "at least 0" : "greater than 0") + " and less than 90 degrees, found " +
+                       format_number(out));
+      }
+    };
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "inner") angle(v, p, l.spot_inner_degrees, true);
+      if (f == "outer") angle(v, p, l.spot_outer_degrees, false);
+    });
+    if (n.IsMap() && l.spot_inner_degrees > l.spot_outer_degrees) {
+      invalid(n, path + ": inner (" + format_number(l.spot_inner_degrees) + ") must not be more than outer (" +
+                     format_number(l.spot_outer_degrees) + ")");
+    }
+  }
+
+  // `shadow: true` takes every default; a mapping sets some of them.
+  void parse_shadow(const YAML::Node& n, const std::string& path, LightDesc& l) {
+    if (n.IsScalar()) return boolean(n, path, l.shadow);
+    l.shadow = true;
+    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      if (f == "resolution") {
+        int r = 0;
+        if (!integer(v, p, r)) return;
+        if (r < int(pack::kMinShadowResolution) || r > int(pack::kMaxShadowResolution)) {
+          invalid(v, p + ": must be from " + std::to_string(pack::kMinShadowResolution) + " to " +
+                         std::to_string(pack::kMaxShadowResolution) + " texels, found " + std::to_string(r));
+        } else {
+          // Maps are powers of two (pack_format.h); an edge in between takes the next one up.
+          l.shadow_resolution = std::bit_ceil(static_cast<std::uint32_t>(r));
+        }
+      }
+      if (f == "bias") at_least(v, p, l.shadow_bias, 0.0f, false);
+      if (f == "slope_bias") at_least(v, p, l.shadow_slope_bias, 0.0f, false);
+      if (f == "softness") at_least(v, p, l.shadow_softness, 0.0f, false);
+    });
   }
 
   void parse_attenuation(const YAML::Node& n, const std::string& path, glm::vec3& out) {
@@ -893,6 +948,8 @@ class Parser {
       if (f == "animators") animators.reset(v);  // never operator=: it writes through to the tree
       if (f == "animation") parse_animation(v, p, e);
       if (f == "attach") parse_attach(v, p, e.attach.emplace());
+      if (f == "cast_shadows") boolean(v, p, e.cast_shadows);
+      if (f == "receive_shadows") boolean(v, p, e.receive_shadows);
     });
     // attach names the parent; a parent that is another entity contradicts it.
     if (e.attach && !e.attach->to.empty()) {
