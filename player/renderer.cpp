@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <tuple>
 
 #include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "player/camera.h"
@@ -88,6 +90,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const GladGLContext& gl, cons
   r->upload_seconds_ = upload_seconds;
   r->plan(options.instancing);
   if (auto fits = r->check_joint_capacity(); !fits) return fits.error();
+  if (auto maps = r->create_shadow_maps(); !maps) return maps.error();
   const auto shader_start = Clock::now();
   if (auto built = r->build_programs(); !built) return built.error();
   r->shader_seconds_ = seconds_since(shader_start);
@@ -108,6 +111,10 @@ Renderer::Renderer(const GladGLContext& gl, const pack::PackView& pack, GpuScene
 }
 
 Renderer::~Renderer() {
+  for (const ShadowMap& m : shadows_) {
+    if (m.framebuffer) gl_.DeleteFramebuffers(1, &m.framebuffer);
+    if (m.texture) gl_.DeleteTextures(1, &m.texture);
+  }
   if (edge_framebuffer_) gl_.DeleteFramebuffers(1, &edge_framebuffer_);
   if (edge_textures_[0]) gl_.DeleteTextures(2, edge_textures_.data());
   if (edge_depth_) gl_.DeleteRenderbuffers(1, &edge_depth_);
@@ -141,12 +148,20 @@ void Renderer::plan(bool instancing) {
       const bool blended = material->alpha_mode == static_cast<std::uint32_t>(pack::AlphaMode::Blend);
       // Without instancing a rigid part is a draw of its own with its matrices in
       // uniforms: the renderer as it was before instancing, for comparing the two.
-      const bool instanced = rigid && instancing && !blended;
+      // A part whose entity opts out of its materials' shadows is drawn alone, so that every
+      // part of an instanced batch casts and receives as its material says.
+      const bool instanced = rigid && instancing && !blended && entity.shadow_flags == 0;
       const shading::ProgramKey key = color_key(*material, instanced);
+      const bool casts = !blended && flag(*material, pack::kMaterialCastShadows) &&
+                         (entity.shadow_flags & pack::kEntityNoCastShadows) == 0;
+      const bool receives = flag(*material, pack::kMaterialReceiveShadows) &&
+                            (entity.shadow_flags & pack::kEntityNoReceiveShadows) == 0;
       if (instanced) {
         auto [at, inserted] = open.try_emplace(std::make_tuple(key, part.mesh, material), batches_.size());
         if (inserted) {
           batches_.push_back(Batch{key, 0, part.mesh, material, 0, 0});
+          batches_.back().casts = casts;
+          batches_.back().receives = receives;
           part_members.emplace_back();
           by_key[key].push_back(at->second);
         }
@@ -154,6 +169,8 @@ void Renderer::plan(bool instancing) {
       } else {
         by_key[key].push_back(batches_.size());
         batches_.push_back(Batch{key, 0, part.mesh, material, 0, 0});
+        batches_.back().casts = casts;
+        batches_.back().receives = receives;
         part_members.push_back({slot});
       }
     }
@@ -266,6 +283,10 @@ Result<std::uint32_t> Renderer::program_for(const shading::ProgramKey& key) {
   u.morph_vertex_count = q.uniform("u_morph_vertex_count");
   u.skinned = q.uniform("u_skinned");
   u.joint_base = q.uniform("u_joint_base");
+  u.receive_shadows = q.uniform("u_receive_shadows");
+  u.shadow_matrix = q.uniform("u_shadow_matrix[0]");
+  u.shadow_texel = q.uniform("u_shadow_texel[0]");
+  u.opacity = q.uniform("u_opacity");
   set_constant_uniforms(q);
   return static_cast<std::uint32_t>(programs_.size() - 1);
 }
@@ -281,6 +302,11 @@ Result<bool> Renderer::build_programs() {
       auto hull = program_for(geometry_key(b.key, shading::Pass::OutlineHull));
       if (!hull) return hull.error();
       b.outline_program = *hull;
+    }
+    if (b.casts && !shadows_.empty()) {
+      auto depth = program_for(geometry_key(b.key, shading::Pass::ShadowDepth));
+      if (!depth) return depth.error();
+      b.shadow_program = *depth;
     }
   }
   // The screen-space outline needs every opaque part in its target, outlined or not, so that
@@ -398,6 +424,26 @@ void Renderer::set_constant_uniforms(const ShaderProgram& p) {
   gl_.Uniform1i(p.uniform("u_environment"), kEnvironmentUnit);
   gl_.Uniform1i(p.uniform("u_morph_deltas"), kMorphUnit);
   gl_.Uniform1i(p.uniform("u_joint_matrices"), kJointUnit);
+  // Shadows: which map each light has (-1: none) and each map's unit and filter settings.
+  for (std::size_t i = 0; i < pack_.lights.size(); ++i) {
+    GLint map = -1;
+    for (std::size_t k = 0; k < shadows_.size(); ++k) {
+      if (shadows_[k].light == i) map = static_cast<GLint>(k);
+    }
+    gl_.Uniform1i(p.uniform(("u_light_shadow[" + std::to_string(i) + "]").c_str()), map);
+  }
+  // Every shadow sampler on its own unit even without maps: left at unit 0 it would share the
+  // diffuse texture's unit with another sampler type, which makes draws fail.
+  for (int k = 0; k < shading::kMaxShadowMaps; ++k) {
+    gl_.Uniform1i(p.uniform(("u_shadow_map[" + std::to_string(k) + "]").c_str()), shading::kFirstShadowUnit + k);
+  }
+  for (std::size_t k = 0; k < shadows_.size(); ++k) {
+    const pack::LightRecord& l = pack_.lights[shadows_[k].light];
+    const std::string at = "[" + std::to_string(k) + "]";
+    gl_.Uniform1f(p.uniform(("u_shadow_bias" + at).c_str()), l.shadow_bias);
+    gl_.Uniform1f(p.uniform(("u_shadow_softness" + at).c_str()), l.shadow_softness);
+    gl_.Uniform1f(p.uniform(("u_shadow_inverse_size" + at).c_str()), 1.0f / static_cast<float>(shadows_[k].resolution));
+  }
   gl_.UseProgram(0);
 }
 
@@ -419,6 +465,20 @@ void Renderer::set_material(const Batch& b, const ShadingUniforms& u, const GpuM
   gl_.Uniform1i(u.has_diffuse_texture, textured ? 1 : 0);
   gl_.ActiveTexture(GL_TEXTURE0 + kDiffuseUnit);
   gl_.BindTexture(GL_TEXTURE_2D, textured ? scene_.texture(m.diffuse_texture).id : 0);
+  gl_.Uniform1i(u.receive_shadows, b.receives ? 1 : 0);
+  if (u.opacity >= 0 && &u != &programs_[b.program].u) {
+    // The shadow pass's alpha mask: the material's opacity, which the colour pass takes
+    // from the bindings below.
+    float opacity = 1.0f;
+    for (std::uint32_t i = 0; i < m.param_count; ++i) {
+      const pack::ParamRecord& r = pack_.params[m.first_param + i];
+      if (pack_.str(r.name) == "opacity" && r.type == static_cast<std::uint32_t>(pack::ParamType::Float)) opacity = r.value[0];
+    }
+    gl_.Uniform1f(u.opacity, opacity);
+  }
+  // The bindings' locations are those of the batch's colour program; another pass's program
+  // (shadow, outline) has its own, and must not be written through them.
+  if (&u != &programs_[b.program].u) return;
   for (std::uint32_t i = 0; i < b.param_count; ++i) {
     const ParamBinding& pb = params_[b.first_param + i];
     switch (pb.type) {
@@ -642,6 +702,23 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
     gl.BindTexture(GL_TEXTURE_BUFFER, 0);
   }
 
+  // Shadow maps (docs/rendering.md "Shadows"): each shadowed light's depth from its own
+  // frustum, fitted to this frame's scene; then the colour target again.
+  std::array<glm::mat4, shading::kMaxShadowMaps> shadow_matrices{};
+  std::array<float, shading::kMaxShadowMaps> shadow_texels{};
+  if (!shadows_.empty()) {
+    fit_shadow_frusta();
+    draw_shadow_maps();
+    gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    gl.Viewport(0, 0, request.width, request.height);
+    for (std::size_t k = 0; k < shadows_.size(); ++k) {
+      gl.ActiveTexture(GL_TEXTURE0 + shading::kFirstShadowUnit + static_cast<GLenum>(k));
+      gl.BindTexture(GL_TEXTURE_2D, shadows_[k].texture);
+      shadow_matrices[k] = shadows_[k].texture_from_world;
+      shadow_texels[k] = shadows_[k].texel;
+    }
+  }
+
   // Opaque and alpha-masked parts.
   std::uint32_t current = pack::kNone;
   const auto use = [&](std::uint32_t index) -> const ShadingUniforms& {
@@ -651,6 +728,10 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
       gl.UniformMatrix4fv(p.u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
       gl.Uniform3fv(p.u.eye, 1, glm::value_ptr(cam.position));
       gl.Uniform2f(p.u.viewport, static_cast<float>(request.width), static_cast<float>(request.height));
+      if (!shadows_.empty()) {
+        gl.UniformMatrix4fv(p.u.shadow_matrix, static_cast<GLsizei>(shadows_.size()), GL_FALSE, glm::value_ptr(shadow_matrices[0]));
+        gl.Uniform1fv(p.u.shadow_texel, static_cast<GLsizei>(shadows_.size()), shadow_texels.data());
+      }
       current = index;
     }
     return p.u;
@@ -734,6 +815,156 @@ void Renderer::draw(GLuint framebuffer, const FrameRequest& request) {
   }
   gl.BindVertexArray(0);
   gl.UseProgram(0);
+}
+
+// One depth texture and framebuffer per shadowed light. More than the shaders have units for
+// is refused rather than drawn with some shadows missing.
+Result<bool> Renderer::create_shadow_maps() {
+  for (std::uint32_t i = 0; i < pack_.lights.size(); ++i) {
+    const pack::LightRecord& l = pack_.lights[i];
+    if (l.shadow == 0 || l.kind == static_cast<std::uint32_t>(pack::LightKind::Point)) continue;
+    if (shadows_.size() == static_cast<std::size_t>(shading::kMaxShadowMaps)) {
+      return PlayError{PlayCode::Unsupported, "shadows",
+                       "the pack has more than " + std::to_string(shading::kMaxShadowMaps) +
+                           " lights with shadow maps; this player draws at most " + std::to_string(shading::kMaxShadowMaps)};
+    }
+    GLint max_size = 0;
+    gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+    ShadowMap& m = shadows_.emplace_back();
+    m.light = i;
+    m.resolution = static_cast<GLsizei>(std::min<std::uint32_t>(l.shadow_resolution, static_cast<std::uint32_t>(std::max(max_size, 64))));
+    gl_.GenTextures(1, &m.texture);
+    gl_.BindTexture(GL_TEXTURE_2D, m.texture);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, m.resolution, m.resolution, 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
+    // Linear filtering with depth comparison: the hardware's 2x2 percentage-closer filter.
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    gl_.GenFramebuffers(1, &m.framebuffer);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, m.framebuffer);
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m.texture, 0);
+    gl_.DrawBuffer(GL_NONE);
+    gl_.ReadBuffer(GL_NONE);
+    const GLenum status = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      return PlayError{PlayCode::Unsupported, "shadows",
+                       "this OpenGL driver cannot render into a " + std::to_string(m.resolution) + "x" +
+                           std::to_string(m.resolution) + " depth texture (framebuffer status " + std::to_string(status) + ")"};
+    }
+  }
+  return true;
+}
+
+// Each light's frustum around this frame's scene: the corners of every drawn part's mesh
+// bounds through its world matrix (a skinned part: its model's bind-pose bounds through the
+// entity's), so the fit depends only on the pose. Directional: an orthographic box along the
+// light, as tight as the corners allow. Spot: a perspective frustum of the outer cone, its
+// near and far planes at the nearest and farthest corner along the axis.
+void Renderer::fit_shadow_frusta() {
+  std::vector<glm::vec3> corners;
+  for (const Batch& b : batches_) {
+    for (std::uint32_t k = 0; k < b.member_count; ++k) {
+      const PartSlot& slot = poser_.parts()[members_[b.first_member + k]];
+      glm::mat4 world = part_matrix(slot);
+      std::array<float, 3> lo = pack_.meshes[b.mesh].bounds_min, hi = pack_.meshes[b.mesh].bounds_max;
+      if (slot.joints != pack::kNone) {
+        const pack::ModelRecord& model = pack_.models[pack_.entities[slot.entity].model];
+        lo = model.bounds_min;
+        hi = model.bounds_max;
+        world = pose_.world[slot.entity];
+      }
+      for (int c = 0; c < 8; ++c) {
+        const glm::vec4 p(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2], 1.0f);
+        const glm::vec4 w = world * p;
+        if (std::isfinite(w.x) && std::isfinite(w.y) && std::isfinite(w.z)) corners.emplace_back(w);
+      }
+    }
+  }
+  if (corners.empty()) corners.emplace_back(0.0f);
+  glm::vec3 lo(corners[0]), hi(corners[0]);
+  for (const glm::vec3& c : corners) {
+    lo = glm::min(lo, c);
+    hi = glm::max(hi, c);
+  }
+  const glm::vec3 centre = 0.5f * (lo + hi);
+  const float radius = std::max(0.5f * glm::length(hi - lo), 1e-3f);
+  // Texture coordinates and depth in [0, 1] from clip space.
+  const glm::mat4 to_texture(0.5f, 0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 0.5f, 0, 0.5f, 0.5f, 0.5f, 1.0f);
+  for (ShadowMap& m : shadows_) {
+    const pack::LightRecord& l = pack_.lights[m.light];
+    const glm::vec3 dir = glm::normalize(vec3_of(l.direction));
+    const glm::vec3 up = std::abs(dir.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    glm::mat4 view, projection;
+    if (l.kind == static_cast<std::uint32_t>(pack::LightKind::Directional)) {
+      view = glm::lookAt(centre - dir * radius, centre, up);
+      glm::vec3 vlo(std::numeric_limits<float>::max()), vhi(-std::numeric_limits<float>::max());
+      for (const glm::vec3& c : corners) {
+        const glm::vec3 v(view * glm::vec4(c, 1.0f));
+        vlo = glm::min(vlo, v);
+        vhi = glm::max(vhi, v);
+      }
+      // A little room on every side, so surfaces on the box's faces are inside it.
+      const glm::vec3 pad(0.01f * radius + 1e-4f);
+      vlo -= pad;
+      vhi += pad;
+      projection = glm::ortho(vlo.x, vhi.x, vlo.y, vhi.y, -vhi.z, -vlo.z);
+      m.texel = std::max(vhi.x - vlo.x, vhi.y - vlo.y) / static_cast<float>(m.resolution);
+    } else {
+      const glm::vec3 eye = vec3_of(l.position);
+      view = glm::lookAt(eye, eye + dir, up);
+      float near_d = std::numeric_limits<float>::max(), far_d = 0.0f;
+      for (const glm::vec3& c : corners) {
+        const float d = glm::dot(c - eye, dir);
+        near_d = std::min(near_d, d);
+        far_d = std::max(far_d, d);
+      }
+      far_d = std::max(far_d * 1.01f, 1e-2f);
+      // A light inside the scene's box sees corners behind it: the near plane then stays a
+      // small fraction of the far one, for depth precision.
+      near_d = std::clamp(near_d * 0.99f, far_d * 1e-3f, far_d * 0.5f);
+      const float half = glm::radians(std::min(l.spot_outer_degrees, 89.0f));
+      projection = glm::perspective(2.0f * half, 1.0f, near_d, far_d);
+      m.texel = 2.0f * std::tan(half) / static_cast<float>(m.resolution);
+    }
+    m.light_view_projection = projection * view;
+    m.texture_from_world = to_texture * m.light_view_projection;
+  }
+}
+
+// Casters into every map: depth only, slope-scaled bias from the light's settings, both
+// faces (open models have no inside to cull), alpha-masked parts with their holes.
+void Renderer::draw_shadow_maps() {
+  const GladGLContext& gl = gl_;
+  const DrawStats colour = stats_;
+  gl.Enable(GL_POLYGON_OFFSET_FILL);
+  for (const ShadowMap& m : shadows_) {
+    const pack::LightRecord& l = pack_.lights[m.light];
+    gl.BindFramebuffer(GL_FRAMEBUFFER, m.framebuffer);
+    gl.Viewport(0, 0, m.resolution, m.resolution);
+    gl.Clear(GL_DEPTH_BUFFER_BIT);
+    gl.PolygonOffset(l.shadow_slope_bias, l.shadow_bias);
+    std::uint32_t current = pack::kNone;
+    for (const Batch& b : batches_) {
+      if (b.shadow_program == pack::kNone) continue;
+      const Program& p = programs_[b.shadow_program];
+      if (b.shadow_program != current) {
+        gl.UseProgram(p.program->id());
+        gl.UniformMatrix4fv(p.u.view_projection, 1, GL_FALSE, glm::value_ptr(m.light_view_projection));
+        current = b.shadow_program;
+      }
+      draw_batch(b, p.u);
+    }
+  }
+  gl.PolygonOffset(0.0f, 0.0f);
+  gl.Disable(GL_POLYGON_OFFSET_FILL);
+  const std::uint32_t calls = stats_.draw_calls - colour.draw_calls;
+  stats_ = colour;
+  stats_.shadow_draw_calls = calls;
 }
 
 void Renderer::draw_batch(const Batch& b, const ShadingUniforms& u) {

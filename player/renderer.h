@@ -56,6 +56,7 @@ struct DrawStats {
   std::uint32_t skinned = 0;
   std::uint32_t morphed = 0;
   std::uint32_t frame_blended = 0;
+  std::uint32_t shadow_draw_calls = 0;  // of the shadow pass, not counted above
 };
 
 class Renderer {
@@ -88,6 +89,7 @@ class Renderer {
     GLint frames = -1, frame_blend = -1;
     GLint morph_count = -1, morph_offset = -1, morph_weight = -1, morph_vertex_count = -1;
     GLint skinned = -1, joint_base = -1;
+    GLint receive_shadows = -1, shadow_matrix = -1, shadow_texel = -1, opacity = -1;
   };
   struct Program {
     shading::ProgramKey key;
@@ -125,6 +127,23 @@ class Renderer {
     std::uint32_t first_instance = 0;  // per frame: into instances_
     std::uint32_t instance_count = 0;
     float sort_depth = 0.0f;           // per frame, blended batches: view depth of the part
+    // Shadows: whether its parts are drawn into the shadow maps, and whether shadows fall on
+    // them (material flags, and for a part drawn alone its entity's opt-outs; a part whose
+    // entity opts out is never instanced, so an instanced batch's parts all agree).
+    bool casts = false;
+    bool receives = false;
+    std::uint32_t shadow_program = pack::kNone;  // casts: the shadow pass's program
+  };
+  // One shadow-mapped light: its depth texture and framebuffer, and this frame's
+  // texture-from-world matrix (docs/rendering.md "Shadows").
+  struct ShadowMap {
+    std::uint32_t light = 0;  // index into the pack's lights
+    GLsizei resolution = 0;
+    GLuint texture = 0;
+    GLuint framebuffer = 0;
+    glm::mat4 light_view_projection{1.0f};  // clip-from-world of the light, this frame
+    glm::mat4 texture_from_world{1.0f};
+    float texel = 0.0f;  // directional: world size of a texel; spot: the same per unit of distance
   };
   // Per-instance attributes (attribute::kInstanceModel, kInstanceNormal), tightly packed.
   struct Instance {
@@ -147,6 +166,9 @@ class Renderer {
   void draw_batch(const Batch& b, const ShadingUniforms& u);
   void draw_instanced(const Batch& b, const ShadingUniforms& u);
   void draw_posed(const Batch& b, const ShadingUniforms& u);
+  Result<bool> create_shadow_maps();
+  void fit_shadow_frusta();
+  void draw_shadow_maps();
 
   const GladGLContext& gl_;
   const pack::PackView& pack_;
@@ -167,6 +189,7 @@ class Renderer {
   std::vector<std::uint32_t> members_;  // indices into poser_.parts(), batch by batch
   std::vector<Batch> batches_;
   std::vector<std::uint32_t> blended_;  // indices into batches_ of blended parts, sorted per frame
+  std::vector<ShadowMap> shadows_;       // at most shading::kMaxShadowMaps, in light order
   int viewport_width_ = 1, viewport_height_ = 1;  // of the frame being drawn
   GLuint empty_vertex_array_ = 0;  // core profile needs one bound to draw the sky triangle
   GLuint instance_buffer_ = 0;

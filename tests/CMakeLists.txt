@@ -61,6 +61,11 @@ diorama_test(texgen_render_test texgen_render_test.cpp LABELS gl)
 target_link_libraries(texgen_render_test PRIVATE diorama_diff)
 add_dependencies(texgen_render_test diorama-play diorama-compile)
 
+# Shadow maps and spot lights through the compiler and player (shadow_test.cpp).
+diorama_test(shadow_test shadow_test.cpp LABELS gl)
+target_link_libraries(shadow_test PRIVATE diorama_diff)
+add_dependencies(shadow_test diorama-play diorama-compile)
+
 # MikkTSpace-style tangent generation (compiler/tangents.h).
 diorama_test(tangents_test tangents_test.cpp)
 target_link_libraries(tangents_test PRIVATE diorama_import nlohmann_json::nlohmann_json)

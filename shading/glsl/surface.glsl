@@ -65,9 +65,59 @@ struct Surface {
 
 int light_count() { return u_light_count; }
 
+// Shadow maps (docs/rendering.md "Shadows"), one per shadowed light, from the renderer.
+uniform bool u_receive_shadows;                     // this draw's: material flag and entity opt-out
+uniform int u_light_shadow[MAX_LIGHTS];             // the light's map, or -1
+uniform sampler2DShadow u_shadow_map[MAX_SHADOW_MAPS];
+uniform mat4 u_shadow_matrix[MAX_SHADOW_MAPS];      // map texture coordinates and depth from world
+uniform float u_shadow_texel[MAX_SHADOW_MAPS];      // a texel's world size (spot: per unit of distance)
+uniform float u_shadow_bias[MAX_SHADOW_MAPS];       // normal offset, texels
+uniform float u_shadow_softness[MAX_SHADOW_MAPS];   // filter radius, texels
+uniform float u_shadow_inverse_size[MAX_SHADOW_MAPS];
+
+// One hardware-filtered (2x2 percentage-closer) lookup of map m. GLSL 3.30 indexes sampler
+// arrays only with constants.
+float shadow_tap(int m, vec3 c) {
+  if (m == 0) return texture(u_shadow_map[0], c);
+#if MAX_SHADOW_MAPS > 1
+  if (m == 1) return texture(u_shadow_map[1], c);
+#endif
+#if MAX_SHADOW_MAPS > 2
+  if (m == 2) return texture(u_shadow_map[2], c);
+#endif
+#if MAX_SHADOW_MAPS > 3
+  if (m == 3) return texture(u_shadow_map[3], c);
+#endif
+  return 1.0;
+}
+
 // 1 where light i reaches p, 0 in its shadow, between at the edge of a soft shadow. The
-// shadow pass (docs/rendering.md) supplies it; without shadow maps every point is lit.
-float shadow_factor(int i, vec3 p) { return 1.0; }
+// point is looked up a bias of texels off the surface towards the light (along the
+// interpolated normal), then filtered over a (2r+1)^2 grid of lookups spread over the
+// softness radius, r = ceil(softness) up to 3: the same pattern at every pixel.
+float shadow_factor(int i, vec3 p) {
+  int m = u_light_shadow[i];
+  if (!u_receive_shadows || m < 0) return 1.0;
+  bool directional = u_light_kind[i] == LIGHT_DIRECTIONAL;
+  vec3 to_light = directional ? -u_light_direction[i] : u_light_position[i] - p;
+  to_light = dot(to_light, to_light) > 0.0 ? normalize(to_light) : vec3(0.0, 1.0, 0.0);
+  vec3 n = dot(v_world_normal, v_world_normal) > 1e-20 ? normalize(v_world_normal) : to_light;
+  if (dot(n, to_light) < 0.0) n = -n;
+  float texel = u_shadow_texel[m];
+  if (!directional) texel *= max(dot(p - u_light_position[i], u_light_direction[i]), 0.0);
+  vec4 c = u_shadow_matrix[m] * vec4(p + n * (u_shadow_bias[m] * texel), 1.0);
+  if (c.w <= 0.0) return 1.0;  // behind a spot light, which its cone leaves dark anyway
+  c.xyz /= c.w;
+  if (any(lessThan(c.xyz, vec3(0.0))) || any(greaterThan(c.xyz, vec3(1.0)))) return 1.0;
+  float softness = u_shadow_softness[m];
+  int r = int(min(ceil(softness), 3.0));
+  vec2 spacing = vec2(r > 0 ? softness / float(r) : 0.0) * u_shadow_inverse_size[m];
+  float lit = 0.0;
+  for (int y = -r; y <= r; ++y) {
+    for (int x = -r; x <= r; ++x) lit += shadow_tap(m, vec3(c.xy + vec2(x, y) * spacing, c.z));
+  }
+  return lit / float((2 * r + 1) * (2 * r + 1));
+}
 
 // Direction wi from p towards light i and the radiance arriving from it at p: attenuated by
 // distance (point, spot), by the cone (spot) and by shadow.
