@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include "pack/pack_streams.h"
 #include "tests/authoring_test.h"
@@ -204,6 +206,58 @@ TEST(GltfPack, BrokenMotionWritesNothing) {
   EXPECT_NE(c.with(Code::AnimationInvalid)[0].find("model.gltf: animations[0].samplers[0]: input times do not strictly increase"),
             std::string::npos)
       << c.messages();
+}
+
+// A glTF material becomes a pbr material with its factors, textures, alpha mode and sidedness;
+// one image read as base colour (sRGB) and as metallic-roughness and normal data (linear) is
+// stored once in each colour space; KHR_texture_transform lands on the texture it is on.
+TEST(GltfPack, MetallicRoughnessMaterialBecomesPbr) {
+  DIORAMA_NEED_SHARED_ASSETS("gltf");
+  testing::TempDir tmp;
+  const fs::path dir = kAssets / "gltf/BoxTextured-glTF";
+  for (const char* f : {"BoxTextured0.bin", "CesiumLogoFlat.png"}) fs::copy_file(dir / f, tmp / f);
+  Json j = Json::parse(std::ifstream(dir / "BoxTextured.gltf"));
+  Json& m = j["materials"][0];
+  m["pbrMetallicRoughness"]["metallicFactor"] = 0.25;
+  m["pbrMetallicRoughness"]["roughnessFactor"] = 0.75;
+  m["pbrMetallicRoughness"]["baseColorFactor"] = {1.0, 0.5, 0.25, 0.6};
+  m["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+  m["normalTexture"] = {{"index", 0}, {"scale", 0.5},
+                        {"extensions", {{"KHR_texture_transform", {{"offset", {0.25, 0.5}}, {"scale", {2.0, 3.0}}}}}}};
+  m["alphaMode"] = "MASK";
+  m["alphaCutoff"] = 0.3;
+  m["doubleSided"] = true;
+  j["extensionsUsed"] = {"KHR_texture_transform"};
+  const Compiled c = compile_text(tmp, j.dump());
+  ASSERT_TRUE(c.bytes) << c.messages();
+  EXPECT_EQ(c.messages().find("KHR_texture_transform"), std::string::npos) << c.messages();
+  const pack::PackView v = c.view();
+  ASSERT_EQ(v.models.size(), 1u);
+  const pack::MaterialRecord& mat = v.materials[v.parts[v.models[0].first_part].material];
+  EXPECT_EQ(mat.shading, static_cast<std::uint32_t>(pack::Shading::Pbr));
+  EXPECT_EQ(mat.alpha_mode, static_cast<std::uint32_t>(pack::AlphaMode::Mask));
+  EXPECT_FLOAT_EQ(mat.alpha_cutoff, 0.3f);
+  EXPECT_NE(mat.flags & pack::kMaterialDoubleSided, 0u);
+  EXPECT_EQ(mat.diffuse, (std::array<float, 3>{1.0f, 0.5f, 0.25f}));
+  ASSERT_NE(mat.diffuse_texture, pack::kNone);
+  EXPECT_EQ(v.textures[mat.diffuse_texture].color_space, static_cast<std::uint32_t>(pack::ColorSpace::Srgb));
+  std::map<std::string, pack::ParamRecord> params;
+  for (std::uint32_t i = 0; i < mat.param_count; ++i) params[std::string(v.str(v.params[mat.first_param + i].name))] = v.params[mat.first_param + i];
+  EXPECT_FLOAT_EQ(params.at("metallic").value[0], 0.25f);
+  EXPECT_FLOAT_EQ(params.at("roughness").value[0], 0.75f);
+  EXPECT_FLOAT_EQ(params.at("opacity").value[0], 0.6f);
+  EXPECT_FLOAT_EQ(params.at("normal_scale").value[0], 0.5f);
+  const pack::ParamRecord& mr = params.at("metallic_roughness_texture");
+  const pack::ParamRecord& normal = params.at("normal_texture");
+  ASSERT_NE(mr.texture, pack::kNone);
+  EXPECT_EQ(v.textures[mr.texture].color_space, static_cast<std::uint32_t>(pack::ColorSpace::Linear));
+  EXPECT_EQ(normal.texture, mr.texture);  // the one linear copy
+  EXPECT_NE(mr.texture, mat.diffuse_texture);
+  EXPECT_EQ(normal.uv_transform, (std::array<float, 6>{2, 0, 0.25f, 0, 3, 0.5f}));
+  EXPECT_EQ(mr.uv_transform, pack::kIdentityUvTransform);
+  EXPECT_EQ(v.textures.size(), 2u);
+  // The normal map on a mesh without TANGENT: tangents generated.
+  EXPECT_TRUE(has_stream(v, v.meshes[v.parts[v.models[0].first_part].mesh], pack::StreamSemantic::Tangent));
 }
 
 }  // namespace
