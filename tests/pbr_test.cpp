@@ -320,7 +320,26 @@ void append(std::vector<std::uint8_t>& b, const std::vector<T>& v) {
 // Two unit quads facing +z, at x = -0.6 (MASK, cutoff 0.5) and x = +0.6 (BLEND), each with a
 // texture whose left half is transparent (alpha 0) and right half red (mask) or green at alpha
 // 0.5 (blend). KHR_materials_unlit, so the expected colours need no lighting model.
+std::string quads_gltf(const fs::path& dir, const std::string& materials);
 std::string alpha_gltf(const fs::path& dir) {
+  return quads_gltf(dir, R"(
+   {"alphaMode": "MASK", "alphaCutoff": 0.5, "extensions": {"KHR_materials_unlit": {}},
+    "pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1], "baseColorTexture": {"index": 0}}},
+   {"alphaMode": "BLEND", "extensions": {"KHR_materials_unlit": {}},
+    "pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.5], "baseColorTexture": {"index": 0}}})");
+}
+
+// The same two quads, pbr with a black base colour, rough, and emissive through half.png: the
+// left one (1, 0.5, 0) times the texture, the right one the factor alone.
+std::string emissive_gltf(const fs::path& dir) {
+  return quads_gltf(dir, R"(
+   {"emissiveFactor": [1, 0.5, 0], "emissiveTexture": {"index": 0},
+    "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0, "roughnessFactor": 1}},
+   {"emissiveFactor": [1, 0.5, 0],
+    "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0, "roughnessFactor": 1}})");
+}
+
+std::string quads_gltf(const fs::path& dir, const std::string& materials) {
   diff::Image tex;
   tex.width = 4;
   tex.height = 1;
@@ -344,11 +363,7 @@ std::string alpha_gltf(const fs::path& dir) {
                {"bufferView": 2, "componentType": 5125, "count": 6, "type": "SCALAR"}],
  "images": [{"uri": "half.png"}], "samplers": [{"magFilter": 9728, "minFilter": 9728}],
  "textures": [{"source": 0, "sampler": 0}],
- "materials": [
-   {"alphaMode": "MASK", "alphaCutoff": 0.5, "extensions": {"KHR_materials_unlit": {}},
-    "pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1], "baseColorTexture": {"index": 0}}},
-   {"alphaMode": "BLEND", "extensions": {"KHR_materials_unlit": {}},
-    "pbrMetallicRoughness": {"baseColorFactor": [0, 1, 0, 0.5], "baseColorTexture": {"index": 0}}}],
+ "materials": [)" + materials + R"(],
  "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]},
             {"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 1}]}],
  "nodes": [{"mesh": 0, "translation": [-0.6, 0, 0]}, {"mesh": 1, "translation": [0.6, 0, 0]}],
@@ -390,6 +405,25 @@ TEST(PbrGltf, AlphaMaskAndBlendShowTheBackgroundWhereAlphaIsZero) {
   EXPECT_LE(max_delta(at(0.6 - 0.3, 0.0), {0, 0, 255}), kTolerance) << str(at(0.3, 0.0));
   const Srgb8 half = to_srgb8({0.0, 0.5, 0.5});
   EXPECT_LE(max_delta(at(0.6 + 0.3, 0.0), half), kTolerance) << str(at(0.9, 0.0));
+}
+
+TEST(PbrGltf, EmissiveTextureTimesFactorIsAdded) {
+  TempDir tmp;
+  tmp.write("emissive.gltf", emissive_gltf(tmp.path()));
+  diff::Image img;
+  ASSERT_NO_FATAL_FAILURE(render(tmp,
+                                 flat_scene("emissive.gltf", "position: [0, 0, 2.4], look_at: [0, 0, 0], fov: 40",
+                                            "{color: [0, 0, 0]}"),
+                                 200, 100, img));
+  keep_for_eyes(img, "emissive");
+  const double half_h = 2.4 * std::tan(glm::radians(20.0));
+  const auto at = [&](double x) { return pixel(img, int(std::floor((x / (half_h * 4.0) + 0.5) * 200)), 50); };
+  // Besides the emission, the one light's dielectric highlight at roughness 1 facing the eye:
+  // pi D V F = pi (1/pi) (0.5 / 2) 0.04 = 0.01; no diffuse (black base), no environment.
+  const Rgb gloss(0.01);
+  EXPECT_LE(max_delta(at(-0.9), to_srgb8(gloss)), kTolerance) << str(at(-0.9));
+  EXPECT_LE(max_delta(at(-0.3), to_srgb8(gloss + Rgb(1, 0.5, 0))), kTolerance) << str(at(-0.3));
+  EXPECT_LE(max_delta(at(0.3), to_srgb8(gloss + Rgb(1, 0.5, 0))), kTolerance) << str(at(0.3));
 }
 
 // The Khronos TextureTransformTest's three arrow quads (Rotation, Scale, All: rotation, scale,
