@@ -27,6 +27,16 @@ trap 'rm -rf "$work"' EXIT
 # llvmpipe's rasteriser threads: every core, the same for both programs.
 LP_NUM_THREADS=$(nproc)
 export LP_NUM_THREADS
+# raw-gl-floor draws no shadow maps: a scene with them is measured without them (its lights'
+# `shadow:` lines left out of a copy beside it, for its relative paths); bench/shadow_bench.sh
+# times what they cost.
+if grep -q '^    shadow:' "$scene"; then
+  copy="$(dirname "$scene")/.player_bench_$$.yaml"
+  trap 'rm -rf "$work" "$copy"' EXIT
+  grep -v '^    shadow:' "$scene" >"$copy"
+  echo "raw-gl-floor draws no shadow maps: both programs draw $scene without its lights' shadow maps"
+  scene=$copy
+fi
 "$compile" "$scene" -o "$work/showcase.pack" -q
 
 min() { python3 -c "import sys; print('%.2f' % min(float(x) for x in sys.argv[1:]))" "$@"; }

@@ -304,6 +304,13 @@ void set_scene_uniforms(const GladGLContext& gl, GLuint p, const pack::PackView&
     const glm::vec2 spot_cos(std::cos(l.spot_inner_degrees * to_radians), std::cos(l.spot_outer_degrees * to_radians));
     gl.Uniform2fv(gl.GetUniformLocation(p, ("u_light_spot_cos" + at).c_str()), 1, glm::value_ptr(spot_cos));
   }
+  // The floor draws no shadow maps (a pack with them is refused): every light has none, and the
+  // shadow samplers get their own units, as the player's, or they would clash with unit 0's.
+  for (std::size_t i = 0; i < v.lights.size(); ++i)
+    gl.Uniform1i(gl.GetUniformLocation(p, ("u_light_shadow[" + std::to_string(i) + "]").c_str()), -1);
+  for (int k = 0; k < diorama::shading::kMaxShadowMaps; ++k)
+    gl.Uniform1i(gl.GetUniformLocation(p, ("u_shadow_map[" + std::to_string(k) + "]").c_str()),
+                 diorama::shading::kFirstShadowUnit + k);
   gl.Uniform1i(gl.GetUniformLocation(p, "u_has_environment"), v.scene.environment != pack::kNone ? 1 : 0);
   const bool ibl = v.scene.ibl_specular != pack::kNone;
   gl.Uniform1i(gl.GetUniformLocation(p, "u_has_ibl"), ibl ? 1 : 0);
@@ -415,6 +422,9 @@ int main(int argc, char** argv) {
   if (auto* failure = std::get_if<pack::ReadFailure>(&read)) return fail(args.pack_path + ": " + failure->message);
   const pack::PackView& v = std::get<pack::PackView>(read);
   if (v.lights.size() > kMaxLights) return fail("the pack has more lights than shading.frag's MAX_LIGHTS");
+  for (const pack::LightRecord& l : v.lights) {
+    if (l.shadow != 0) return fail("a light with a shadow map: the floor draws none (bench/shadow_bench.sh times them)");
+  }
   const auto loaded = Clock::now();
 
   Egl egl;

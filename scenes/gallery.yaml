@@ -1,12 +1,13 @@
 # The shading catalogue side by side: the same finely tessellated sphere in every shading model,
 # in the spirit of the assignment's "screenshot of each BSDF", under one light rig (a
-# directional key light) and the showcase's sky, which the environment models reflect.
+# directional key light with a shadow map) and the showcase's sky, which the environment models
+# reflect.
 # Back row, left to right: lambert, phong, phong_hemisphere_texture, phong_environment, unlit,
 # blinn_phong, toon (with an inverted-hull outline).
 # Front row, left to right: cook_torrance GGX, cook_torrance Beckmann, ward, ashikhmin_shirley,
 # pbr metal, pbr dielectric, custom (scenes/shaders/stripes.glsl).
 # The colours are alike on purpose (a warm mid-tone) so the models' differences show, not the
-# albedos'. docs/images/gallery.png is this scene with each model's name written under it.
+# albedos'. docs/images/gallery.png is this scene with each model's name written beside it.
 scene:
   name: gallery
   duration: 1
@@ -27,6 +28,7 @@ lights:
     direction: [-0.45, -0.8, -0.55]
     color: [1.0, 0.96, 0.9]
     intensity: 1.0
+    shadow: true         # the defaults: no acne or peter-panning at them is part of the point
 
 ambient:
   top: [0.30, 0.36, 0.45]
