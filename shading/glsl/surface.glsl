@@ -94,7 +94,7 @@ float shadow_tap(int m, vec3 c) {
 // 1 where light i reaches p, 0 in its shadow, between at the edge of a soft shadow. The
 // point is looked up a bias of texels off the surface towards the light (along the
 // interpolated normal), then filtered over a (2r+1)^2 grid of lookups spread over the
-// softness radius, r = ceil(softness) up to 3: the same pattern at every pixel.
+// softness radius, r = ceil(softness / 2) up to 3: the same pattern at every pixel.
 float shadow_factor(int i, vec3 p) {
   int m = u_light_shadow[i];
   if (!u_receive_shadows || m < 0) return 1.0;
@@ -110,11 +110,22 @@ float shadow_factor(int i, vec3 p) {
   c.xyz /= c.w;
   if (any(lessThan(c.xyz, vec3(0.0))) || any(greaterThan(c.xyz, vec3(1.0)))) return 1.0;
   float softness = u_shadow_softness[m];
-  int r = int(min(ceil(softness), 3.0));
+  // Each lookup already filters 2x2 texels, so lookups up to 2 texels apart still blend
+  // smoothly: softness 1.5 takes 3x3 of them, not 5x5.
+  int r = int(min(ceil(softness * 0.5), 3.0));
   vec2 spacing = vec2(r > 0 ? softness / float(r) : 0.0) * u_shadow_inverse_size[m];
-  float lit = 0.0;
+  if (r == 0) return shadow_tap(m, c.xyz);
+  // The grid's four corners first: where they agree entirely (wholly lit or wholly in
+  // shadow, most of a frame) the rest of the grid is skipped.
+  float corners = shadow_tap(m, vec3(c.xy + vec2(-r, -r) * spacing, c.z)) + shadow_tap(m, vec3(c.xy + vec2(r, -r) * spacing, c.z)) +
+                  shadow_tap(m, vec3(c.xy + vec2(-r, r) * spacing, c.z)) + shadow_tap(m, vec3(c.xy + vec2(r, r) * spacing, c.z));
+  if (corners == 0.0 || corners == 4.0) return 0.25 * corners;
+  float lit = corners;
   for (int y = -r; y <= r; ++y) {
-    for (int x = -r; x <= r; ++x) lit += shadow_tap(m, vec3(c.xy + vec2(x, y) * spacing, c.z));
+    for (int x = -r; x <= r; ++x) {
+      if (abs(x) == r && abs(y) == r) continue;  // a corner, already taken
+      lit += shadow_tap(m, vec3(c.xy + vec2(x, y) * spacing, c.z));
+    }
   }
   return lit / float((2 * r + 1) * (2 * r + 1));
 }
