@@ -229,19 +229,15 @@ Result<std::uint32_t> Renderer::program_for(const shading::ProgramKey& key) {
     // The author's uniforms are the material's parameters the catalogue does not know; every
     // material sharing a ShaderRecord declares the same ones (the compiler makes it so).
     const pack::ShaderRecord& record = pack_.shaders[key.shader];
-    std::vector<std::string> names;
+    // The names are views into the pack's Strings, which outlive the assembly.
     std::vector<shading::UniformDecl> uniforms;
     const shading::ModelSpec& custom = shading::model(pack::Shading::Custom);
     for (const Batch& b : batches_) {
       if (b.key != key) continue;
       for (std::uint32_t p = 0; p < b.material->param_count; ++p) {
         const pack::ParamRecord& r = pack_.params[b.material->first_param + p];
-        if (shading::find_param(custom, pack_.str(r.name)) == nullptr) names.emplace_back(pack_.str(r.name));
-      }
-      for (std::uint32_t p = 0, n = 0; p < b.material->param_count; ++p) {
-        const pack::ParamRecord& r = pack_.params[b.material->first_param + p];
-        if (shading::find_param(custom, pack_.str(r.name)) != nullptr) continue;
-        uniforms.push_back({names[n++], static_cast<pack::ParamType>(r.type)});
+        const std::string_view name = pack_.str(r.name);
+        if (shading::find_param(custom, name) == nullptr) uniforms.push_back({name, static_cast<pack::ParamType>(r.type)});
       }
       break;
     }
