@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "common/extension.h"
-#include "compiler/tangents.h"
+#include "compiler/import/tangents.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 

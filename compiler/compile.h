@@ -7,11 +7,12 @@
 #include <optional>
 #include <vector>
 
-#include "compiler/diagnostics.h"
-#include "compiler/image.h"
-#include "compiler/import.h"
-#include "compiler/scene.h"
-#include "compiler/scene_stages.h"
+#include "compiler/base/diagnostics.h"
+#include "compiler/image/image.h"
+#include "compiler/bake/bake.h"
+#include "compiler/import/import.h"
+#include "compiler/scene/scene.h"
+#include "compiler/scene/scene_stages.h"
 #include "pack/pack_contents.h"
 
 namespace diorama {
@@ -36,7 +37,7 @@ struct CompileOptions {
 // scene that fails to parse.
 bool is_scene_file(const std::filesystem::path& path);
 
-// compiler/bake.cpp: turns the validated scene and its imported models (one per
+// compiler/bake/bake.cpp: turns the validated scene and its imported models (one per
 // scene.models entry, same order) into pack records. Stores identical meshes and identical
 // textures (same baked bytes and sampler settings) once. Reads and decodes the scene's
 // textures and sky images. Returns nullopt when an error was reported.

@@ -10,7 +10,7 @@
 
 #include "common/interrupt.h"
 #include "compiler/compile.h"
-#include "compiler/pack_info.h"
+#include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// The expression parser (compiler/expression_parse.h), fed the text of an `expression`
+// The expression parser (compiler/scene/expression_parse.h), fed the text of an `expression`
 // animator's formula: every input must parse into code the pack verifier accepts, which then
 // evaluates without crashing, or come back as an E0110-E0112 error pointing inside the text.
 // A broken promise aborts, so libFuzzer and the replay test report it.
@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "compiler/expression_parse.h"
+#include "compiler/scene/expression_parse.h"
 #include "pack/expression.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

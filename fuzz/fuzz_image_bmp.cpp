@@ -1,10 +1,10 @@
-// decode_image (compiler/image.h) on BMP seeds: the format is recognised from the bytes, so a
+// decode_image (compiler/image/image.h) on BMP seeds: the format is recognised from the bytes, so a
 // mutant may also reach the other decoders. Small limits, as for the importers.
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
-#include "compiler/image.h"
+#include "compiler/image/image.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   diorama::Diagnostics diags;

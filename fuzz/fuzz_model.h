@@ -1,4 +1,4 @@
-// The model importers through their dispatcher (compiler/import.h import_model), fed a file in
+// The model importers through their dispatcher (compiler/import/import.h import_model), fed a file in
 // the process's scratch folder, as a scene in that folder naming it would. The dispatcher picks
 // the importer from the extension and content: glTF (.gltf/.glb) or the OpenMesh pre-pass and
 // OpenMesh itself (.obj/.off/.ply/.stl). An OBJ's mtllib names files that are not there (or
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "fuzz/fuzz_util.h"
 
 namespace diorama::fuzz {

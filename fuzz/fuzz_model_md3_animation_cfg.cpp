@@ -1,10 +1,10 @@
-// The animation.cfg parser of Quake 3 player models (compiler/md3_animation_cfg.h), on text.
+// The animation.cfg parser of Quake 3 player models (compiler/import/md3_animation_cfg.h), on text.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
-#include "compiler/md3_animation_cfg.h"
+#include "compiler/import/md3_animation_cfg.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string error;

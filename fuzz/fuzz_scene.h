@@ -1,4 +1,4 @@
-// The scene loader's whole front (compiler/scene_stages.h load_and_validate: read, nesting
+// The scene loader's whole front (compiler/scene/scene_stages.h load_and_validate: read, nesting
 // check, YAML or strict JSON parse, schema, parse, semantic checks), fed a file in the
 // process's scratch folder. The extension picks the parser, as it does for diorama-compile.
 #pragma once
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "compiler/scene_stages.h"
+#include "compiler/scene/scene_stages.h"
 #include "fuzz/fuzz_util.h"
 
 namespace diorama::fuzz {

@@ -66,7 +66,7 @@ diorama_test(shadow_test shadow_test.cpp LABELS gl)
 target_link_libraries(shadow_test PRIVATE diorama_diff)
 add_dependencies(shadow_test diorama-play diorama-compile)
 
-# MikkTSpace-style tangent generation (compiler/tangents.h).
+# MikkTSpace-style tangent generation (compiler/import/tangents.h).
 diorama_test(tangents_test tangents_test.cpp)
 target_link_libraries(tangents_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 diorama_test(tangent_stage_test tangent_stage_test.cpp)
@@ -178,7 +178,7 @@ diorama_test(render_motion_test render_motion_test.cpp gl_test_support.cpp LABEL
 target_link_libraries(render_motion_test PRIVATE diorama_render diorama_pack)
 add_dependencies(render_motion_test diorama-compile)
 
-# Image-based lighting in the player, through the GLSL helpers, against compiler/ibl.h.
+# Image-based lighting in the player, through the GLSL helpers, against compiler/image/ibl.h.
 diorama_test(ibl_render_test ibl_render_test.cpp LABELS gl)
 target_link_libraries(ibl_render_test PRIVATE diorama_image diorama_diff diorama_pack)
 add_dependencies(ibl_render_test diorama-play)

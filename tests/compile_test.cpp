@@ -7,7 +7,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "compiler/compile.h"
-#include "compiler/pack_info.h"
+#include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
 #include "test_util.h"
 

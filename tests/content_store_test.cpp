@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "compiler/bake_internal.h"
+#include "compiler/bake/bake_internal.h"
 
 namespace diorama::bake_detail {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <variant>
 
-#include "compiler/custom_shader.h"
+#include "compiler/glsl/custom_shader.h"
 #include "pack/pack_reader.h"
 #include "test_util.h"
 

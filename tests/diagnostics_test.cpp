@@ -4,7 +4,7 @@
 #include <set>
 #include <sstream>
 
-#include "compiler/diagnostics.h"
+#include "compiler/base/diagnostics.h"
 
 namespace diorama {
 namespace {

@@ -1,7 +1,7 @@
-// Expressions: the parser (compiler/expression_parse.h) against std:: maths, its precedence,
+// Expressions: the parser (compiler/scene/expression_parse.h) against std:: maths, its precedence,
 // every error with its code and byte offset, its limits and constant folding; the bytecode
 // verifier and evaluator (pack/expression.h) on hand-assembled code, valid and damaged.
-#include "compiler/expression_parse.h"
+#include "compiler/scene/expression_parse.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The GLSL front-end check (compiler/glsl_check.h): programs assembled the way the compiler
+// The GLSL front-end check (compiler/glsl/glsl_check.h): programs assembled the way the compiler
 // assembles a custom shader's, with the author's code between `#line 1 1` and `#line N 0`, and
 // every error expected at the author's own line and column.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "compiler/glsl_check.h"
+#include "compiler/glsl/glsl_check.h"
 
 namespace diorama {
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "tests/gltf_test_util.h"
 #include "tests/test_util.h"
 

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "tests/gltf_test_util.h"
 #include "tests/test_util.h"
 

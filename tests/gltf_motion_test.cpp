@@ -8,7 +8,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "tests/gltf_test_util.h"
 #include "tests/test_util.h"
 

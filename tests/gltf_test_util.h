@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "tests/test_util.h"
 
 namespace diorama::gltf_test_util {

@@ -1,5 +1,5 @@
 // What the compiler stores for image-based lighting: an environment sky gets the prefiltered
-// cube and the irradiance coefficients of compiler/ibl.h in its SceneRecord, computed from the
+// cube and the irradiance coefficients of compiler/image/ibl.h in its SceneRecord, computed from the
 // same cube the sky shows; any other sky gets none.
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <cstring>
 
 #include "authoring_test.h"
-#include "compiler/ibl.h"
-#include "compiler/pack_info.h"
+#include "compiler/image/ibl.h"
+#include "compiler/pack_info/pack_info.h"
 #include "diff/image.h"
 #include "diff/png_io.h"
 

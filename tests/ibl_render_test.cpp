@@ -1,7 +1,7 @@
 // Image-based lighting in the player: the prefiltered cube bound on its own unit and read at the
 // roughness's level, the SH irradiance uniforms, and the environment-BRDF fit, each through the
 // GLSL helpers of shading/glsl/surface.glsl (environment_filtered, irradiance, env_brdf_approx)
-// in a custom shading function, against compiler/ibl.h evaluated on the CPU. The packs are
+// in a custom shading function, against compiler/image/ibl.h evaluated on the CPU. The packs are
 // written with the pack writer, so only the player is under test here; ibl_test checks the
 // computation itself and compile_test what the compiler stores.
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "compiler/ibl.h"
+#include "compiler/image/ibl.h"
 #include "diff/image.h"
 #include "diff/png_io.h"
 #include "pack/pack_streams.h"

@@ -1,6 +1,6 @@
-// Image-based lighting (compiler/ibl.h): the prefiltered specular cube and SH irradiance against
+// Image-based lighting (compiler/image/ibl.h): the prefiltered specular cube and SH irradiance against
 // cases with known answers, the white furnace first.
-#include "compiler/ibl.h"
+#include "compiler/image/ibl.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 
 #include <functional>
 
-#include "compiler/image.h"
+#include "compiler/image/image.h"
 #include "tests/quake_test_util.h"
 
 namespace diorama {

@@ -1,6 +1,6 @@
 // The image stage: format sniffing, strict decoding with size limits checked before decoding, mip
 // chains in linear light, and equirectangular-to-cube resampling.
-#include "compiler/image.h"
+#include "compiler/image/image.h"
 
 #include <gtest/gtest.h>
 #include <stb_image_write.h>

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "compiler/md3_animation_cfg.h"
+#include "compiler/import/md3_animation_cfg.h"
 #include "tests/quake_test_util.h"
 
 namespace diorama {

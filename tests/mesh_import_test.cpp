@@ -14,9 +14,9 @@
 #include <random>
 #include <sstream>
 
-#include "compiler/import.h"
-#include "compiler/key_index.h"
-#include "compiler/mesh_formats.h"
+#include "compiler/import/import.h"
+#include "compiler/import/key_index.h"
+#include "compiler/import/mesh_formats.h"
 #include "tests/test_util.h"
 
 namespace diorama {

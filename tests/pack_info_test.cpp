@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "compiler/pack_info.h"
+#include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 #include "tests/pack_test_util.h"

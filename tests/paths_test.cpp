@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "compiler/paths.h"
+#include "compiler/base/paths.h"
 
 namespace diorama {
 namespace {

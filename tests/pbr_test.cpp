@@ -20,7 +20,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "compiler/ibl.h"
+#include "compiler/image/ibl.h"
 #include "diff/image.h"
 #include "diff/png_io.h"
 #include "player_test_util.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/image.h"
+#include "compiler/image/image.h"
 #include "diff/png_io.h"
 #include "tests/png_craft.h"
 #include "tests/test_util.h"

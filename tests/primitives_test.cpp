@@ -7,7 +7,7 @@
 #include <map>
 #include <tuple>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 
 namespace diorama {
 namespace {

@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "compiler/glsl_check.h"
+#include "compiler/glsl/glsl_check.h"
 #include "diff/image.h"
 #include "diff/png_io.h"
 #include "player/gl_context.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/import.h"
+#include "compiler/import/import.h"
 #include "tests/test_util.h"
 
 namespace diorama::testing {

@@ -11,9 +11,9 @@
 #include <gtest/gtest.h>
 
 #include "authoring_test.h"
-#include "compiler/expression_parse.h"
-#include "compiler/scene_stages.h"
-#include "compiler/yaml_scalar.h"
+#include "compiler/scene/expression_parse.h"
+#include "compiler/scene/scene_stages.h"
+#include "compiler/scene/yaml_scalar.h"
 #include "pack/expression.h"
 #include "tests/quake_test_util.h"
 

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "compiler/scene_stages.h"
+#include "compiler/scene/scene_stages.h"
 
 namespace diorama {
 namespace {

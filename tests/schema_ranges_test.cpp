@@ -22,7 +22,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "compiler/scene_stages.h"
+#include "compiler/scene/scene_stages.h"
 #include "test_util.h"
 
 namespace diorama {

@@ -1,11 +1,11 @@
 // The compile stage that gives meshes tangents where their materials need them
-// (generate_needed_tangents, compiler/tangents.h): which materials, which meshes, what is kept,
+// (generate_needed_tangents, compiler/import/tangents.h): which materials, which meshes, what is kept,
 // and E0312 where there is nothing to make tangents from.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "compiler/tangents.h"
+#include "compiler/import/tangents.h"
 
 namespace diorama {
 namespace {

@@ -1,4 +1,4 @@
-// MikkTSpace-style tangent generation (compiler/tangents.h): the sign conventions on quads,
+// MikkTSpace-style tangent generation (compiler/import/tangents.h): the sign conventions on quads,
 // the analytic frames of the primitives, angle weighting and welding, glTF files that carry
 // their own tangents, and finite output for degenerate and non-finite meshes.
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <numbers>
 #include <string>
 
-#include "compiler/tangents.h"
+#include "compiler/import/tangents.h"
 #include "tests/gltf_test_util.h"
 
 namespace diorama {

@@ -1,11 +1,11 @@
-// Texture-coordinate generation (compiler/texgen.h): each mode's matrix against the mapping
+// Texture-coordinate generation (compiler/scene/texgen.h): each mode's matrix against the mapping
 // docs/rendering.md states, written out here independently of the compiler's frames.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "compiler/texgen.h"
+#include "compiler/scene/texgen.h"
 
 namespace diorama {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "compiler/yaml_scalar.h"
+#include "compiler/scene/yaml_scalar.h"
 
 namespace diorama {
 namespace {

@@ -16,7 +16,7 @@
 #include <system_error>
 #include <vector>
 
-#include "compiler/image.h"
+#include "compiler/image/image.h"
 
 namespace {
 

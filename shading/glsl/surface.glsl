@@ -178,7 +178,7 @@ vec3 environment_filtered(vec3 direction, float roughness) {
 // them, else the hemisphere ambient.
 vec3 irradiance(vec3 n) {
   if (!u_has_ibl) return hemisphere_ambient(n);
-  // The compiler's polynomial (compiler/ibl.h, docs/rendering.md "Image-based lighting"): the
+  // The compiler's polynomial (compiler/image/ibl.h, docs/rendering.md "Image-based lighting"): the
   // order-2 SH already convolved with the clamped cosine, divided by pi and multiplied by each
   // basis function's constant, so the coefficients multiply plain monomials of n.
   vec3 e = u_irradiance_sh[0] + u_irradiance_sh[1] * n.y + u_irradiance_sh[2] * n.z + u_irradiance_sh[3] * n.x;
@@ -190,7 +190,7 @@ vec3 irradiance(vec3 n) {
 
 // The split sum's environment BRDF, Karis's analytic fit (2014): the specular IBL term is
 // environment_filtered(R, roughness) * (F0 * ab.x + ab.y) with ab = env_brdf_approx(N.V, roughness).
-// compiler/ibl.h's env_brdf_approx is the same expression, for CPU references.
+// compiler/image/ibl.h's env_brdf_approx is the same expression, for CPU references.
 vec2 env_brdf_approx(float n_dot_v, float roughness) {
   vec4 r = roughness * vec4(-1.0, -0.0275, -0.572, 0.022) + vec4(1.0, 0.0425, 1.04, -0.04);
   float a004 = min(r.x * r.x, exp2(-9.28 * n_dot_v)) * r.x + r.y;
