@@ -1,6 +1,10 @@
 #include "compiler/compile.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <system_error>
+#include <thread>
 
 #include "common/extension.h"
 #include "compiler/import/tangents.h"
@@ -14,10 +18,107 @@ bool is_scene_file(const std::filesystem::path& path) {
   return ext == ".yaml" || ext == ".yml" || ext == ".json";
 }
 
-std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags) {
+namespace {
+
+// Wall time of each stage, for --report only: it never reaches the pack.
+class StageClock {
+ public:
+  StageClock(CompileReport* report, const CompileOptions& options) : report_(report), options_(options) {}
+  ~StageClock() { stop(); }
+  void start(std::string_view name, std::size_t total = 0) {
+    stop();
+    name_ = name;
+    begin_ = std::chrono::steady_clock::now();
+    if (options_.progress) options_.progress(CompileProgress{name_, 0, total});
+  }
+  void stop() {
+    if (name_.empty()) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count();
+    if (report_) report_->stages.push_back({std::string(name_), s});
+    name_ = {};
+  }
+
+ private:
+  CompileReport* report_;
+  const CompileOptions& options_;
+  std::string_view name_;
+  std::chrono::steady_clock::time_point begin_;
+};
+
+unsigned import_threads(const CompileOptions& options, std::size_t models) {
+  unsigned n = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  return static_cast<unsigned>(std::min<std::size_t>(n, std::max<std::size_t>(models, 1)));
+}
+
+// Imports every model, in parallel when there are several. Each model reports into its own
+// list and the lists are joined in model order, so diagnostics and the models vector (and
+// thus the pack) are the same for any thread count.
+std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolicy& policy,
+                                         const CompileOptions& options, Diagnostics& diags) {
+  const std::size_t n = scene.models.size();
+  std::vector<ImportedModel> models(n);
+  std::vector<Diagnostics> model_diags(n);
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      const ModelDesc& m = scene.models[i];
+      ImportContext ctx{policy, options.image_limits, options.max_json_depth, m.primitive ? m.loc : m.file_loc,
+                        model_diags[i]};
+      auto imported = import_model(m, scene, ctx);
+      if (imported) models[i] = std::move(*imported);
+      ++done;
+    }
+  };
+  const unsigned threads = import_threads(options, n);
+  if (threads <= 1) {
+    work();
+  } else {
+    std::vector<std::jthread> pool;
+    pool.reserve(threads - 1);
+    try {
+      for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      // No more threads to be had: the ones started (and this one) do the work.
+    }
+    if (options.progress && !pool.empty()) {
+      // The progress callback runs on this thread only; it polls while the workers import.
+      std::size_t shown = 0;
+      while (done.load() < n) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        if (const std::size_t d = done.load(); d != shown) {
+          shown = d;
+          options.progress(CompileProgress{"import", d, n});
+        }
+      }
+    }
+    work();
+  }  // the pool joins here
+  for (const Diagnostics& d : model_diags) diags.append(d);
+  return models;
+}
+
+}  // namespace
+
+std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, Diagnostics& diags,
+                                                 CompileReport* report) {
+  StageClock clock(report, options);
   // Every file read is recorded, so that the output can be refused before it replaces one:
   // `-o scene.yaml` or `-o texture.png` would otherwise destroy what the author wrote.
   InputFiles inputs;
+  const auto fill_report = [&](std::uint64_t pack_bytes) {
+    if (!report) return;
+    clock.stop();
+    report->inputs.clear();
+    for (const InputFiles::File& f : inputs.files()) report->inputs.push_back({f.path, f.size, f.xxh3_128});
+    report->pack_bytes = pack_bytes;
+  };
+  struct Filler {  // fills the report on every return
+    std::function<void()> f;
+    ~Filler() { f(); }
+  } filler{[&] { fill_report(0); }};
+
+  clock.start("load");
   {
     std::error_code ec;
     const std::filesystem::path scene_file = std::filesystem::weakly_canonical(options.input, ec);
@@ -40,26 +141,23 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   scene->framing = options.framing;
 
   // import: every model, reporting every failure before giving up.
+  clock.start("import", scene->models.size());
   PathPolicy policy = policy_for_scene(scene->file);
   policy.max_file_bytes = options.max_file_bytes;
   policy.inputs = &inputs;
-  std::vector<ImportedModel> models;
-  models.reserve(scene->models.size());
-  for (const ModelDesc& m : scene->models) {
-    ImportContext ctx{policy, options.image_limits, options.max_json_depth, m.primitive ? m.loc : m.file_loc, diags};
-    auto imported = import_model(m, *scene, ctx);
-    models.push_back(imported ? std::move(*imported) : ImportedModel{});
-  }
+  std::vector<ImportedModel> models = import_models(*scene, policy, options, diags);
   if (diags.has_errors()) return std::nullopt;
   if (!generate_needed_tangents(*scene, models, diags)) return std::nullopt;
 
   // bake → write
+  clock.start("bake");
   auto contents = bake(*scene, models, policy, options.image_limits, diags);
   if (!contents) return std::nullopt;
   std::vector<std::uint8_t> bytes = pack::write_pack(*contents);
 
   // The compiler's own output goes through the same verifier the player uses: a pack that
   // would be refused at load time is a compiler bug and must not be written.
+  clock.start("write");
   const pack::ReadResult check = pack::read_pack(bytes);
   if (const auto* failure = std::get_if<pack::ReadFailure>(&check)) {
     diags.error(Code::Internal, {options.output.string(), 0, 0},
@@ -74,6 +172,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
     return std::nullopt;  // main says why; nothing is written
   }
   if (!write_file_atomically(options.output, bytes, diags)) return std::nullopt;
+  filler.f = [&, size = bytes.size()] { fill_report(size); };
   return bytes;
 }
 

@@ -33,6 +33,11 @@ void Diagnostics::note(SourceLoc loc, std::string message) {
   items_.push_back({Severity::Note, code, std::move(loc), std::move(message)});
 }
 
+void Diagnostics::append(const Diagnostics& other) {
+  items_.insert(items_.end(), other.items_.begin(), other.items_.end());
+  error_count_ += other.error_count_;
+}
+
 bool Diagnostics::contains(Code code) const {
   return std::any_of(items_.begin(), items_.end(), [&](const Diagnostic& d) {
     return d.code == code && d.severity != Severity::Note;

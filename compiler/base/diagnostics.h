@@ -100,6 +100,8 @@ class Diagnostics {
   void warning(Code code, SourceLoc loc, std::string message);
   // A note explains the diagnostic before it (e.g. where a duplicate was first defined).
   void note(SourceLoc loc, std::string message);
+  // Appends every diagnostic of `other`, in its order (how parallel stages merge theirs).
+  void append(const Diagnostics& other);
 
   bool has_errors() const { return error_count_ > 0; }
   std::size_t error_count() const { return error_count_; }

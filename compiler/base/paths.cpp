@@ -4,6 +4,8 @@
 #include "common/read_file.h"
 
 #include <sys/stat.h>
+#include <xxhash.h>
+#include <cstdio>
 
 #include <algorithm>
 #include <cctype>
@@ -199,30 +201,63 @@ std::optional<std::vector<std::uint8_t>> read_resolved(const PathPolicy& policy,
                                                        const SourceLoc& at, Diagnostics& diags) {
   // The canonical path has no links left in it, so refusing to follow one catches a swap.
   auto bytes = open_and_read(file.path, policy.max_file_bytes, Code::FileRead, at, diags, false);
-  if (bytes && policy.inputs) policy.inputs->record(file.path);
+  if (bytes && policy.inputs) policy.inputs->record(file.path, *bytes);
   return bytes;
 }
 
-void InputFiles::record(const fs::path& path) {
+void InputFiles::record(const fs::path& path) { add(path, nullptr); }
+
+void InputFiles::record(const fs::path& path, std::span<const std::uint8_t> bytes) { add(path, &bytes); }
+
+void InputFiles::add(const fs::path& path, const std::span<const std::uint8_t>* bytes) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return;
   const auto device = static_cast<std::uint64_t>(st.st_dev);
   const auto inode = static_cast<std::uint64_t>(st.st_ino);
-  for (const File& f : files_) {
-    if (f.device == device && f.inode == inode) return;
+  // Hashed outside the lock: the import threads' files are read in parallel.
+  std::string hash = bytes ? content_hash_hex(*bytes) : std::string();
+  const std::lock_guard lock(mutex_);
+  for (File& f : files_) {
+    if (f.device == device && f.inode == inode) {
+      if (f.xxh3_128.empty() && bytes) {
+        f.xxh3_128 = std::move(hash);
+        f.size = bytes->size();
+      }
+      return;
+    }
   }
-  files_.push_back({device, inode, path});
+  files_.push_back({device, inode, path, bytes ? bytes->size() : static_cast<std::uint64_t>(st.st_size),
+                    std::move(hash)});
 }
 
 std::optional<fs::path> InputFiles::same_file(const fs::path& output) const {
   struct stat st {};
   if (::stat(output.c_str(), &st) != 0) return std::nullopt;  // nothing there yet: nothing to destroy
+  const std::lock_guard lock(mutex_);
   for (const File& f : files_) {
     if (f.device == static_cast<std::uint64_t>(st.st_dev) && f.inode == static_cast<std::uint64_t>(st.st_ino)) {
       return f.path;
     }
   }
   return std::nullopt;
+}
+
+std::size_t InputFiles::size() const {
+  const std::lock_guard lock(mutex_);
+  return files_.size();
+}
+
+std::vector<InputFiles::File> InputFiles::files() const {
+  const std::lock_guard lock(mutex_);
+  return files_;
+}
+
+std::string content_hash_hex(std::span<const std::uint8_t> bytes) {
+  const XXH128_hash_t h = XXH3_128bits(bytes.data(), bytes.size());
+  char text[33];
+  std::snprintf(text, sizeof text, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
+                static_cast<unsigned long long>(h.low64));
+  return text;
 }
 
 bool check_output_is_not_input(const fs::path& output, const InputFiles& inputs, Diagnostics& diags) {

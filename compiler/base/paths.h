@@ -7,7 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,24 +19,36 @@
 namespace diorama {
 
 // The files a run has read, by device and inode, so that its output never replaces one of
-// them: not by its name, nor through a hard link or a symbolic link.
+// them: not by its name, nor through a hard link or a symbolic link. Also what -MD and
+// --report list: each file's path, size and content hash, in the order first recorded.
+// Safe to record into from several import threads at once.
 class InputFiles {
  public:
+  struct File {
+    std::uint64_t device = 0;
+    std::uint64_t inode = 0;
+    std::filesystem::path path;
+    std::uint64_t size = 0;
+    std::string xxh3_128;  // 32 lowercase hex digits; empty when recorded without its bytes
+  };
   // Remembers the file `path` names now (links followed); a path that cannot be stat'ed is
-  // not a file that was read, and is ignored.
+  // not a file that was read, and is ignored. With `bytes` (what was read), also its hash.
   void record(const std::filesystem::path& path);
+  void record(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
   // The recorded input that `output` is (the same device and inode, links followed), if any.
   std::optional<std::filesystem::path> same_file(const std::filesystem::path& output) const;
-  std::size_t size() const { return files_.size(); }
+  std::size_t size() const;
+  // A copy of the list, in the order first recorded.
+  std::vector<File> files() const;
 
  private:
-  struct File {
-    std::uint64_t device;
-    std::uint64_t inode;
-    std::filesystem::path path;
-  };
+  void add(const std::filesystem::path& path, const std::span<const std::uint8_t>* bytes);
+  mutable std::mutex mutex_;
   std::vector<File> files_;
 };
+
+// 32 lowercase hex digits of the XXH3-128 of `bytes`: the content hash of reports and caches.
+std::string content_hash_hex(std::span<const std::uint8_t> bytes);
 
 struct PathPolicy {
   std::filesystem::path root;  // canonical folder every reference must stay under

@@ -105,6 +105,18 @@ struct ImportOptions {
   UpAxis up = UpAxis::Y;  // Z: the file is z-up and is rotated to y-up
   bool recompute_normals = false;
   float frame_rate = 10.0f;  // vertex-frame models (MD2, MD3 without animation.cfg): clip rate
+
+  // Mesh topology work, done with OpenMesh after the file is read (compiler/import/mesh_topology.h).
+  // `normals: {crease_angle: DEG}`: normals smooth within the angle between faces, split
+  // across it; unset keeps the file's normals (or recompute_normals' fully smooth ones).
+  std::optional<float> crease_angle_degrees;
+  // `weld: true` or `weld: {tolerance: D}`: vertices at one position (within D, model units)
+  // with equal attributes are merged before the topology work; unset: no welding.
+  std::optional<float> weld_tolerance;
+  // `simplify: {triangles: N}` or `{ratio: R}` (0 < R <= 1): OpenMesh's decimater down to that
+  // many triangles (a level of detail the scene can give its own model name). At most one.
+  std::optional<std::uint32_t> simplify_triangles;
+  std::optional<float> simplify_ratio;
 };
 
 struct ModelDesc {
