@@ -84,7 +84,7 @@ std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolic
     if (options.progress && !pool.empty()) {
       // The progress callback runs on this thread only; it polls while the workers import.
       std::size_t shown = 0;
-      while (done.load() < n) {
+      while (shown < n) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         if (const std::size_t d = done.load(); d != shown) {
           shown = d;

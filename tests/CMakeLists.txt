@@ -130,6 +130,9 @@ target_compile_definitions(diff_test PRIVATE DIORAMA_TEST_VERSION="${PROJECT_VER
 add_dependencies(diff_test diorama-diff)
 
 # The bake stage's content store, with a hash that collides on purpose.
+# Models imported in parallel: the pack does not depend on the thread count.
+diorama_test(parallel_import_test parallel_import_test.cpp)
+target_link_libraries(parallel_import_test PRIVATE diorama_compiler)
 diorama_test(content_store_test content_store_test.cpp)
 target_link_libraries(content_store_test PRIVATE diorama_compiler)
 
