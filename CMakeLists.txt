@@ -45,6 +45,8 @@ find_package(nlohmann_json REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(OPENMESH REQUIRED IMPORTED_TARGET openmesh)
+# meshoptimizer (Debian libmeshoptimizer-dev): vertex cache and fetch order of every mesh.
+find_package(meshoptimizer CONFIG REQUIRED)
 # glslang (Debian glslang-dev) checks custom GLSL at compile time; its CMake config expects
 # Threads::Threads to exist already.
 find_package(Threads REQUIRED)

@@ -11,6 +11,8 @@ packages=(
   # an independent JSON Schema validator for the schema's range test
   python3-jsonschema
   gltfpack
+  # the compiler's vertex cache and fetch optimisation of every mesh
+  libmeshoptimizer-dev
   # the player: GL loader generator, context backends, Mesa's software rasterizer (llvmpipe), and
   # libpng for frame output
   python3-glad libglfw3-dev libegl-dev libgl-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0

@@ -49,6 +49,8 @@ add_dependencies(png_decode_test diorama-compile diorama-diff)
 
 diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp gltf_motion_test.cpp primitives_test.cpp)
 target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
+diorama_test(mesh_optimize_test mesh_optimize_test.cpp)
+target_link_libraries(mesh_optimize_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 
 # glTF motion compiled into packs and read back.
 diorama_test(gltf_pack_test gltf_pack_test.cpp)

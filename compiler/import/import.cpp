@@ -2,6 +2,7 @@
 // The import dispatcher: primitive or file, file format by extension (by content when the
 // extension is not one we know), then the model's ImportOptions.
 #include "compiler/import/import.h"
+#include "compiler/import/mesh_optimize.h"
 
 #include <algorithm>
 #include <cctype>
@@ -104,6 +105,10 @@ std::optional<ImportedModel> import_model(const ModelDesc& model, const SceneDes
   Diagnostics local;
   ImportContext inner{ctx.policy, ctx.image_limits, ctx.max_json_depth, ctx.at, local, ctx.materials_unused};
   std::optional<ImportedModel> result = import_impl(model, scene, inner);
+  // Last of the import steps, so that everything before may reorder freely; primitives too.
+  if (result) {
+    for (MeshData& mesh : result->meshes) optimize_mesh_order(mesh);
+  }
   try {
     forward(local, scene, ctx.diags);
   } catch (const std::bad_alloc&) {

@@ -57,6 +57,11 @@ struct MeshData {
     std::vector<glm::vec3> normals;
   };
   std::vector<Frame> frames;
+
+  // Vertices a simulated vertex cache transforms (mesh_optimize.h) drawing the triangles in
+  // the order the importer gave, before optimize_mesh_order reordered them; 0 until then.
+  // For reports only: it never reaches the pack.
+  std::uint64_t imported_cache_misses = 0;
 };
 
 struct ImportedImage {
