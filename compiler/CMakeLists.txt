@@ -7,10 +7,11 @@ add_subdirectory(glsl)
 add_subdirectory(scene)
 add_subdirectory(bake)
 add_subdirectory(pack_info)
+add_subdirectory(outputs)
 
 add_library(diorama_compiler STATIC compile.cpp)
 target_link_libraries(diorama_compiler
-  PUBLIC diorama_bake diorama_pack_info
+  PUBLIC diorama_bake diorama_pack_info diorama_outputs
   PRIVATE diorama_warnings)
 
 add_executable(diorama-compile main.cpp)

@@ -7,7 +7,9 @@
 #include <thread>
 
 #include "common/extension.h"
+#include "common/read_file.h"
 #include "compiler/import/tangents.h"
+#include "compiler/outputs/depfile.h"
 #include "pack/pack_reader.h"
 #include "pack/pack_writer.h"
 
@@ -139,6 +141,12 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   }
 
   scene->framing = options.framing;
+  if (report && is_scene_file(options.input)) {
+    // The scene loader reads the scene without recording its bytes; the report lists every
+    // input with its hash, so the scene is hashed once more here (only when one is asked for).
+    const ReadFileResult read = read_whole_file(scene->file, options.scene_limits.max_file_bytes);
+    if (const auto* bytes = std::get_if<std::vector<std::uint8_t>>(&read)) inputs.record(scene->file, *bytes);
+  }
 
   // import: every model, reporting every failure before giving up.
   clock.start("import", scene->models.size());
@@ -151,7 +159,14 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
 
   // bake → write
   clock.start("bake");
-  auto contents = bake(*scene, models, policy, options.image_limits, diags);
+  BakeStats bake_stats;
+  auto contents = bake(*scene, models, policy, options.image_limits, diags, bake_stats);
+  if (report) {
+    report->meshes_in = bake_stats.meshes_in;
+    report->meshes_stored = bake_stats.meshes_stored;
+    report->textures_in = bake_stats.textures_in;
+    report->textures_stored = bake_stats.textures_stored;
+  }
   if (!contents) return std::nullopt;
   std::vector<std::uint8_t> bytes = pack::write_pack(*contents);
 
@@ -171,7 +186,11 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
                   [](const Diagnostic& d) { return d.severity == Severity::Warning; })) {
     return std::nullopt;  // main says why; nothing is written
   }
-  if (!write_file_atomically(options.output, bytes, diags)) return std::nullopt;
+  // main() writes the report after the compile, whatever its outcome; refusing a report path
+  // that names an input here keeps the pack unwritten too.
+  if (!options.report.empty() && !check_output_is_not_input(options.report, inputs, diags)) return std::nullopt;
+  // The pack and, with -MD, its depfile: both written or neither changed.
+  if (!write_pack_and_depfile(options.output, bytes, options.depfile, inputs, diags)) return std::nullopt;
   filler.f = [&, size = bytes.size()] { fill_report(size); };
   return bytes;
 }

@@ -115,6 +115,27 @@ diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 add_dependencies(compile_test diorama-compile)
 
+# What a compile writes beside the pack: the -MD depfile (against gcc, ninja and make), the
+# --report JSON; and the json and sarif diagnostics formats.
+diorama_test(outputs_test outputs_test.cpp diagnostic_format_test.cpp)
+target_link_libraries(outputs_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
+add_dependencies(outputs_test diorama-compile)
+
+# The installed CMake package used by a project outside this tree (find_package(Diorama),
+# diorama_add_pack with the -MD depfile), with each generator that reads depfiles differently.
+# Label cmake-package: `ctest -L cmake-package`. Run after a full build; installing builds nothing.
+find_program(DIORAMA_NINJA ninja)
+foreach(gen "Ninja" "Unix Makefiles")
+  string(MAKE_C_IDENTIFIER "${gen}" gen_id)
+  add_test(NAME CMakePackage.${gen_id}
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_package_test -DGENERATOR=${gen}
+                   -DNINJA=${DIORAMA_NINJA}
+                   "-DPROGRAMS=$<TARGET_FILE:diorama-compile>;$<TARGET_FILE:diorama-play>;$<TARGET_FILE:diorama-diff>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_package_test.cmake)
+  set_tests_properties(CMakePackage.${gen_id} PROPERTIES LABELS cmake-package TIMEOUT 300)
+endforeach()
+
 diorama_test(pack_info_test pack_info_test.cpp)
 target_link_libraries(pack_info_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 

@@ -453,6 +453,7 @@ std::uint32_t append_streams(pack::PackContents& out, const std::vector<StreamDa
 }  // namespace
 
 std::uint32_t ContentStore::add_mesh(const MeshData& mesh) {
+  ++meshes_added_;
   const EncodedMesh e = encode(mesh);
   const std::vector<std::uint8_t> sig = signature(mesh, e);
   const auto ibytes = bytes_of(mesh.indices);
@@ -515,6 +516,7 @@ std::uint32_t ContentStore::add_texture(std::string_view name, pack::TextureKind
                                         const std::vector<std::vector<Image>>& faces, pack::ColorSpace space,
                                         pack::Wrap wrap_s, pack::Wrap wrap_t, pack::Filter min_filter,
                                         pack::Filter mag_filter) {
+  ++textures_added_;
   std::vector<std::uint8_t> texels;
   for (const auto& chain : faces)
     for (const Image& level : chain) texels.insert(texels.end(), level.rgba.begin(), level.rgba.end());
@@ -554,6 +556,13 @@ std::uint32_t ContentStore::add_texture(std::string_view name, pack::TextureKind
 
 std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
                                        const PathPolicy& policy, const ImageLimits& limits, Diagnostics& diags) {
+  BakeStats unused;
+  return bake(scene, models, policy, limits, diags, unused);
+}
+
+std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
+                                       const PathPolicy& policy, const ImageLimits& limits, Diagnostics& diags,
+                                       BakeStats& stats) {
   try {
     pack::PackContents out;
     ContentStore store(out);
@@ -710,6 +719,7 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     }
 
     bake_detail::bake_scene_records(scene, material_index, bounds, models, out, store.strings(), diags);
+    stats = {store.meshes_added(), out.meshes.size(), store.textures_added(), out.textures.size()};
     if (diags.error_count() != errors_before) return std::nullopt;
     return out;
   } catch (const std::bad_alloc&) {

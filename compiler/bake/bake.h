@@ -21,4 +21,16 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
                                        const PathPolicy& policy, const ImageLimits& limits,
                                        Diagnostics& diags);
 
+// What the content store saw: meshes and textures added (a model's meshes, the scene's
+// textures, glTF images in each colour space they are read in, the sky and its lighting) and
+// how many records the pack keeps of them.
+struct BakeStats {
+  std::size_t meshes_in = 0, meshes_stored = 0;
+  std::size_t textures_in = 0, textures_stored = 0;
+};
+// bake() as above, also filling `stats` (as far as baking got).
+std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
+                                       const PathPolicy& policy, const ImageLimits& limits,
+                                       Diagnostics& diags, BakeStats& stats);
+
 }  // namespace diorama

@@ -78,6 +78,9 @@ class ContentStore {
                             pack::Filter mag_filter);
 
   pack::StringTable& strings() { return strings_; }
+  // How many meshes and textures were added, reused ones included (--report's dedup figures).
+  std::size_t meshes_added() const { return meshes_added_; }
+  std::size_t textures_added() const { return textures_added_; }
 
  private:
   // Hash, kind, width, height, faces, mip_count, color_space, wrap_s, wrap_t, min_filter, mag_filter.
@@ -88,6 +91,8 @@ class ContentStore {
   pack::StringTable strings_{out_.strings};
   std::multimap<Hash128, std::uint32_t> meshes_;
   std::multimap<TextureKey, std::uint32_t> textures_;
+  std::size_t meshes_added_ = 0;
+  std::size_t textures_added_ = 0;
 };
 
 // Fills cameras, lights, the scene record (sky fields except the environment texture, which

@@ -60,6 +60,8 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(OutputWrite, "E0500", Io, "the pack cannot be written")                                      \
   X(Internal, "E0501", Internal, "an internal error (please report it)")                         \
   X(OutputIsInput, "E0502", Input, "the output is a file the compile reads (the scene, a model, an image)") \
+  X(DepfileWrite, "E0503", Io, "the depfile (-MD -MF) cannot be written")                      \
+  X(ReportWrite, "E0504", Io, "the report (--report) cannot be written")                       \
   X(PackInvalid, "E0600", Input, "a pack file fails verification")
 
 enum class Code : std::uint16_t {
