@@ -47,8 +47,8 @@ diorama_test(png_decode_test png_decode_test.cpp)
 target_link_libraries(png_decode_test PRIVATE diorama_png diorama_image diorama_diff ZLIB::ZLIB)
 add_dependencies(png_decode_test diorama-compile diorama-diff)
 
-diorama_test(import_test mesh_import_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp gltf_motion_test.cpp primitives_test.cpp)
-target_link_libraries(import_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
+diorama_test(import_test mesh_import_test.cpp mesh_topology_test.cpp gltf_import_test.cpp gltf_corpus_test.cpp gltf_motion_test.cpp primitives_test.cpp)
+target_link_libraries(import_test PRIVATE diorama_import diorama_scene nlohmann_json::nlohmann_json)
 diorama_test(mesh_optimize_test mesh_optimize_test.cpp)
 target_link_libraries(mesh_optimize_test PRIVATE diorama_import nlohmann_json::nlohmann_json)
 

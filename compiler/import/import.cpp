@@ -3,6 +3,7 @@
 // extension is not one we know), then the model's ImportOptions.
 #include "compiler/import/import.h"
 #include "compiler/import/mesh_optimize.h"
+#include "compiler/import/mesh_topology.h"
 
 #include <algorithm>
 #include <cctype>
@@ -174,6 +175,8 @@ std::optional<ImportedModel> import_impl(const ModelDesc& model, const SceneDesc
         return std::nullopt;
       }
     }
+    // Weld, simplify, crease normals (compiler/import/mesh_topology.h); nothing without those options.
+    if (!apply_topology(*result, model.options, what, ctx.at, ctx.diags)) return std::nullopt;
   } catch (const std::bad_alloc&) {
     ctx.diags.error(Code::ModelMalformed, ctx.at, "model '" + model.name + "': not enough memory to import it");
     return std::nullopt;

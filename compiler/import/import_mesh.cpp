@@ -1,28 +1,15 @@
-// OBJ, OFF, PLY and STL through OpenMesh.
-//
-// OpenMesh's readers trust their input: an OBJ face index past the end writes out of bounds, a
-// PLY header without end_header loops forever, a list count of 2^32 allocates without end,
-// and faces it cannot add are dropped with success reported. So every file first goes
-// through our own pre-pass, which validates it completely and records the file's own
-// account of its vertices, faces and corner attributes (FileMesh). OpenMesh then reads a
-// stream that is known to be safe for it (the original bytes, or a canonical rewrite where
-// its parser would misread the original), and what it built is checked against that
-// account: face counts, every vertex position, every face's corners. Any disagreement is
-// E0305. Corner attributes (normals, uvs) come from the pre-pass: OpenMesh's OBJ reader keeps
-// them per vertex, loses per-corner splits, and leaves them unset on faces it had to
-// separate as non-manifold.
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
-#include <OpenMesh/Core/System/omstream.hh>
+// OBJ, OFF, PLY and STL: our own checked readers (mesh_formats.cpp, mesh_format_ply.cpp) read
+// the whole file once into the file's own account of its vertices, faces and corner
+// attributes (FileMesh); this turns it into MeshData: polygons triangulated, corners that
+// agree in vertex, normal and uv shared, missing normals computed. OpenMesh's text readers,
+// which these replaced, parsed every line twice through string streams and needed a second
+// check of what they built; OpenMesh is kept for topology (mesh_topology.cpp).
 #include <algorithm>
 #include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <locale>
 #include <map>
-#include <mutex>
-#include <sstream>
 
 #include "compiler/import/import.h"
 #include "compiler/import/key_index.h"
@@ -32,72 +19,11 @@ namespace diorama {
 namespace {
 
 using namespace mesh_io;
-using OmMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
 enum class Format { Obj, Off, Ply, Stl, Unknown };
 
-// ---------------------------------------------------------------------------------------------
-// OpenMesh, and the check of what it built.
-
-// OpenMesh's readers are process-wide singletons with mutable state (the OBJ reader's
-// material table and path, the PLY reader's header, the OFF reader's options), and omerr is a
-// global stream: one import at a time may use them.
-std::mutex& openmesh_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-// OpenMesh reports to its global omerr stream (standard error by default). Our pre-pass has
-// already said anything it would, and a library must not print, so omerr is muted for the
-// read. Muting, unlike connecting a capture stream, allocates nothing (disconnect() leaks).
-class MuteOmerr {
- public:
-  MuteOmerr() : was_(::omerr().is_enabled()) { ::omerr().disable(); }
-  ~MuteOmerr() {
-    if (was_) ::omerr().enable();
-  }
-  MuteOmerr(const MuteOmerr&) = delete;
-  MuteOmerr& operator=(const MuteOmerr&) = delete;
-
- private:
-  bool was_;
-};
-
-// `vertices`: how many vertices OpenMesh will make, as far as the pre-pass can tell.
-bool read_with_openmesh(FileMesh& fm, const char* ext, std::size_t vertices, OmMesh& mesh, const Reporter& r) {
-  OpenMesh::IO::Options opt;
-  if (fm.om_binary) opt += OpenMesh::IO::Options::Binary;
-  std::istringstream in(std::move(fm.om_input), std::ios::in | std::ios::binary);
-  in.imbue(std::locale::classic());
-  // The pre-pass knows about how much OpenMesh will build: sized up front, its element and
-  // property arrays are not regrown while it reads. Edges are a guess: a closed mesh has half
-  // as many as corners, an open one a few more.
-  mesh.reserve(vertices, fm.corners.size() / 2 + fm.corners.size() / 8, fm.face_count());
-  bool ok = false;
-  {
-    const std::lock_guard<std::mutex> lock(openmesh_mutex());
-    const MuteOmerr mute;
-    // Not cleared first: the mesh is new, and clearing would give up the reservation.
-    ok = OpenMesh::IO::read_mesh(mesh, in, ext, opt, false);
-  }
-  fm.om_input = std::string();
-  if (!ok) return r.fail(Code::ModelMalformed, "OpenMesh could not read the file");
-  if (mesh.n_faces() != fm.face_count()) {
-    std::string skipped = fm.degenerate ? " (" + std::to_string(fm.degenerate) + " degenerate ones skipped)" : "";
-    return r.fail(Code::ModelDropped, "the file has " + std::to_string(fm.declared_faces) + " faces" + skipped +
-                                          ", OpenMesh imported " + std::to_string(mesh.n_faces()));
-  }
-  return true;
-}
-
-std::string text(const glm::vec3& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", double(p.x), double(p.y), double(p.z));
-  return buf;
-}
-
-// A corner of the output before vertices are shared: which OpenMesh vertex, and the
-// attributes that may split it.
+// A corner of the output before vertices are shared: which file vertex, and the attributes
+// that may split it.
 struct Corner {
   std::uint32_t vertex;
   glm::vec3 normal;
@@ -105,8 +31,8 @@ struct Corner {
   glm::vec2 uv;
 };
 
-// What makes two corners one output vertex: the same OpenMesh vertex with the same normal
-// (or both without one) and uv, bit for bit.
+// What makes two corners one output vertex: the same file vertex with the same normal (or
+// both without one) and uv, bit for bit.
 KeyIndex<6>::Key corner_key(const Corner& c) {
   return {c.vertex,
           std::bit_cast<std::uint32_t>(c.normal.x),
@@ -140,37 +66,36 @@ glm::vec2 file_uv(const FileMesh& fm, std::size_t corner) {
   return i < fm.uvs.size() ? fm.uvs[i] : glm::vec2(0.0f);
 }
 
-// Matches OpenMesh's faces to the file's, corner by corner, then triangulates and shares
-// vertices whose position, normal and uv all agree. One face at a time: the output is the
-// same as triangulating every face first and sharing afterwards, without holding every corner.
+// Triangulates every face and shares vertices whose file vertex, normal and uv all agree. STL
+// has no shared vertices of its own: corners at one position (within FLT_MIN, as OpenMesh's
+// reader merged them) are one vertex. One face at a time, so no list of every corner is held.
 // `face_first[f]` is set to where face f's triangles start in out.indices (one more entry ends
 // the last face), for splitting the mesh by material afterwards.
-bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, std::vector<std::uint32_t>& face_first,
-             const Reporter& r) {
-  const std::size_t file_vertices = fm.positions.size();
-  auto point = [&](OpenMesh::VertexHandle v) {
-    const auto& p = mesh.point(v);
-    return glm::vec3(p[0], p[1], p[2]);
-  };
-  if (!stl) {
-    if (mesh.n_vertices() < file_vertices)
-      return r.fail(Code::ModelDropped, "the file has " + std::to_string(file_vertices) +
-                                            " vertices, OpenMesh imported " + std::to_string(mesh.n_vertices()));
-    for (std::size_t i = 0; i < file_vertices; ++i) {
-      const glm::vec3 p = point(OpenMesh::VertexHandle(static_cast<int>(i)));
-      if (p != fm.positions[i])
-        return r.fail(Code::ModelDropped, "OpenMesh read vertex " + std::to_string(i) + " as " + text(p) +
-                                              ", the file says " + text(fm.positions[i]));
+void build_mesh(const FileMesh& fm, bool stl, MeshData& out, std::vector<std::uint32_t>& face_first,
+                const Reporter& r) {
+  // STL: each corner's shared vertex, numbered by first appearance of its position. +0.0f
+  // makes -0 and +0 one key; other coordinates within FLT_MIN of each other are equal or
+  // subnormal, which no real model has.
+  std::vector<std::uint32_t> stl_vertex;
+  std::size_t vertex_count = fm.positions.size();
+  if (stl) {
+    KeyIndex<3> at;
+    stl_vertex.resize(fm.positions.size());
+    for (std::size_t i = 0; i < fm.positions.size(); ++i) {
+      const glm::vec3& p = fm.positions[i];
+      stl_vertex[i] = at.insert({std::bit_cast<std::uint32_t>(p.x + 0.0f), std::bit_cast<std::uint32_t>(p.y + 0.0f),
+                                 std::bit_cast<std::uint32_t>(p.z + 0.0f)})
+                          .first;
     }
+    vertex_count = at.size();
   }
   std::vector<Corner> corners;  // of one face
-  std::vector<OpenMesh::VertexHandle> ring;
   std::vector<glm::vec3> polygon;
   std::vector<std::uint32_t> local;
   std::size_t flipped = 0;
-  // Output vertices by key: most OpenMesh vertices make exactly one, found through `first`
+  // Output vertices by key: most file vertices make exactly one, found through `first`
   // without hashing; only the keys of further ones (a uv seam, a hard edge) go into `others`.
-  std::vector<std::uint32_t> first(mesh.n_vertices(), kNone);  // output vertex, by OpenMesh vertex
+  std::vector<std::uint32_t> first(vertex_count, kNone);  // output vertex, by file vertex
   KeyIndex<6> others;
   std::vector<std::uint32_t> other_output;  // by number in `others`
   std::vector<bool> computed;               // output vertices whose normal is computed below
@@ -180,45 +105,23 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, st
                              glm::vec2(v.uv[0], v.uv[1])});
   };
   out.indices.reserve(3 * (fm.corners.size() - 2 * fm.face_count()));  // n - 2 triangles per face of n >= 3
+  // Most meshes have about as many output vertices as file vertices (a few more at seams).
+  out.vertices.reserve(vertex_count + vertex_count / 16);
+  computed.reserve(vertex_count + vertex_count / 16);
   face_first.clear();
   face_first.reserve(fm.face_count() + 1);
   for (std::size_t f = 0; f < fm.face_count(); ++f) {
     face_first.push_back(static_cast<std::uint32_t>(out.indices.size()));
     const std::size_t begin = fm.face_start[f], n = fm.face_start[f + 1] - begin;
-    ring.clear();
-    for (const auto v : mesh.fv_range(OpenMesh::FaceHandle(static_cast<int>(f)))) ring.push_back(v);
-    auto where = [f] { return "face " + std::to_string(f) + ": "; };
-    if (ring.size() != n)
-      return r.fail(Code::ModelDropped,
-                    where() + "OpenMesh has " + std::to_string(ring.size()) + " corners, the file " + std::to_string(n));
-    // OpenMesh keeps the corner order but may start the loop elsewhere. A vertex it split off
-    // a non-manifold face was appended in corner order, so the smallest one is corner 0.
-    std::size_t start = n;
-    const auto v0 = static_cast<std::uint32_t>(ring[0].idx());
-    for (std::size_t j = 0; j < n && start == n; ++j) {
-      const glm::vec3 p = fm.positions[fm.corners[begin + j]];
-      if (stl ? same_corner(p, point(ring[0])) : (v0 < file_vertices && fm.corners[begin + j] == v0)) start = j;
-    }
-    if (!stl && v0 >= file_vertices) {
-      std::uint32_t lowest = v0;
-      for (const auto v : ring) lowest = std::min(lowest, static_cast<std::uint32_t>(v.idx()));
-      start = v0 - lowest;
-    }
     polygon.clear();
     corners.clear();
-    if (start >= n) return r.fail(Code::ModelDropped, where() + "OpenMesh's corners are not the file's");
-    // In the file's corner order, so a fan starts where the file's face does.
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t c = begin + j;
-      const OpenMesh::VertexHandle vh = ring[(j + n - start) % n];
-      const glm::vec3 p = point(vh), expected = fm.positions[fm.corners[c]];
-      if (stl ? !same_corner(p, expected) : p != expected)
-        return r.fail(Code::ModelDropped,
-                      where() + "OpenMesh's corner " + text(p) + " is not the file's " + text(expected));
-      Corner out_corner{static_cast<std::uint32_t>(vh.idx()), glm::vec3(0.0f), false, file_uv(fm, c)};
-      out_corner.has_normal = file_normal(fm, f, c, out_corner.normal);
-      corners.push_back(out_corner);
-      polygon.push_back(p);
+      const std::uint32_t p = fm.corners[c];
+      Corner corner{stl ? stl_vertex[p] : p, glm::vec3(0.0f), false, file_uv(fm, c)};
+      corner.has_normal = file_normal(fm, f, c, corner.normal);
+      corners.push_back(corner);
+      polygon.push_back(fm.positions[p]);
     }
     // STL facet normals only restate the winding, and are often wrong (flipped, or left
     // zero); the winding rules, so a disagreeing normal is recomputed instead of used.
@@ -229,7 +132,10 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, st
     }
     // Concave polygons need ear clipping, not a fan; triangulate_polygon picks.
     local.clear();
-    triangulate_polygon(polygon, local);
+    if (n == 3)
+      local.insert(local.end(), {0u, 1u, 2u});
+    else
+      triangulate_polygon(polygon, local);
     for (const std::uint32_t i : local) {
       const Corner& c = corners[i];
       const KeyIndex<6>::Key key = corner_key(c);
@@ -243,7 +149,7 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, st
         index = other_output[number];
       }
       if (index == made) {
-        const glm::vec3 p = point(OpenMesh::VertexHandle(static_cast<int>(c.vertex)));
+        const glm::vec3& p = polygon[i];
         out.vertices.push_back(pack::Vertex{{p.x, p.y, p.z}, {c.normal.x, c.normal.y, c.normal.z}, {c.uv.x, c.uv.y}});
         computed.push_back(!c.has_normal);
       }
@@ -266,7 +172,6 @@ bool convert(const OmMesh& mesh, const FileMesh& fm, bool stl, MeshData& out, st
     for (std::size_t i = 0; i < out.vertices.size(); ++i)
       if (computed[i]) out.vertices[i].normal = smooth.vertices[i].normal;
   }
-  return true;
 }
 
 Format format_of(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
@@ -343,9 +248,9 @@ void split_by_material(const MeshData& whole, const FileMesh& fm, const std::vec
   }
 }
 
-std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes, Format format, const Reporter& r,
+// `bytes` is released once read, so that the file and the mesh made from it are not held at once.
+std::optional<ImportedModel> import_bytes(std::vector<std::uint8_t>& bytes, Format format, const Reporter& r,
                                           ImportContext& ctx, const std::filesystem::path& dir) {
-  static constexpr const char* kExt[] = {".obj", ".off", ".ply", ".stl"};
   if (bytes.empty()) {
     r.fail(Code::ModelEmpty, "the file is empty");
     return std::nullopt;
@@ -372,6 +277,7 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes
     case Format::Unknown: break;
   }
   if (!ok) return std::nullopt;
+  std::vector<std::uint8_t>().swap(bytes);
   if (fm.face_count() == 0) {
     r.fail(Code::ModelEmpty,
            fm.declared_faces ? "every face is degenerate (fewer than three distinct corners)" : "no faces");
@@ -379,14 +285,10 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes
   }
   if (fm.degenerate)
     r.warn(std::to_string(fm.degenerate) + " degenerate faces (fewer than three distinct corners) are skipped");
-  OmMesh mesh;
-  // STL corners are each a vertex of the pre-pass; OpenMesh merges them into far fewer.
-  const std::size_t vertices = format == Format::Stl ? 0 : fm.positions.size();
-  if (!read_with_openmesh(fm, kExt[static_cast<int>(format)], vertices, mesh, r)) return std::nullopt;
   ImportedModel model;
   MeshData whole;
   std::vector<std::uint32_t> face_first;
-  if (!convert(mesh, fm, format == Format::Stl, whole, face_first, r)) return std::nullopt;
+  build_mesh(fm, format == Format::Stl, whole, face_first, r);
   whole.has_uvs = true;
   for (std::size_t f = 0; f < fm.face_count() && whole.has_uvs; ++f) whole.has_uvs = face_has_uvs(fm, f);
   // An OBJ's materials, unless no entity draws the model with them (then its .mtl files are
@@ -409,7 +311,7 @@ std::optional<ImportedModel> import_bytes(const std::vector<std::uint8_t>& bytes
 std::optional<ImportedModel> import_openmesh(const ResolvedFile& file, ImportContext& ctx) {
   const Reporter r{ctx.diags, ctx.at, file.path.filename().string()};
   try {
-    const auto bytes = read_resolved(ctx.policy, file, ctx.at, ctx.diags);
+    auto bytes = read_resolved(ctx.policy, file, ctx.at, ctx.diags);
     if (!bytes) return std::nullopt;
     const Format format = format_of(file.path, *bytes);
     if (format == Format::Unknown) {
@@ -423,7 +325,7 @@ std::optional<ImportedModel> import_openmesh(const ResolvedFile& file, ImportCon
   } catch (const std::bad_alloc&) {
     r.fail(Code::FileTooLarge, "not enough memory to import the file");
   } catch (const std::exception& e) {
-    r.fail(Code::Internal, std::string("unexpected error from OpenMesh: ") + e.what());
+    r.fail(Code::Internal, std::string("unexpected error while importing: ") + e.what());
   }
   return std::nullopt;
 }

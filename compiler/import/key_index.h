@@ -33,6 +33,15 @@ class KeyIndex {
     }
   }
   std::size_t size() const { return keys_.size(); }
+  // The key's number, or kMissing when it was never inserted.
+  static constexpr std::uint32_t kMissing = 0xFFFFFFFFu;
+  std::uint32_t find(const Key& key) const {
+    if (slots_.empty()) return kMissing;
+    for (std::size_t i = hash(key) & mask_;; i = (i + 1) & mask_) {
+      const std::uint32_t s = slots_[i];
+      if (s == kEmpty || equal(keys_[s], key)) return s;
+    }
+  }
 
   // Word by word: std::array's == compiles to a call to memcmp, which showed in profiles.
   static bool equal(const Key& a, const Key& b) {

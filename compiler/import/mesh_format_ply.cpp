@@ -1,6 +1,6 @@
-// The PLY reader of the OpenMesh importer's pre-pass: see compiler/import/mesh_formats.h and
-// compiler/import/import_mesh.cpp. Like the other readers (mesh_formats.cpp) it mirrors how OpenMesh
-// will see the same bytes.
+// The checked PLY reader: see compiler/import/mesh_formats.h and compiler/import/import_mesh.cpp.
+// Like the other readers (mesh_formats.cpp) it keeps the rules under which OpenMesh's reader
+// (used until issue 10) read the same bytes correctly.
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -11,11 +11,8 @@
 namespace diorama::mesh_io {
 
 // ---------------------------------------------------------------------------------------------
-// PLY (ASCII and binary, either byte order). OpenMesh gets a canonical header (its header
-// parser loops forever without end_header, reads past a property declared before any element,
-// and seeks to the binary data by assuming exact whitespace) and the file's own data. Every
-// property it does not need is renamed so it skips it by size instead of decoding it (its
-// decoders misread double colours, for one).
+// PLY (ASCII and binary, either byte order): the header, then each element's records in turn.
+// Properties that are not needed are skipped by their size (or token, in ASCII).
 
 namespace {
 
@@ -244,7 +241,6 @@ bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r) {
 
   const bool with_normals = nrm[0] >= 0 && nrm[1] >= 0 && nrm[2] >= 0;
   const bool with_uvs = tex[0] >= 0 && tex[1] >= 0;
-  std::string header = "ply\nformat " + format + " 1.0\n";
   PlyData data(body, ascii, format == "binary_big_endian");
   std::vector<std::uint32_t> scratch;
   const std::uint64_t nv = vertex->count;
@@ -257,21 +253,6 @@ bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r) {
   }
   for (std::size_t ei = 0; ei < used; ++ei) {
     const PlyElement& e = elements[ei];
-    header += "element " + (&e == vertex || &e == face ? e.name : "skip" + std::to_string(ei)) + " " +
-              std::to_string(e.count) + "\n";
-    for (std::size_t pi = 0; pi < e.props.size(); ++pi) {
-      const PlyProp& p = e.props[pi];
-      const int idx = static_cast<int>(pi);
-      if (&e == face && idx == indices) {
-        header += ascii ? std::string("property list int int vertex_indices\n")
-                        : "property list " + std::string(kPlyName[int(p.count_type)]) + " " + kPlyName[int(p.type)] +
-                              " vertex_indices\n";
-      } else {
-        const bool coordinate = &e == vertex && (idx == xyz[0] || idx == xyz[1] || idx == xyz[2]);
-        header += "property " + std::string(kPlyName[int(p.type)]) + " " +
-                  (coordinate ? p.name : "p" + std::to_string(pi)) + "\n";
-      }
-    }
     for (std::uint64_t i = 0; i < e.count; ++i) {
       auto where = [&] { return "'" + e.name + "' " + std::to_string(i) + ": "; };
       float value[8] = {};
@@ -300,7 +281,7 @@ bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r) {
             fm.corners.resize(first);
             ++fm.degenerate;
           } else if (repeats) {
-            return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face, which OpenMesh drops");
+            return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face (a face must not touch itself)");
           } else {
             fm.end_face();
           }
@@ -324,9 +305,6 @@ bool parse_ply(std::string_view text, FileMesh& fm, const Reporter& r) {
       if (with_uvs) fm.uvs.push_back(flip_v(value[6], value[7]));
     }
   }
-  header += "end_header\n";
-  fm.om_input = header;
-  fm.om_input.append(body.data(), body.size());
   fm.normal_binding = with_normals ? Binding::PerVertex : Binding::None;
   fm.uv_binding = with_uvs ? Binding::PerVertex : Binding::None;
   if (colours) r.warn("colours are ignored");

@@ -1,5 +1,6 @@
-// The pre-pass of the OpenMesh importer: see compiler/import/mesh_formats.h and compiler/import/import_mesh.cpp.
-// Each reader mirrors how OpenMesh's reader will see the same bytes, so that what we accept
+// The checked mesh readers: see compiler/import/mesh_formats.h and compiler/import/import_mesh.cpp.
+// Each reader keeps the rules under which OpenMesh's reader (used until issue 10) read the same
+// bytes correctly, so that what we accept
 // is exactly what it reads correctly. OBJ, OFF and STL are here; PLY is in mesh_format_ply.cpp.
 #include "compiler/import/mesh_formats.h"
 
@@ -49,40 +50,52 @@ bool iequals(std::string_view a, std::string_view b) {
 }  // namespace
 
 bool Numbers::real(std::string_view token, float& out) {
-  // An istream costs a string copy, a sentry and strtof per number: most of the pre-pass.
-  // The common token, a plain decimal ([+-] digits [. digits] [e|E [+-] digits], with a digit
-  // before the exponent), goes to std::from_chars instead, which rounds correctly exactly as
-  // the istream's strtof does. Anything else, and anything from_chars calls out of range
-  // (which the istream still accepts as a subnormal or zero), is left to the istream itself,
-  // so which tokens are accepted, and their values, do not change.
+  // The grammar a classic-locale istream accepts as a whole token: [+-] digits [. digits]
+  // [e|E [+-] digits], with a digit before the exponent. from_chars rounds as its strtof does;
+  // where from_chars calls the value out of range, strtof gives +-0 (accepted) for an
+  // underflow and infinity (refused) for an overflow, told apart here by the decimal exponent
+  // of the first significant digit. Like the istream, leading whitespace is skipped.
+  while (!token.empty() && is_space(token.front())) token.remove_prefix(1);
   const std::size_t n = token.size();
   std::size_t i = 0, digits = 0;
+  long long lead = 0;  // the power of ten of the first non-zero digit
+  bool nonzero = false;
+  std::size_t int_digits = 0;
   if (i < n && (token[i] == '+' || token[i] == '-')) ++i;
-  for (; i < n && is_digit(token[i]); ++i) ++digits;
-  if (i < n && token[i] == '.')
-    for (++i; i < n && is_digit(token[i]); ++i) ++digits;
-  bool plain = digits > 0;
-  if (plain && i < n && (token[i] == 'e' || token[i] == 'E')) {
+  for (; i < n && is_digit(token[i]); ++i, ++digits) {
+    if (!nonzero && token[i] != '0') nonzero = true;
+    if (nonzero) ++int_digits;
+  }
+  if (nonzero) lead = static_cast<long long>(int_digits) - 1;
+  if (i < n && token[i] == '.') {
+    long long place = -1;
+    for (++i; i < n && is_digit(token[i]); ++i, ++digits, --place) {
+      if (!nonzero && token[i] != '0') {
+        nonzero = true;
+        lead = place;
+      }
+    }
+  }
+  if (digits == 0) return false;
+  long long exponent = 0;
+  if (i < n && (token[i] == 'e' || token[i] == 'E')) {
     ++i;
+    const bool negative = i < n && token[i] == '-';
     if (i < n && (token[i] == '+' || token[i] == '-')) ++i;
-    std::size_t exponent = 0;
-    for (; i < n && is_digit(token[i]); ++i) ++exponent;
-    plain = exponent > 0;
+    std::size_t exponent_digits = 0;
+    for (; i < n && is_digit(token[i]); ++i, ++exponent_digits)
+      exponent = std::min<long long>(exponent * 10 + (token[i] - '0'), 1'000'000'000);  // saturates
+    if (exponent_digits == 0) return false;
+    if (negative) exponent = -exponent;
   }
-  if (plain && i == n) {
-    // from_chars takes no '+'; the grammar above leaves a digit or '.' after one.
-    const char* begin = token.data() + (token.front() == '+' ? 1 : 0);
-    const auto r = std::from_chars(begin, token.data() + n, out);
-    if (r.ec == std::errc() && r.ptr == token.data() + n) return true;
-  }
-  return istream_real(token, out);
-}
-
-bool Numbers::istream_real(std::string_view token, float& out) {
-  slow_.clear();
-  slow_.str(std::string(token));
-  slow_ >> out;
-  return !slow_.fail() && slow_.eof();
+  if (i != n) return false;
+  // from_chars takes no '+'; the grammar above leaves a digit or '.' after one.
+  const char* begin = token.data() + (token.front() == '+' ? 1 : 0);
+  const auto r = std::from_chars(begin, token.data() + n, out);
+  if (r.ec == std::errc() && r.ptr == token.data() + n) return true;
+  if (r.ec != std::errc::result_out_of_range || lead + exponent >= 0) return false;
+  out = token.front() == '-' ? -0.0f : 0.0f;
+  return true;
 }
 
 bool Numbers::integer(std::string_view token, long long& out) {
@@ -172,12 +185,8 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
     }
   }
 
-  // Pass 2: faces, and the stream for OpenMesh. It needs only positions and faces, so it gets
-  // the v lines as they are and, for each f line, "f" and each corner's vertex index as
-  // written (it resolves negative ones itself): everything else it would skip or misuse. Its
-  // reader fails on a one-number vt, mtllib and usemtl would make it open files by itself,
-  // outside the scene's folder, and each line it merely skips still costs it two reads and
-  // string streams; a corner's vt and vn it would parse and drop.
+  // Pass 2: faces. Their corners may name vertex data from anywhere in the file (pass 1
+  // counted it all); negative indices count back from the vertex data seen so far.
   // Every corner takes at least two bytes (" 1"), which bounds what is reserved for them.
   const std::size_t corner_guess = std::min(3 * face_lines, face_bytes / 2);
   fm.corners.reserve(corner_guess);
@@ -189,7 +198,6 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
   std::vector<std::uint64_t> in_face;
   std::size_t v_so_far = 0, vt_so_far = 0, vn_so_far = 0;
   std::uint32_t material = kNone;  // the latest usemtl's index into fm.material_names
-  fm.om_input.reserve(text.size() + 1);  // never longer than the file: lines only shrink or go
   lines = LineReader{text};
   while (lines.next(line)) {
     const std::string_view content = obj_content(line);
@@ -197,8 +205,6 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
     const std::string_view kw = obj_keyword(content);
     if (kw == "v") {
       ++v_so_far;
-      fm.om_input.append(line.data(), line.size());
-      fm.om_input += '\n';
       continue;
     }
     if (kw == "vt") ++vt_so_far;
@@ -222,7 +228,6 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
     split(content, tok);
     auto where = [&] { return "line " + std::to_string(lines.number) + ": "; };
     ++fm.declared_faces;
-    fm.om_input += 'f';
     const std::size_t first = fm.corners.size();
     int with_uv = 0, with_normal = 0, count = 0;
     // OpenMesh knows no comments inside a face: it skips words that are not numbers but reads
@@ -265,8 +270,6 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
                                               " is out of range (the file has " + std::to_string(total[k]) + ")");
         idx[k] = static_cast<std::uint32_t>(resolved - 1);
       }
-      fm.om_input += ' ';
-      fm.om_input.append(part[0].data(), part[0].size());
       ++count;
       with_uv += idx[1] != kNone;
       with_normal += idx[2] != kNone;
@@ -285,7 +288,6 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
       if (keep_uv) fm.corner_uv.push_back(idx[1]);
       if (keep_normal) fm.corner_normal.push_back(idx[2]);
     }
-    fm.om_input += '\n';
     if ((with_uv != 0 && with_uv != count) || (with_normal != 0 && with_normal != count))
       return r.fail(Code::ModelMalformed,
                     where() + "some corners of the face have texture coordinates or normals and some do not");
@@ -317,21 +319,8 @@ bool parse_obj(std::string_view text, FileMesh& fm, const Reporter& r) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// OFF (ASCII; [ST][C][N]OFF). OpenMesh's OFF reader cannot be told the header's options from
-// a stream (it keeps them from the last file it was asked about) and reads faces token by
-// token, so face colours shift every later face. It gets a canonical plain OFF of positions
-// and faces instead.
-
-namespace {
-
-// Into the OFF rewrite without a temporary std::string per corner, as std::to_string makes.
-void append_number(std::string& out, std::uint64_t value) {
-  char buf[24];
-  const auto end = std::to_chars(buf, buf + sizeof buf, value).ptr;
-  out.append(buf, static_cast<std::size_t>(end - buf));
-}
-
-}  // namespace
+// OFF (ASCII; [ST][C][N]OFF): a vertex per line, then a face per line (a count, the indices and
+// perhaps a colour).
 
 bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r) {
   Numbers nums;
@@ -394,14 +383,6 @@ bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r) {
     if (normals) fm.normals.push_back({f[3], f[4], f[5]});
     if (st) fm.uvs.push_back(flip_v(f[need - 2], f[need - 1]));
   }
-  fm.om_input = "OFF\n" + std::to_string(nv) + " ";
-  const std::size_t faces_pos = fm.om_input.size();
-  fm.om_input += "          0\n";  // the face count is patched in below
-  char buf[64];
-  for (const glm::vec3& p : fm.positions) {
-    const int n = std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", double(p.x), double(p.y), double(p.z));
-    fm.om_input.append(buf, static_cast<std::size_t>(n));
-  }
   for (long long i = 0; i < nf; ++i) {
     if (!next(line))
       return r.fail(Code::ModelMalformed,
@@ -430,17 +411,9 @@ bool parse_off(std::string_view text, FileMesh& fm, const Reporter& r) {
       ++fm.degenerate;
       continue;
     }
-    if (repeats) return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face, which OpenMesh drops");
-    append_number(fm.om_input, static_cast<std::uint64_t>(n));
-    for (std::size_t c = first; c < fm.corners.size(); ++c) {
-      fm.om_input += ' ';
-      append_number(fm.om_input, fm.corners[c]);
-    }
-    fm.om_input += '\n';
+    if (repeats) return r.fail(Code::ModelDropped, where() + "a vertex repeats in the face (a face must not touch itself)");
     fm.end_face();
   }
-  const std::string nf_text = std::to_string(fm.face_count());
-  fm.om_input.replace(faces_pos, nf_text.size(), nf_text);
   fm.normal_binding = normals ? Binding::PerVertex : Binding::None;
   fm.uv_binding = st ? Binding::PerVertex : Binding::None;
   if (colour || extra) r.warn("colours are ignored");
@@ -502,8 +475,6 @@ bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, Fi
           return r.fail(Code::ModelMalformed, "triangle " + std::to_string(t) + " has a NaN or infinite coordinate");
         add_stl_triangle(fm, normal, v);
       }
-      fm.om_input.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-      fm.om_binary = true;
       if (n == 0) return r.fail(Code::ModelEmpty, "the binary STL holds no triangles");
       return true;
     }
@@ -526,12 +497,10 @@ bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, Fi
   enum class State { Outside, InSolid, Facet, Loop, EndLoop, EndFacet } state = State::Outside;
   glm::vec3 normal(0.0f), v[3];
   int nvert = 0;
-  char buf[160];
   auto expect = [&](const char* what) {
     return r.fail(Code::ModelMalformed, "line " + std::to_string(lines.number) + ": expected " + what +
                                             (tok.empty() ? std::string() : ", found " + quote(tok[0])));
   };
-  fm.om_input = "solid\n";
   while (lines.next(line)) {
     split(line, tok);
     if (tok.empty()) continue;
@@ -573,17 +542,7 @@ bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, Fi
         break;
       case State::EndFacet: {
         if (!iequals(kw, "endfacet")) return expect("'endfacet'");
-        const std::uint64_t before = fm.face_count();
         add_stl_triangle(fm, normal, v);
-        if (fm.face_count() != before) {
-          fm.om_input += "facet normal 0 0 0\nouter loop\n";
-          for (const glm::vec3& p : v) {
-            const int n =
-                std::snprintf(buf, sizeof buf, "vertex %.9g %.9g %.9g\n", double(p.x), double(p.y), double(p.z));
-            fm.om_input.append(buf, static_cast<std::size_t>(n));
-          }
-          fm.om_input += "endloop\nendfacet\n";
-        }
         state = State::InSolid;
         break;
       }
@@ -591,7 +550,6 @@ bool parse_stl(const std::vector<std::uint8_t>& bytes, std::string_view text, Fi
   }
   if (state != State::Outside && state != State::InSolid)
     return r.fail(Code::ModelMalformed, "the file ends inside a facet");
-  fm.om_input += "endsolid\n";
   if (fm.declared_faces == 0) return r.fail(Code::ModelEmpty, "the STL holds no facets");
   return true;
 }

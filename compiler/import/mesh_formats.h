@@ -1,14 +1,14 @@
-// The validating pre-pass of the OpenMesh importer (compiler/import/import_mesh.cpp): our own reading
-// of OBJ, OFF, PLY and STL, which refuses what OpenMesh would misread, crash or hang on,
-// records the file's own account of its contents, and prepares the stream OpenMesh reads.
-// Internal to diorama_import.
+// The checked readers of the mesh importer (compiler/import/import_mesh.cpp): one pass of our own
+// over OBJ, OFF, PLY and STL that validates the whole file and records its contents
+// (FileMesh), which import_mesh.cpp turns into MeshData. The rules they enforce were first
+// written to keep OpenMesh's text readers (used until issue 10) from misreading, crashing or
+// hanging; they are kept so that every file refused before is refused now, with the same
+// code. Internal to diorama_import.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
-#include <locale>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,7 +36,7 @@ struct Reporter {
 // The file's own account of its contents.
 struct FileMesh {
   std::vector<glm::vec3> positions;          // OBJ, OFF, PLY: the file's vertices; STL: 3 per triangle
-  std::vector<std::uint32_t> face_start{0};  // faces given to OpenMesh, into `corners`
+  std::vector<std::uint32_t> face_start{0};  // faces kept, into `corners`
   std::vector<std::uint32_t> corners;        // indices into `positions`
   std::vector<glm::vec3> normals;            // as in the file, not yet normalised
   Binding normal_binding = Binding::None;    // PerFace: normals[face]
@@ -45,15 +45,13 @@ struct FileMesh {
   Binding uv_binding = Binding::None;
   std::vector<std::uint32_t> corner_uv;  // PerCorner: index into uvs, or kNone
   std::uint64_t declared_faces = 0;
-  std::uint64_t degenerate = 0;  // fewer than three distinct corners: skipped, not given to OpenMesh
+  std::uint64_t degenerate = 0;  // fewer than three distinct corners: skipped
   // OBJ materials: the mtllib file names in file order, the usemtl names in order of first
-  // use, and for each face given to OpenMesh its index into material_names (kNone before the
-  // first usemtl). face_material is empty when the file has no usemtl.
+  // use, and for each face kept its index into material_names (kNone before the first
+  // usemtl). face_material is empty when the file has no usemtl.
   std::vector<std::string> material_libs;
   std::vector<std::string> material_names;
   std::vector<std::uint32_t> face_material;
-  std::string om_input;          // what OpenMesh reads
-  bool om_binary = false;        // STL: OpenMesh is told the encoding, it does not detect it
   std::size_t face_count() const { return face_start.size() - 1; }
   void end_face() { face_start.push_back(static_cast<std::uint32_t>(corners.size())); }
 };
@@ -81,7 +79,7 @@ namespace diorama::mesh_io {
 bool load_obj_materials(const FileMesh& fm, const std::filesystem::path& obj_dir, ImportContext& ctx,
                         const Reporter& r, ImportedModel& model, std::vector<int>& material_of_name);
 
-// Whether two STL corners are one vertex to OpenMesh (within FLT_MIN per coordinate).
+// Whether two STL corners are one vertex (within FLT_MIN per coordinate, as OpenMesh had it).
 bool same_corner(const glm::vec3& a, const glm::vec3& b);
 bool finite3(const glm::vec3& v);
 std::string_view trim(std::string_view s);
@@ -91,7 +89,7 @@ std::uint32_t le32(const std::uint8_t* p);
 // ---------------------------------------------------------------------------------------------
 // Shared by the format readers (mesh_formats.cpp, mesh_format_ply.cpp).
 
-// Whitespace as a classic-locale istream (OpenMesh's tokenizer) sees it, which is also
+// Whitespace as a classic-locale istream (OpenMesh's old tokenizer) sees it, which is also
 // std::isspace in the "C" locale: a fixed test, because calling isspace for every byte of a
 // large file was a tenth of the import.
 constexpr bool is_space(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
@@ -114,19 +112,14 @@ struct LineReader {
   }
 };
 
-// Numbers are parsed the way OpenMesh parses them (a classic-locale istream), but only whole
-// tokens are accepted: "3.1+e2" is refused here where OpenMesh would read 3.1 and go on.
-// The istream also refuses NaN, infinities and overflow. real() reaches the same results by a
-// faster route for plain decimals (see mesh_formats.cpp).
+// Numbers are accepted and rounded exactly as a classic-locale istream reads them (as OpenMesh
+// did), but only whole tokens: "3.1+e2" is refused where an istream would read 3.1 and go on.
+// NaN, infinities and overflow are refused; an underflow is a signed zero. std::from_chars does
+// the work, so the locale never matters and nothing is allocated.
 class Numbers {
  public:
-  Numbers() { slow_.imbue(std::locale::classic()); }
   bool real(std::string_view token, float& out);
   static bool integer(std::string_view token, long long& out);
-
- private:
-  bool istream_real(std::string_view token, float& out);
-  std::istringstream slow_;
 };
 
 // Whether corners [begin, end) name fewer than three distinct vertices, and whether any

@@ -562,10 +562,46 @@ class Parser {
           }
           if (g == "recompute_normals") boolean(o, q, m.options.recompute_normals);
           if (g == "frame_rate") at_least(o, q, m.options.frame_rate, 0.0f, true);
+          if (g == "normals" || g == "weld" || g == "simplify") topology_option(g, o, q, m.options);
         });
       }
     });
     return m;
+  }
+
+  // import: normals {crease_angle}, weld (true | {tolerance}), simplify ({triangles} | {ratio}):
+  // OpenMesh's topology work (compiler/import/mesh_topology.h). Targets that depend on the
+  // mesh (more triangles than it has) are refused when it is imported.
+  void topology_option(const std::string& g, const YAML::Node& o, const std::string& q, ImportOptions& options) {
+    if (g == "weld" && !o.IsMap()) {
+      bool on = false;
+      boolean(o, q, on);
+      if (on) options.weld_tolerance = 0.0f;
+      return;
+    }
+    each_field(o, q, [&](const std::string& h, const YAML::Node& x, const std::string& r) {
+      float value = 0.0f;
+      int count = 0;
+      if (g == "normals" && h == "crease_angle" && real(x, r, value)) {
+        if (value >= 0.0f && value <= 180.0f) options.crease_angle_degrees = value;
+        else invalid(x, r + ": must be between 0 and 180 degrees, found " + format_number(value));
+      }
+      if (g == "weld" && h == "tolerance" && real(x, r, value)) {
+        if (value >= 0.0f) options.weld_tolerance = value;
+        else invalid(x, r + ": must be at least 0, found " + format_number(value));
+      }
+      if (g == "simplify" && h == "triangles" && integer(x, r, count)) {
+        if (count >= 1) options.simplify_triangles = static_cast<std::uint32_t>(count);
+        else invalid(x, r + ": must be at least 1, found " + x.Scalar());
+      }
+      if (g == "simplify" && h == "ratio" && real(x, r, value)) {
+        if (value > 0.0f && value <= 1.0f) options.simplify_ratio = value;
+        else invalid(x, r + ": must be greater than 0 and at most 1, found " + format_number(value));
+      }
+    });
+    if (g == "weld" && !options.weld_tolerance) options.weld_tolerance = 0.0f;  // {}: positions that are equal
+    if (g == "simplify" && options.simplify_triangles && options.simplify_ratio)
+      invalid(o, q + ": give triangles or ratio, not both");
   }
 
   void count(const YAML::Node& n, const std::string& path, int& out, int minimum) {
