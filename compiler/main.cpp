@@ -1,14 +1,17 @@
 // diorama-compile: parses the command line, runs the pipeline, prints diagnostics and the
 // summary, and picks the exit code. Nothing else happens here.
-#include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
+#include <filesystem>
+#include <limits>
 #include <string>
 #include <string_view>
 
+#include "common/cli.h"
 #include "common/interrupt.h"
+#include "common/version.h"
 #include "compiler/compile.h"
 #include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
@@ -25,35 +28,19 @@ constexpr int kExitUsage = 2;
 constexpr int kExitIo = 3;
 
 constexpr const char* kUsage =
-    "usage: diorama-compile SCENE -o PACK [--json] [--quiet] [--werror] [FRAMING]\n"
-    "       diorama-compile MODEL -o PACK [--json] [--quiet] [--werror] [FRAMING]\n"
+    "usage: diorama-compile SCENE -o PACK [--json] [--quiet] [--werror] [FRAMING] [CACHE] [BUILD]\n"
+    "       diorama-compile MODEL -o PACK [--json] [--quiet] [--werror] [FRAMING] [CACHE] [BUILD]\n"
     "       diorama-compile --info PACK [--json]\n"
     "       diorama-compile --help | --version\n";
 
-constexpr const char* kHelp =
+constexpr const char* kDescription =
     "\n"
     "Compiles a Diorama scene file (YAML or JSON, see docs/scene-format.md) into one binary\n"
     "pack for diorama-play. A model file (.gltf .glb .obj .off .ply .stl .md2 .md3) given in\n"
     "place of a scene compiles as a one-model scene with a camera that frames it.\n"
-    "\n"
-    "options:\n"
-    "  -o, --output PACK   the pack to write; written to a temporary file and renamed, so a\n"
-    "                      failed compile leaves an existing PACK untouched. PACK may not be\n"
-    "                      the scene or any file the compile reads, by any name (E0502)\n"
-    "  --info PACK         verify PACK and print a summary of it instead of compiling\n"
-    "  --json              print the summary as JSON (keys include meshes, textures,\n"
-    "                      materials, entities, bytes)\n"
-    "  -q, --quiet         print only diagnostics\n"
-    "  --werror, -Werror   treat warnings as errors: a compile that warns writes nothing and\n"
-    "                      exits 1 (warnings a scene ignores do not count)\n"
-    "  --frame-margin M    FRAMING of the automatic camera (a model file's, or a scene's\n"
-    "                      without cameras): M > 0 times the distance at which the scene's\n"
-    "                      bounding sphere fills the vertical field of view (default 1.1)\n"
-    "  --view-direction X,Y,Z\n"
-    "                      FRAMING: the way the automatic camera looks, non-zero (default\n"
-    "                      0,-0.35,-1: from the front, slightly above)\n"
-    "  -h, --help          print this help\n"
-    "  --version           print the version and the pack format version\n"
+    "\n";
+
+constexpr const char* kEpilogue =
     "\n"
     "diagnostics are printed to stderr as  path:line:col: error[CODE]: message\n"
     "(codes are listed in docs/diagnostics.md); every problem found is reported.\n"
@@ -67,6 +54,9 @@ constexpr const char* kHelp =
     "  3  I/O or internal error: a file that exists but cannot be read, the output cannot\n"
     "     be written, out of memory, a compiler bug\n";
 
+// --diagnostics-format: how diagnostics are printed to stderr.
+enum class DiagnosticsFormat { Text, Json, Sarif };
+
 struct Args {
   std::string input;
   std::string output;
@@ -74,31 +64,132 @@ struct Args {
   bool json = false;
   bool quiet = false;
   bool werror = false;
+  bool help = false;
+  bool version = false;
   diorama::CameraFraming framing;
+  std::string cache_dir;  // --cache-dir; empty: the XDG default main() resolves
+  bool no_cache = false;
+  std::uint64_t cache_max_bytes = 1ull << 30;
+  bool md = false;        // -MD
+  std::string mf;         // -MF FILE
+  std::string report;     // --report FILE.json
+  DiagnosticsFormat diagnostics_format = DiagnosticsFormat::Text;
+  unsigned jobs = 0;      // -j N; 0: one per hardware thread
 };
 
-// "1.5" as a finite float, the whole text.
-bool parse_float(std::string_view text, float& out) {
-  const std::string s(text);
-  char* end = nullptr;
-  errno = 0;
-  const float v = std::strtof(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) return false;
-  out = v;
-  return true;
+using diorama::cli::Option;
+using diorama::cli::Status;
+
+// The whole command line, one entry per option: a new flag is one add() here, its field in
+// Args and, if it reaches the library, one line in run_compile().
+diorama::cli::Parser make_parser(Args& a) {
+  // Build systems append flags (CFLAGS-style), so a repeated option is not an error: the
+  // last value wins, as with GCC.
+  diorama::cli::Parser p({.allow_repeats = true, .attached_values = true});
+  p.add({.names = {"-o", "--output"}, .value = "PACK", .expects = "a file name",
+         .help = "the pack to write; written to a temporary file and renamed, so a failed compile leaves an "
+                 "existing PACK untouched. PACK may not be the scene or any file the compile reads, by any "
+                 "name (E0502)",
+         .handler = diorama::cli::store(a.output, "a file name")});
+  p.add({.names = {"--info"}, .value = "PACK", .expects = "a pack file",
+         .help = "verify PACK and print a summary of it instead of compiling",
+         .handler = diorama::cli::store(a.info, "a pack file")});
+  p.add({.names = {"--json"},
+         .help = "print the summary as JSON (keys include meshes, textures, materials, entities, bytes)",
+         .handler = diorama::cli::set_true(a.json)});
+  p.add({.names = {"-q", "--quiet"}, .help = "print only diagnostics (and no progress line)",
+         .handler = diorama::cli::set_true(a.quiet)});
+  p.add({.names = {"--werror", "-Werror"},
+         .help = "treat warnings as errors: a compile that warns writes nothing and exits 1 (warnings a scene "
+                 "ignores do not count)",
+         .handler = diorama::cli::set_true(a.werror)});
+  p.add({.names = {"--diagnostics-format"}, .value = "FORMAT", .expects = "text, json or sarif",
+         .help = "how diagnostics are printed to stderr: text (the default), json or sarif",
+         .handler = [&a](std::string_view v) -> Status {
+           if (v == "text") a.diagnostics_format = DiagnosticsFormat::Text;
+           else if (v == "json") a.diagnostics_format = DiagnosticsFormat::Json;
+           else if (v == "sarif") a.diagnostics_format = DiagnosticsFormat::Sarif;
+           else return "expected text, json or sarif, got '" + std::string(v) + "'";
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"-j", "--jobs"}, .value = "N", .expects = "a thread count",
+         .help = "import models on N threads (default 0: one per hardware thread); the pack does not depend "
+                 "on N",
+         .handler = [&a](std::string_view v) -> Status {
+           auto n = diorama::cli::parse_unsigned(v, 0, 1024);
+           if (!n) return n.error();
+           a.jobs = static_cast<unsigned>(*n);
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"-h", "--help"}, .help = "print this help", .stops = true,
+         .handler = diorama::cli::set_true(a.help)});
+  p.add({.names = {"--version"}, .help = "print the version and the pack format version", .stops = true,
+         .handler = diorama::cli::set_true(a.version)});
+
+  p.add({.names = {"--frame-margin"}, .value = "M", .expects = "a number greater than 0, such as 1.2",
+         .help = "the automatic camera (a model file's, or a scene's without cameras) stands M > 0 times the "
+                 "distance at which the scene's bounding sphere fills the vertical field of view (default 1.1)",
+         .group = "framing",
+         .handler = [&a](std::string_view v) -> Status {
+           auto m = diorama::cli::parse_number_in(v, 0.0, std::numeric_limits<double>::infinity(), /*exclusive_min=*/true);
+           if (!m) return m.error();
+           a.framing.margin = static_cast<float>(*m);
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"--view-direction"}, .value = "X,Y,Z", .expects = "three numbers X,Y,Z, such as -1,-0.5,-1",
+         .help = "the way the automatic camera looks, non-zero (default 0,-0.35,-1: from the front, slightly "
+                 "above)",
+         .group = "framing",
+         .handler = [&a](std::string_view v) -> Status {
+           auto d = diorama::cli::parse_xyz(v);
+           if (!d) return d.error();
+           const glm::vec3 dir(static_cast<float>((*d)[0]), static_cast<float>((*d)[1]), static_cast<float>((*d)[2]));
+           if (!std::isfinite(dir.x) || !std::isfinite(dir.y) || !std::isfinite(dir.z) || dir == glm::vec3(0.0f))
+             return "expected three numbers X,Y,Z, not all 0, such as -1,-0.5,-1, got '" + std::string(v) + "'";
+           a.framing.view_direction = dir;
+           return diorama::Ok{};
+         }});
+
+  p.add({.names = {"--cache-dir"}, .value = "DIR", .expects = "a folder",
+         .help = "the import cache's folder (default $XDG_CACHE_HOME/diorama, else ~/.cache/diorama)",
+         .group = "import cache", .handler = diorama::cli::store(a.cache_dir, "a folder")});
+  p.add({.names = {"--no-cache"}, .help = "neither read nor write the import cache", .group = "import cache",
+         .handler = diorama::cli::set_true(a.no_cache)});
+  p.add({.names = {"--cache-max-size"}, .value = "SIZE", .expects = "a size such as 1G",
+         .help = "the cache's size cap, least recently used entries going first (default 1G; suffixes K, M, G, "
+                 "T or KiB, MiB, GiB, TiB)",
+         .group = "import cache", .handler = diorama::cli::store_parsed(a.cache_max_bytes, diorama::cli::parse_size)});
+
+  p.add({.names = {"-MD"},
+         .help = "also write a depfile (Makefile syntax, as GCC's -MD; Ninja's deps = gcc) naming every file "
+                 "the compile read: to the -MF file, else to PACK.d",
+         .group = "build systems", .handler = diorama::cli::set_true(a.md)});
+  p.add({.names = {"-MF"}, .value = "FILE", .expects = "a depfile name",
+         .help = "the depfile's name; implies -MD", .group = "build systems",
+         .handler = diorama::cli::store(a.mf, "a depfile name")});
+  p.add({.names = {"--report"}, .value = "FILE.json", .expects = "a file name",
+         .help = "write a JSON report: inputs and their hashes, outputs, stage timings, cache hits and misses, "
+                 "dedup figures, warnings (also when the compile fails)",
+         .group = "build systems", .handler = diorama::cli::store(a.report, "a file name")});
+
+  p.positional([&a](std::string_view v) -> Status {
+    if (!a.input.empty())
+      return "more than one input given ('" + a.input + "' and '" + std::string(v) + "')";
+    if (v.empty()) return std::string("expected a scene or model file, got ''");
+    a.input = std::string(v);
+    return diorama::Ok{};
+  });
+  return p;
 }
 
-bool parse_direction(std::string_view text, glm::vec3& out) {
-  glm::vec3 v(0.0f);
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t comma = text.find(',');
-    if ((i < 2) == (comma == std::string_view::npos)) return false;
-    if (!parse_float(text.substr(0, comma), v[i])) return false;
-    text = i < 2 ? text.substr(comma + 1) : std::string_view();
-  }
-  if (v == glm::vec3(0.0f)) return false;
-  out = v;
-  return true;
+// The import cache's default folder, from the environment main() read: $XDG_CACHE_HOME/diorama
+// when it is set to an absolute path (the XDG base directory spec ignores relative ones), else
+// $HOME/.cache/diorama; empty (no caching) when neither is usable.
+std::filesystem::path default_cache_dir(const char* xdg_cache_home, const char* home) {
+  if (xdg_cache_home && *xdg_cache_home && std::filesystem::path(xdg_cache_home).is_absolute())
+    return std::filesystem::path(xdg_cache_home) / "diorama";
+  if (home && *home) return std::filesystem::path(home) / ".cache" / "diorama";
+  return {};
 }
 
 int print_diagnostics_and_exit_code(const Diagnostics& diags) {
@@ -131,14 +222,24 @@ int run_info(const Args& args) {
   return kExitOk;
 }
 
-int run_compile(const Args& args) {
+int run_compile(const Args& args, const std::filesystem::path& cache_dir) {
   diorama::CompileOptions options;
   options.input = args.input;
   options.output = args.output;
   options.warnings_are_errors = args.werror;
   options.framing = args.framing;
+  options.cache_dir = cache_dir;
+  options.use_cache = !args.no_cache && !cache_dir.empty();
+  options.cache_max_bytes = args.cache_max_bytes;
+  // -MF names the depfile and implies -MD (this tool has no -M/-MM mode it could go with
+  // instead); -MD alone writes PACK.d, the pack's whole name with ".d" appended.
+  if (!args.mf.empty()) options.depfile = args.mf;
+  else if (args.md) options.depfile = args.output + ".d";
+  options.report = args.report;
+  options.threads = args.jobs;
   Diagnostics diags;
-  const auto bytes = diorama::compile(options, diags);
+  diorama::CompileReport report;
+  const auto bytes = diorama::compile(options, diags, &report);
   const int code = print_diagnostics_and_exit_code(diags);
   if (!bytes && code == kExitOk && args.werror) {
     std::fprintf(stderr, "diorama-compile: warnings are treated as errors (--werror); %s was not written\n",
@@ -149,7 +250,10 @@ int run_compile(const Args& args) {
   if (args.quiet) return kExitOk;
   const auto result = diorama::pack::read_pack(*bytes);  // verified already by compile()
   const auto& view = std::get<diorama::pack::PackView>(result);
-  const auto summary = diorama::summarize(view);
+  auto summary = diorama::summarize(view);
+  // Only the compile knows the order the importers gave; the pack keeps the optimised one.
+  summary.imported_cache_misses = static_cast<std::int64_t>(report.imported_cache_misses);
+  summary.imported_triangles = report.imported_triangles;
   if (args.json) {
     std::fputs(diorama::summary_json(view, summary).c_str(), stdout);
   } else {
@@ -166,45 +270,16 @@ int main(int argc, char** argv) {
   // signal; an existing pack is never touched (common/interrupt.h).
   diorama::interrupt::install();
   Args args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    auto value = [&](std::string& into) {
-      if (i + 1 >= argc) return false;
-      into = argv[++i];
-      return true;
-    };
-    if (a == "-h" || a == "--help") {
-      std::printf("%s%s", kUsage, kHelp);
-      return kExitOk;
-    } else if (a == "--version") {
-      std::printf("diorama-compile 0.1.0 (pack format %u.%u)\n", diorama::pack::kVersionMajor,
-                  diorama::pack::kVersionMinor);
-      return kExitOk;
-    } else if (a == "-o" || a == "--output") {
-      if (!value(args.output)) return usage_error("-o needs a file name");
-    } else if (a == "--info") {
-      if (!value(args.info)) return usage_error("--info needs a pack file");
-    } else if (a == "--json") {
-      args.json = true;
-    } else if (a == "-q" || a == "--quiet") {
-      args.quiet = true;
-    } else if (a == "--werror" || a == "-Werror") {
-      args.werror = true;
-    } else if (a == "--frame-margin") {
-      std::string v;
-      if (!value(v) || !parse_float(v, args.framing.margin) || !(args.framing.margin > 0.0f))
-        return usage_error("--frame-margin needs a number greater than 0, such as 1.2");
-    } else if (a == "--view-direction") {
-      std::string v;
-      if (!value(v) || !parse_direction(v, args.framing.view_direction))
-        return usage_error("--view-direction needs three numbers X,Y,Z, not all 0, such as -1,-0.5,-1");
-    } else if (a.size() > 1 && a[0] == '-') {
-      return usage_error("unknown option '" + std::string(a) + "'");
-    } else if (args.input.empty()) {
-      args.input = a;
-    } else {
-      return usage_error("more than one input given ('" + args.input + "' and '" + std::string(a) + "')");
-    }
+  const diorama::cli::Parser parser = make_parser(args);
+  if (auto parsed = parser.parse(argc, argv); !parsed) return usage_error(diorama::cli::describe(parsed.error()));
+  if (args.help) {
+    std::printf("%s%s%s%s", kUsage, kDescription, parser.help().c_str(), kEpilogue);
+    return kExitOk;
+  }
+  if (args.version) {
+    std::printf("diorama-compile %s (pack format %u.%u)\n", diorama::kVersion, diorama::pack::kVersionMajor,
+                diorama::pack::kVersionMinor);
+    return kExitOk;
   }
   if (!args.info.empty()) {
     if (!args.input.empty() || !args.output.empty()) return usage_error("--info takes only a pack file");
@@ -212,5 +287,12 @@ int main(int argc, char** argv) {
   }
   if (args.input.empty()) return usage_error("no scene file given");
   if (args.output.empty()) return usage_error("no output given (use -o PACK)");
-  return run_compile(args);
+  // Only the json and sarif formatters are missing; the flag is parsed so scripts can rely on it.
+  if (args.diagnostics_format != DiagnosticsFormat::Text)
+    return usage_error("--diagnostics-format: only text is available in this build");
+  // The environment is read here and nowhere else: the library is given the folder.
+  const std::filesystem::path cache_dir =
+      args.cache_dir.empty() ? default_cache_dir(std::getenv("XDG_CACHE_HOME"), std::getenv("HOME"))
+                             : std::filesystem::path(args.cache_dir);
+  return run_compile(args, cache_dir);
 }

@@ -113,7 +113,11 @@ target_compile_definitions(schema_ranges_test PRIVATE DIORAMA_PYTHON3="${DIORAMA
 
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
+target_compile_definitions(compile_test PRIVATE DIORAMA_TEST_VERSION="${PROJECT_VERSION}")
 add_dependencies(compile_test diorama-compile)
+# common/cli.h: the flag parser of the three programs and its value parsers.
+diorama_test(cli_parser_test cli_parser_test.cpp)
+target_link_libraries(cli_parser_test PRIVATE diorama_common)
 
 # What a compile writes beside the pack: the -MD depfile (against gcc, ninja and make), the
 # --report JSON; and the json and sarif diagnostics formats.

@@ -36,6 +36,62 @@ TEST(Cli, UsageErrorsExit2) {
   EXPECT_EQ(run("-o", tmp).exit_code, 2);
 }
 
+// The flags of the shared parser (common/cli.h): bad values are usage errors naming the flag,
+// an unknown option gets a suggestion, and every spelling of a value works.
+TEST(Cli, NewFlagsRefuseBadValues) {
+  TempDir tmp;
+  const std::string scene = q(tmp.write("c.yaml", "{}\n")) + " -o " + q(tmp / "o.pack") + " -q ";
+  for (const char* bad : {"--cache-max-size 1Q", "--cache-max-size=", "-j x", "--jobs -1", "-j 99999",
+                          "--diagnostics-format=xml", "--diagnostics-format", "-MF", "--report", "--cache-dir",
+                          "--cache-dir ''", "--no-cache=1", "-MD=x"}) {
+    const CliRun r = run(scene + bad, tmp);
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
+    EXPECT_NE(r.err.find("usage: diorama-compile"), std::string::npos) << bad << "\n" << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp / "o.pack"));
+  const CliRun typo = run(scene + "--no-cahce", tmp);
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.err.find("unknown option '--no-cahce'; did you mean '--no-cache'?"), std::string::npos) << typo.err;
+  const CliRun value = run(scene + "--jobs=banana", tmp);
+  EXPECT_EQ(value.exit_code, 2);
+  EXPECT_NE(value.err.find("--jobs: expected a whole number"), std::string::npos) << value.err;
+}
+
+TEST(Cli, NewFlagsAreAccepted) {
+  TempDir tmp;
+  const auto scene = testing::source_dir() / "scenes" / "orbit.yaml";
+  const std::vector<std::string> cases = {
+      "-j 1", "-j4", "--jobs=2", "--no-cache", "--cache-dir " + q(tmp / "cache"), "--cache-max-size 64MiB",
+      "--cache-max-size=1G", "--diagnostics-format=text", "--diagnostics-format text", "-q -q",
+      "-o " + q(tmp / "first.pack")};
+  for (const std::string& flags : cases) {
+    std::filesystem::remove(tmp / "o.pack");
+    const CliRun r = run(q(scene) + " " + flags + " -o " + q(tmp / "o.pack") + " -q", tmp);
+    EXPECT_EQ(r.exit_code, 0) << flags << "\n" << r.err;
+    EXPECT_TRUE(std::filesystem::exists(tmp / "o.pack")) << flags;
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp / "first.pack")) << "a repeated -o: the last one wins, as with GCC";
+}
+
+TEST(Cli, HelpListsEveryFlag) {
+  TempDir tmp;
+  const CliRun r = run("--help", tmp);
+  ASSERT_EQ(r.exit_code, 0);
+  for (const char* s : {"-o, --output PACK", "--info PACK", "--json", "-q, --quiet", "--werror, -Werror",
+                        "--frame-margin M", "--view-direction X,Y,Z", "--cache-dir DIR", "--no-cache",
+                        "--cache-max-size SIZE", "-MD", "-MF FILE", "--report FILE.json",
+                        "--diagnostics-format FORMAT", "-j, --jobs N", "-h, --help", "--version"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+// The version comes from CMake's project(VERSION), not from a string typed into main.cpp.
+TEST(Cli, VersionIsTheProjectVersion) {
+  TempDir tmp;
+  const CliRun r = run("--version", tmp);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out.rfind(std::string("diorama-compile ") + DIORAMA_TEST_VERSION + " (pack format ", 0), 0u) << r.out;
+}
+
 TEST(Cli, CompilesAndSummarisesAsJson) {
   TempDir tmp;
   const auto pack = tmp / "orbit.pack";
