@@ -143,6 +143,11 @@ endforeach()
 diorama_test(pack_info_test pack_info_test.cpp)
 target_link_libraries(pack_info_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 
+# --diff: real scenes compiled with one change each, and the command's exit codes.
+diorama_test(pack_diff_test pack_diff_test.cpp)
+target_link_libraries(pack_diff_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
+add_dependencies(pack_diff_test diorama-compile)
+
 # The scene format's motion keys, front end and baked records.
 diorama_test(scene_motion_test scene_motion_test.cpp)
 target_link_libraries(scene_motion_test PRIVATE diorama_compiler)
