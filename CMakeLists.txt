@@ -54,6 +54,10 @@ find_package(glslang CONFIG REQUIRED)
 # utf8cpp (Debian libutfcpp-dev): a custom shader file must be valid UTF-8.
 find_package(utf8cpp CONFIG REQUIRED)
 
+# Installed layout (cmake --install): the programs in bin, the scene schema in
+# share/diorama/schemas, and the CMake package in lib/cmake/Diorama (see the end of this file).
+include(GNUInstallDirs)
+
 add_subdirectory(common)
 add_subdirectory(pack)
 add_subdirectory(shading)
@@ -62,6 +66,22 @@ add_subdirectory(player)
 add_subdirectory(diff)
 add_subdirectory(tools)
 add_subdirectory(bench)
+
+# The CMake package: find_package(Diorama CONFIG) gives Diorama::compile, Diorama::play,
+# Diorama::diff and diorama_add_pack() (cmake/DioramaFunctions.cmake). 0.x releases may change
+# the command line between minor versions, so a request for 0.1 accepts 0.1.z only.
+include(CMakePackageConfigHelpers)
+set(DIORAMA_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/Diorama")
+set(DIORAMA_INSTALL_SCHEMADIR "${CMAKE_INSTALL_DATADIR}/diorama/schemas")
+install(FILES schemas/scene.schema.json DESTINATION "${DIORAMA_INSTALL_SCHEMADIR}")
+install(EXPORT DioramaTargets NAMESPACE Diorama:: DESTINATION "${DIORAMA_INSTALL_CMAKEDIR}")
+configure_package_config_file(cmake/DioramaConfig.cmake.in "${PROJECT_BINARY_DIR}/DioramaConfig.cmake"
+  INSTALL_DESTINATION "${DIORAMA_INSTALL_CMAKEDIR}" PATH_VARS DIORAMA_INSTALL_SCHEMADIR)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/DioramaConfigVersion.cmake"
+  VERSION "${PROJECT_VERSION}" COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/DioramaConfig.cmake" "${PROJECT_BINARY_DIR}/DioramaConfigVersion.cmake"
+              cmake/DioramaFunctions.cmake
+        DESTINATION "${DIORAMA_INSTALL_CMAKEDIR}")
 
 if(DIORAMA_BUILD_TESTS)
   enable_testing()
