@@ -8,11 +8,14 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "common/cli.h"
 #include "common/interrupt.h"
 #include "common/version.h"
 #include "compiler/compile.h"
+#include "compiler/pack_info/pack_diff.h"
 #include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
 
@@ -26,11 +29,16 @@ constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitIo = 3;
+// --diff answers like diff(1): 0 the same, 1 different; so an invalid pack, which is 1 for
+// every other command, has a code of its own there.
+constexpr int kExitDiffers = 1;
+constexpr int kExitDiffInvalid = 4;
 
 constexpr const char* kUsage =
     "usage: diorama-compile SCENE -o PACK [--json] [--quiet] [--werror] [FRAMING] [CACHE] [BUILD]\n"
     "       diorama-compile MODEL -o PACK [--json] [--quiet] [--werror] [FRAMING] [CACHE] [BUILD]\n"
     "       diorama-compile --info PACK [--json]\n"
+    "       diorama-compile --diff OLD NEW [--json]\n"
     "       diorama-compile --help | --version\n";
 
 constexpr const char* kDescription =
@@ -52,7 +60,9 @@ constexpr const char* kEpilogue =
     "     with --werror, a warning\n"
     "  2  usage error (bad command line)\n"
     "  3  I/O or internal error: a file that exists but cannot be read, the output cannot\n"
-    "     be written, out of memory, a compiler bug\n";
+    "     be written, out of memory, a compiler bug\n"
+    "with --diff, as diff(1): 0 the packs are the same, 1 they differ, 2 usage error,\n"
+    "  3 a pack that exists cannot be read, 4 a pack that is missing or invalid\n";
 
 // --diagnostics-format: how diagnostics are printed to stderr.
 enum class DiagnosticsFormat { Text, Json, Sarif };
@@ -61,6 +71,7 @@ struct Args {
   std::string input;
   std::string output;
   std::string info;
+  std::string diff_old;  // --diff OLD; the positional input is NEW
   bool json = false;
   bool quiet = false;
   bool werror = false;
@@ -94,6 +105,11 @@ diorama::cli::Parser make_parser(Args& a) {
   p.add({.names = {"--info"}, .value = "PACK", .expects = "a pack file",
          .help = "verify PACK and print a summary of it instead of compiling",
          .handler = diorama::cli::store(a.info, "a pack file")});
+  p.add({.names = {"--diff"}, .value = "OLD", .expects = "a pack file",
+         .help = "with NEW as the input: verify both packs and print what changed from OLD to NEW (entities, "
+                 "cameras, lights, materials, models by name; meshes and textures by content hash; sizes); "
+                 "exit 0 when nothing did, 1 when something did",
+         .handler = diorama::cli::store(a.diff_old, "a pack file")});
   p.add({.names = {"--json"},
          .help = "print the summary as JSON (keys include meshes, textures, materials, entities, bytes)",
          .handler = diorama::cli::set_true(a.json)});
@@ -222,6 +238,32 @@ int run_info(const Args& args) {
   return kExitOk;
 }
 
+int run_diff(const Args& args) {
+  // Both packs are read and verified before anything is printed; a failure names its file.
+  std::vector<std::uint8_t> bytes[2];
+  diorama::pack::ReadResult results[2];
+  const std::string paths[2] = {args.diff_old, args.input};
+  for (int i = 0; i < 2; ++i) {
+    Diagnostics diags;
+    auto read = diorama::read_input_file(paths[i], 8ull << 30, Code::FileRead, diags);
+    if (read) {
+      bytes[i] = std::move(*read);
+      results[i] = diorama::pack::read_pack(bytes[i]);
+      if (const auto* failure = std::get_if<diorama::pack::ReadFailure>(&results[i]))
+        diags.error(Code::PackInvalid, {paths[i], 0, 0},
+                    std::string(diorama::pack::read_error_name(failure->code)) + " at byte " +
+                        std::to_string(failure->offset) + ": " + failure->message);
+    }
+    if (print_diagnostics_and_exit_code(diags) != kExitOk)
+      return diags.worst_category() == Category::Input ? kExitDiffInvalid : kExitIo;
+  }
+  const auto diff = diorama::diff_packs(std::get<diorama::pack::PackView>(results[0]),
+                                        std::get<diorama::pack::PackView>(results[1]));
+  std::fputs((args.json ? diorama::diff_json(diff, paths[0], paths[1]) : diorama::diff_text(diff, paths[0], paths[1])).c_str(),
+             stdout);
+  return diff.differs() ? kExitDiffers : kExitOk;
+}
+
 int run_compile(const Args& args, const std::filesystem::path& cache_dir) {
   diorama::CompileOptions options;
   options.input = args.input;
@@ -280,6 +322,11 @@ int main(int argc, char** argv) {
     std::printf("diorama-compile %s (pack format %u.%u)\n", diorama::kVersion, diorama::pack::kVersionMajor,
                 diorama::pack::kVersionMinor);
     return kExitOk;
+  }
+  if (!args.diff_old.empty()) {
+    if (args.input.empty()) return usage_error("--diff needs two packs: --diff OLD NEW");
+    if (!args.output.empty() || !args.info.empty()) return usage_error("--diff takes only two pack files (and --json)");
+    return run_diff(args);
   }
   if (!args.info.empty()) {
     if (!args.input.empty() || !args.output.empty()) return usage_error("--info takes only a pack file");

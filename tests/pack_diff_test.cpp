@@ -1,5 +1,5 @@
 // diorama-compile --diff: what changed between two packs, through the library (real scenes
-// compiled twice with one change each).
+// compiled twice with one change each) and as a user runs it (exit codes, text, JSON).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -271,6 +271,73 @@ TEST(PackDiff, JsonCarriesTypedValues) {
   }
   EXPECT_TRUE(saw_color) << j.dump(2);
   EXPECT_TRUE(saw_lamp) << j.dump(2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// diorama-compile --diff OLD NEW as CI runs it: like diff(1), 0 the same, 1 different, and a
+// code of its own (2 usage, 3 unreadable, 4 an invalid pack) for trouble.
+
+CliRun run(const std::string& args, const TempDir& tmp) { return testing::run_program(DIORAMA_COMPILE_EXE, args, tmp); }
+
+TEST(PackDiffCli, SamePacksExit0AndDifferentPacksExit1) {
+  TempDir tmp;
+  Variant changed;
+  changed.key_color = "[1, 0.5, 0.25]";
+  const fs::path a = compile_variant(tmp, Variant{}, "a");
+  const fs::path again = compile_variant(tmp, Variant{}, "again");
+  const fs::path b = compile_variant(tmp, changed, "b");
+
+  CliRun r = run("--diff " + q(a) + " " + q(a), tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("no differences"), std::string::npos) << r.out;
+  r = run("--diff " + q(a) + " " + q(again), tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+
+  r = run("--diff " + q(a) + " " + q(b), tmp);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_NE(r.out.find("--- " + a.string() + "\n+++ " + b.string() + "\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("      color: [1, 1, 1] -> [1, 0.5, 0.25]\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("packs differ\n"), std::string::npos) << r.out;
+
+  r = run("--diff " + q(a) + " " + q(b) + " --json", tmp);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("differ"), true);
+  EXPECT_EQ(j.at("new").at("path"), b.string());
+}
+
+TEST(PackDiffCli, InvalidPackIsNamedWithItsByteOffset) {
+  TempDir tmp;
+  const fs::path a = compile_variant(tmp, Variant{}, "a");
+  auto bytes = testing::read_bytes(a);
+  bytes.at(bytes.size() / 2) ^= 0x40;  // the checksum no longer matches
+  const fs::path bad = tmp / "bad.pack";
+  {
+    std::ofstream out(bad, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  for (const std::string& args : {"--diff " + q(a) + " " + q(bad), "--diff " + q(bad) + " " + q(a)}) {
+    const CliRun r = run(args, tmp);
+    EXPECT_EQ(r.exit_code, 4) << args << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bad-checksum at byte "), std::string::npos) << r.err;
+  }
+  const CliRun missing = run("--diff " + q(a) + " " + q(tmp / "nope.pack"), tmp);
+  EXPECT_EQ(missing.exit_code, 4) << missing.err;
+  EXPECT_NE(missing.err.find("nope.pack"), std::string::npos) << missing.err;
+}
+
+TEST(PackDiffCli, UsageErrorsExit2) {
+  TempDir tmp;
+  const fs::path a = compile_variant(tmp, Variant{}, "a");
+  EXPECT_EQ(run("--diff " + q(a), tmp).exit_code, 2);                             // no NEW
+  EXPECT_EQ(run("--diff", tmp).exit_code, 2);                                     // no OLD
+  EXPECT_EQ(run("--diff " + q(a) + " " + q(a) + " -o x.pack", tmp).exit_code, 2);  // not a compile
+  EXPECT_EQ(run("--diff " + q(a) + " " + q(a) + " --info " + q(a), tmp).exit_code, 2);
+  const CliRun help = run("--help", tmp);
+  EXPECT_NE(help.out.find("--diff"), std::string::npos) << help.out;
 }
 
 }  // namespace
