@@ -5,6 +5,7 @@ add_subdirectory(image)
 add_subdirectory(import)
 add_subdirectory(glsl)
 add_subdirectory(scene)
+add_subdirectory(cache)
 add_subdirectory(bake)
 add_subdirectory(pack_info)
 add_subdirectory(outputs)
@@ -16,5 +17,3 @@ target_link_libraries(diorama_compiler
 
 add_executable(diorama-compile main.cpp)
 target_link_libraries(diorama-compile PRIVATE diorama_compiler diorama_warnings)
-set_target_properties(diorama-compile PROPERTIES EXPORT_NAME compile)  # Diorama::compile
-install(TARGETS diorama-compile EXPORT DioramaTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

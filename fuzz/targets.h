@@ -19,4 +19,5 @@
   X(fuzz_model_md3_animation_cfg) \
   X(fuzz_image_pcx)             \
   X(fuzz_image_bmp)             \
-  X(fuzz_image_tga)
+  X(fuzz_image_tga)             \
+  X(fuzz_cache_entry)

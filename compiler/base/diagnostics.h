@@ -62,6 +62,8 @@ enum class Category : std::uint8_t { Input, Io, Internal };
   X(OutputIsInput, "E0502", Input, "the output is a file the compile reads (the scene, a model, an image)") \
   X(DepfileWrite, "E0503", Io, "the depfile (-MD -MF) cannot be written")                      \
   X(ReportWrite, "E0504", Io, "the report (--report) cannot be written")                       \
+  X(CacheEntryInvalid, "W0520", Io, "an import cache entry is corrupt, truncated or from another version; it was ignored") \
+  X(CacheUnusable, "W0521", Io, "the import cache folder cannot be used; compiling without the cache")    \
   X(PackInvalid, "E0600", Input, "a pack file fails verification")
 
 enum class Code : std::uint16_t {

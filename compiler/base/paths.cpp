@@ -163,6 +163,7 @@ std::optional<ResolvedFile> resolve_file(const PathPolicy& policy, const fs::pat
   // symlink_status first: the name must exist at all (a dangling link is "not found").
   const fs::file_status link_st = fs::symlink_status(joined, ec);
   if (ec || !fs::exists(link_st)) {
+    if (policy.inputs) policy.inputs->record_absent(joined);
     diags.error(Code::FileNotFound, at, who + ": '" + ref + "' does not exist (looked for " + joined.string() + ")");
     return std::nullopt;
   }
@@ -180,6 +181,7 @@ std::optional<ResolvedFile> resolve_file(const PathPolicy& policy, const fs::pat
   // stat, never open, decides: opening a FIFO would block and a device could stream forever.
   const fs::file_status st = fs::status(canonical, ec);
   if (ec || st.type() != fs::file_type::regular) {
+    if (policy.inputs) policy.inputs->record_absent(joined);
     diags.error(Code::NotRegularFile, at, who + ": '" + ref + "' is " + file_kind(st) + ", not a regular file");
     return std::nullopt;
   }
@@ -228,6 +230,30 @@ void InputFiles::add(const fs::path& path, const std::span<const std::uint8_t>* 
   }
   files_.push_back({device, inode, path, bytes ? bytes->size() : static_cast<std::uint64_t>(st.st_size),
                     std::move(hash)});
+}
+
+void InputFiles::merge(const InputFiles& other) {
+  if (&other == this) return;
+  const std::vector<File> theirs = other.files();
+  const std::vector<fs::path> their_absent = other.absent();
+  const std::lock_guard lock(mutex_);
+  for (const File& o : theirs) {
+    const auto same = [&](const File& f) { return f.device == o.device && f.inode == o.inode; };
+    if (std::none_of(files_.begin(), files_.end(), same)) files_.push_back(o);
+  }
+  for (const fs::path& p : their_absent) {
+    if (std::find(absent_.begin(), absent_.end(), p) == absent_.end()) absent_.push_back(p);
+  }
+}
+
+void InputFiles::record_absent(const fs::path& path) {
+  const std::lock_guard lock(mutex_);
+  if (std::find(absent_.begin(), absent_.end(), path) == absent_.end()) absent_.push_back(path);
+}
+
+std::vector<fs::path> InputFiles::absent() const {
+  const std::lock_guard lock(mutex_);
+  return absent_;
 }
 
 std::optional<fs::path> InputFiles::same_file(const fs::path& output) const {

@@ -40,11 +40,20 @@ class InputFiles {
   std::size_t size() const;
   // A copy of the list, in the order first recorded.
   std::vector<File> files() const;
+  // Adds every file (and absent name) of `other` not already here, in its order: how the
+  // import cache folds one model's own list into the compile's.
+  void merge(const InputFiles& other);
+  // A name an import looked for and did not find as a regular file (an MD3's optional
+  // animation.cfg, an MD2 skin candidate): the import cache re-checks these, since a file
+  // appearing there later changes the result. -MD and reports do not list them.
+  void record_absent(const std::filesystem::path& path);
+  std::vector<std::filesystem::path> absent() const;
 
  private:
   void add(const std::filesystem::path& path, const std::span<const std::uint8_t>* bytes);
   mutable std::mutex mutex_;
   std::vector<File> files_;
+  std::vector<std::filesystem::path> absent_;
 };
 
 // 32 lowercase hex digits of the XXH3-128 of `bytes`: the content hash of reports and caches.
