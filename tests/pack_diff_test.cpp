@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -338,6 +339,32 @@ TEST(PackDiffCli, UsageErrorsExit2) {
   EXPECT_EQ(run("--diff " + q(a) + " " + q(a) + " --info " + q(a), tmp).exit_code, 2);
   const CliRun help = run("--help", tmp);
   EXPECT_NE(help.out.find("--diff"), std::string::npos) << help.out;
+}
+
+// A pack that exists but cannot be read is an I/O failure (3), as for every other command; and
+// --help and docs/cli.md give the same --diff exit codes.
+TEST(PackDiffCli, UnreadablePackExits3AndDocsAgreeOnTheCodes) {
+  TempDir tmp;
+  const fs::path a = compile_variant(tmp, Variant{}, "a");
+  // /proc/self/mem is a regular file whose first page gives EIO to read(), even for root.
+  if (fs::exists("/proc/self/mem")) {
+    fs::create_symlink("/proc/self/mem", tmp / "eio.pack");
+    const CliRun r = run("--diff " + q(a) + " " + q(tmp / "eio.pack"), tmp);
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("eio.pack"), std::string::npos) << r.err;
+  }
+  const CliRun help = run("--help", tmp);
+  std::ifstream in(testing::source_dir() / "docs" / "cli.md");
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = doc.find("### Pack diff");
+  ASSERT_NE(at, std::string::npos) << "docs/cli.md has no Pack diff section";
+  const std::string section = doc.substr(at, doc.find("\n#", at + 1) - at);
+  for (const char* row : {"| 0 | the packs are the same", "| 1 | the packs differ", "| 2 | usage error",
+                          "| 3 | a pack that exists cannot be read", "| 4 | a pack is invalid"})
+    EXPECT_NE(section.find(row), std::string::npos) << "docs/cli.md's Pack diff section lacks: " << row;
+  for (const char* line : {"0 the packs are the same, 1 they differ, 2 usage error", "3 a pack that exists cannot be read",
+                           "4 a pack that is missing or invalid"})
+    EXPECT_NE(help.out.find(line), std::string::npos) << "--help lacks: " << line;
 }
 
 }  // namespace
