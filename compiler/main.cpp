@@ -1,11 +1,13 @@
 // diorama-compile: parses the command line, runs the pipeline, prints diagnostics and the
 // summary, and picks the exit code. Nothing else happens here.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -14,7 +16,9 @@
 #include "common/cli.h"
 #include "common/interrupt.h"
 #include "common/version.h"
+#include "compiler/base/diagnostic_format.h"
 #include "compiler/compile.h"
+#include "compiler/outputs/report.h"
 #include "compiler/pack_info/pack_diff.h"
 #include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
@@ -64,8 +68,8 @@ constexpr const char* kEpilogue =
     "with --diff, as diff(1): 0 the packs are the same, 1 they differ, 2 usage error,\n"
     "  3 a pack that exists cannot be read, 4 a pack that is missing or invalid\n";
 
-// --diagnostics-format: how diagnostics are printed to stderr.
-enum class DiagnosticsFormat { Text, Json, Sarif };
+// --diagnostics-format: how diagnostics are printed to stderr (compiler/base/diagnostic_format.h).
+using diorama::DiagnosticsFormat;
 
 struct Args {
   std::string input;
@@ -208,11 +212,26 @@ std::filesystem::path default_cache_dir(const char* xdg_cache_home, const char* 
   return {};
 }
 
-int print_diagnostics_and_exit_code(const Diagnostics& diags) {
-  for (const auto& d : diags.items()) std::fprintf(stderr, "%s\n", diorama::format(d).c_str());
+int exit_code_of(const Diagnostics& diags) {
   if (!diags.has_errors()) return kExitOk;
-  if (diags.error_count() > 1) std::fprintf(stderr, "%zu errors\n", diags.error_count());
   return diags.worst_category() == Category::Input ? kExitInvalid : kExitIo;
+}
+
+// json and sarif print one document (an empty list too, so a CI step always has one to read);
+// text prints a line each and a count.
+int print_diagnostics_and_exit_code(const Diagnostics& diags, DiagnosticsFormat format = DiagnosticsFormat::Text) {
+  if (format == DiagnosticsFormat::Json) {
+    std::fputs(diorama::format_json(diags.items()).c_str(), stderr);
+  } else if (format == DiagnosticsFormat::Sarif) {
+    std::error_code ec;
+    const std::filesystem::path cwd = std::filesystem::current_path(ec);
+    std::fputs(diorama::format_sarif(diags.items(), {"diorama-compile", diorama::kVersion, ec ? std::filesystem::path() : cwd}).c_str(),
+               stderr);
+  } else {
+    for (const auto& d : diags.items()) std::fprintf(stderr, "%s\n", diorama::format(d).c_str());
+    if (diags.error_count() > 1) std::fprintf(stderr, "%zu errors\n", diags.error_count());
+  }
+  return exit_code_of(diags);
 }
 
 int usage_error(const std::string& message) {
@@ -282,13 +301,24 @@ int run_compile(const Args& args, const std::filesystem::path& cache_dir) {
   Diagnostics diags;
   diorama::CompileReport report;
   const auto bytes = diorama::compile(options, diags, &report);
-  const int code = print_diagnostics_and_exit_code(diags);
-  if (!bytes && code == kExitOk && args.werror) {
+  int code = exit_code_of(diags);
+  const bool werror_refused = !bytes && code == kExitOk && args.werror;
+  if (werror_refused) code = kExitInvalid;
+  else if (!bytes && code == kExitOk) code = kExitIo;
+  if (!options.report.empty()) {
+    // Written whatever the outcome, with the exit status it reports; failing to write it is one
+    // more error (E0504), printed with the rest, and the I/O exit status.
+    const std::string text = diorama::report_json(
+        options, report, diags,
+        {diorama::kVersion, code, bytes ? std::span<const std::uint8_t>(*bytes) : std::span<const std::uint8_t>()});
+    if (!diorama::write_report(options.report, text, options, report, diags)) code = std::max(code, exit_code_of(diags));
+  }
+  print_diagnostics_and_exit_code(diags, args.diagnostics_format);
+  if (werror_refused) {
     std::fprintf(stderr, "diorama-compile: warnings are treated as errors (--werror); %s was not written\n",
                  args.output.c_str());
-    return kExitInvalid;
   }
-  if (!bytes || code != kExitOk) return code == kExitOk ? kExitIo : code;
+  if (code != kExitOk) return code;
   if (args.quiet) return kExitOk;
   const auto result = diorama::pack::read_pack(*bytes);  // verified already by compile()
   const auto& view = std::get<diorama::pack::PackView>(result);
@@ -334,9 +364,6 @@ int main(int argc, char** argv) {
   }
   if (args.input.empty()) return usage_error("no scene file given");
   if (args.output.empty()) return usage_error("no output given (use -o PACK)");
-  // Only the json and sarif formatters are missing; the flag is parsed so scripts can rely on it.
-  if (args.diagnostics_format != DiagnosticsFormat::Text)
-    return usage_error("--diagnostics-format: only text is available in this build");
   // The environment is read here and nowhere else: the library is given the folder.
   const std::filesystem::path cache_dir =
       args.cache_dir.empty() ? default_cache_dir(std::getenv("XDG_CACHE_HOME"), std::getenv("HOME"))

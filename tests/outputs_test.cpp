@@ -356,5 +356,109 @@ TEST(Report, UnwritablePathIsAnErrorAndLeavesNothing) {
   EXPECT_EQ(read_text(tmp / "r.json"), "{}\n");
 }
 
+// Through the program: what a build tool and a CI step see.
+class CompileCli : public ::testing::Test {
+ protected:
+  testing::CliRun compile(const std::string& args) {
+    return testing::run_program(DIORAMA_COMPILE_EXE, args + " --no-cache", tmp_);
+  }
+  TempDir tmp_;
+};
+
+// A real Ninja with deps = gcc: built once, nothing to do when nothing changed, the pack again
+// when a texture the scene names (known to Ninja only from the depfile) is touched.
+TEST_F(CompileCli, NinjaRebuildsThePackWhenATextureChangesAndOnlyThen) {
+  if (!testing::have_program("ninja")) GTEST_SKIP() << "needs ninja on PATH";
+  const SceneFiles f = write_scene(tmp_, false);
+  tmp_.write("build.ninja", std::string("rule dc\n  command = '") + DIORAMA_COMPILE_EXE +
+                                "' $in -o $out -MD -MF $out.d --no-cache -q\n  deps = gcc\n  depfile = $out.d\n"
+                                "build out.pack: dc src/scene.yaml\n");
+  const auto ninja = [&](const std::string& args) {
+    return testing::run_program("ninja", "-C " + testing::q(tmp_.path()) + " " + args, tmp_);
+  };
+  auto r = ninja("");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  ASSERT_TRUE(fs::exists(tmp_ / "out.pack"));
+  r = ninja("-n -d explain");
+  EXPECT_NE(r.out.find("no work to do"), std::string::npos) << r.out << r.err;
+  for (const fs::path& input : {f.texture, f.obj}) {
+    // Now, which is after the pack was written (not in the future, so the next pack is newer).
+    fs::last_write_time(input, fs::file_time_type::clock::now());
+    r = ninja("-n -d explain");
+    EXPECT_EQ(r.out.find("no work to do"), std::string::npos) << input << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find(fs::canonical(input).string()), std::string::npos) << "ninja's reason names the file:\n" << r.err;
+    r = ninja("");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    r = ninja("-n");
+    EXPECT_NE(r.out.find("no work to do"), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(CompileCli, ReportIsWrittenOnSuccessAndOnFailureWithTheExitStatus) {
+  const SceneFiles f = write_scene(tmp_, false);
+  auto r = compile(testing::q(f.scene) + " -o " + testing::q(tmp_ / "a.pack") + " --report " + testing::q(tmp_ / "a.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(read_text(tmp_ / "a.json"));
+  EXPECT_EQ(j["exit_status"], 0);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(j["outputs"]["pack"]["xxh3_128"], content_hash_hex(testing::read_bytes(tmp_ / "a.pack")));
+  EXPECT_FALSE(j["tool"]["version"].get<std::string>().empty());
+
+  const auto bad = tmp_.write("bad.yaml", "scene: { name: x, duration: 1, frame_rate: 30 }\nentities:\n  a: { model: nothing }\n");
+  r = compile(testing::q(bad) + " -o " + testing::q(tmp_ / "b.pack") + " --report " + testing::q(tmp_ / "b.json"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  j = nlohmann::json::parse(read_text(tmp_ / "b.json"));
+  EXPECT_EQ(j["exit_status"], 1);
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_EQ(j["diagnostics"][0]["code"], "E0104");
+  EXPECT_FALSE(fs::exists(tmp_ / "b.pack"));
+}
+
+TEST_F(CompileCli, AnUnwritableDepfileIsAnIoErrorAndThePackStaysAsItWas) {
+  const SceneFiles f = write_scene(tmp_, false);
+  std::ofstream(tmp_ / "old.pack", std::ios::binary) << "old";
+  for (const std::string& where : {std::string("/proc/x.d"), (tmp_ / "no/such/x.d").string()}) {
+    const auto r = compile(testing::q(f.scene) + " -o " + testing::q(tmp_ / "old.pack") + " -MF " + testing::q(where));
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find(where + ": error[E0503]:"), std::string::npos) << r.err;
+    EXPECT_EQ(read_text(tmp_ / "old.pack"), "old");
+  }
+}
+
+TEST_F(CompileCli, AnUnwritableReportIsAnIoError) {
+  const SceneFiles f = write_scene(tmp_, false);
+  const auto r = compile(testing::q(f.scene) + " -o " + testing::q(tmp_ / "a.pack") + " --report " +
+                         testing::q(tmp_ / "no/such/r.json"));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("r.json: error[E0504]:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp_ / "no"));
+  // A report over the scene is refused before anything is written.
+  const std::string scene_before = read_text(f.scene);
+  const auto r2 = compile(testing::q(f.scene) + " -o " + testing::q(tmp_ / "c.pack") + " --report " + testing::q(f.scene));
+  EXPECT_EQ(r2.exit_code, 1) << r2.err;
+  EXPECT_NE(r2.err.find("E0502"), std::string::npos) << r2.err;
+  EXPECT_EQ(read_text(f.scene), scene_before);
+  EXPECT_FALSE(fs::exists(tmp_ / "c.pack"));
+}
+
+TEST_F(CompileCli, DiagnosticsAsJsonAndSarifOnStderr) {
+  const auto bad = tmp_.write("bad.yaml", "scene: { name: x, duration: 1, frame_rate: 30 }\nentities:\n  a: { model: nothing }\n");
+  auto r = compile(testing::q(bad) + " -o " + testing::q(tmp_ / "b.pack") + " --diagnostics-format=json");
+  EXPECT_EQ(r.exit_code, 1);
+  const auto j = nlohmann::json::parse(r.err);  // the whole of stderr is the document
+  ASSERT_TRUE(j.is_array());
+  EXPECT_EQ(j[0]["kind"], "error");
+  EXPECT_EQ(j[0]["code"], "E0104");
+  EXPECT_EQ(j[0]["locations"][0]["caret"]["line"], 3);
+  r = compile(testing::q(bad) + " -o " + testing::q(tmp_ / "b.pack") + " --diagnostics-format sarif");
+  EXPECT_EQ(r.exit_code, 1);
+  const auto s = nlohmann::json::parse(r.err);
+  EXPECT_EQ(s["version"], "2.1.0");
+  EXPECT_EQ(s["runs"][0]["results"][0]["ruleId"], "E0104");
+  EXPECT_EQ(s["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["region"]["startLine"], 3);
+  r = compile(testing::q(bad) + " -o " + testing::q(tmp_ / "b.pack") + " --diagnostics-format xml");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
 }  // namespace
 }  // namespace diorama
