@@ -1,19 +1,26 @@
 #!/usr/bin/env bash
-# Compile time and output size of diorama-compile, against gltfpack -noq on the same input,
-# in one run on this machine. Usage: bench/compile_bench.sh [BUILD_DIR]
-# Prints one line per input: wall time (best of 3) and bytes, and the ratios diorama/gltfpack.
+# Compile time, peak memory and output size of diorama-compile against gltfpack -noq on the
+# same input, side by side in one run on this machine. Usage: bench/compile_bench.sh [BUILD_DIR]
+# Inputs: a 1-million-triangle OBJ, the same mesh as a .glb made by gltfpack, and the showcase
+# and orbit scenes. Every compile is cold (--no-cache). Each figure is the best of 3 runs
+# (wall time and peak resident memory, each its own minimum); ratios are diorama / gltfpack.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 compile="$build/compiler/diorama-compile"
 [ -x "$compile" ] || { echo "build $compile first (cmake --preset release && cmake --build --preset release)" >&2; exit 2; }
 command -v gltfpack >/dev/null || { echo "gltfpack is not installed (scripts/setup.sh installs it)" >&2; exit 2; }
+py=/usr/bin/python3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+# The cache is left out: these are cold compiles (a build without --no-cache has no cache).
+nocache=()
+if "$compile" --help 2>&1 | grep -q -- --no-cache; then nocache=(--no-cache); fi
+
 # A 1-million-triangle OBJ: a 708 x 708 vertex height field (2 * 707 * 707 = 999,698
 # triangles) with normals and texture coordinates, generated deterministically.
-python3 - "$work/million.obj" <<'PY'
+"$py" - "$work/million.obj" <<'PY'
 import math, sys
 n = 708
 with open(sys.argv[1], "w") as f:
@@ -31,26 +38,41 @@ with open(sys.argv[1], "w") as f:
             f.write("f %d/%d %d/%d %d/%d\n" % (a, a, c, c, b, b))
             f.write("f %d/%d %d/%d %d/%d\n" % (b, b, c, c, d, d))
 PY
+# The same mesh as a .glb, made by gltfpack (no quantisation, so it is plain float glTF).
+gltfpack -noq -i "$work/million.obj" -o "$work/million-src.glb" >/dev/null 2>&1
 
-best_of_3() {  # prints the best wall time in seconds of running "$@" three times
-  local best=""
-  for _ in 1 2 3; do
-    local t0 t1
-    t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N)
-    best=$(python3 -c "a='$best'; d=$t1-$t0; print(d if a=='' else min(float(a), d))")
-  done
-  printf '%.3f' "$best"
+# Runs "$@" three times; prints "seconds kilobytes": the best wall time and the smallest peak
+# resident set size (wait4's ru_maxrss of that one child), each over the three runs.
+best_of_3() {
+  "$py" - "$@" <<'PY'
+import os, subprocess, sys, time
+best_t, best_kb = None, None
+for _ in range(3):
+    t0 = time.perf_counter()
+    p = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
+    t = time.perf_counter() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    if p.returncode != 0:
+        sys.exit("failed (%d): %s" % (p.returncode, " ".join(sys.argv[1:])))
+    best_t = t if best_t is None else min(best_t, t)
+    best_kb = usage.ru_maxrss if best_kb is None else min(best_kb, usage.ru_maxrss)
+print("%.3f %d" % (best_t, best_kb))
+PY
 }
+ratio() { "$py" -c "print('%.2f' % ($1 / $2))"; }
 
-printf '%-22s %10s %12s %12s %12s %8s %8s\n' input "ours(s)" "ours(B)" "gltfpack(s)" "gltfpack(B)" "t ratio" "B ratio"
+fmt='%-22s %9s %9s %11s %11s %11s %11s %7s %7s %7s\n'
+printf "$fmt" input "ours(s)" "ours(MiB)" "ours(B)" "gltfpack(s)" "gltfp(MiB)" "gltfpack(B)" "t ratio" "M ratio" "B ratio"
+mib() { "$py" -c "print('%.1f' % ($1 / 1024))"; }
 for scene in scenes/showcase.yaml scenes/orbit.yaml; do
-  t=$(best_of_3 "$compile" "$scene" -o "$work/out.pack" -q)
-  printf '%-22s %10s %12s %12s %12s %8s %8s\n' "$(basename "$scene")" "$t" "$(stat -c %s "$work/out.pack")" - - - -
+  read -r t kb < <(best_of_3 "$compile" "$scene" -o "$work/out.pack" -q "${nocache[@]}")
+  printf "$fmt" "$(basename "$scene")" "$t" "$(mib "$kb")" "$(stat -c %s "$work/out.pack")" - - - - - -
 done
-t=$(best_of_3 "$compile" "$work/million.obj" -o "$work/million.pack" -q)
-"$compile" "$work/million.obj" -o "$work/million.pack" -q
-g=$(best_of_3 gltfpack -noq -i "$work/million.obj" -o "$work/million.glb")
-gltfpack -noq -i "$work/million.obj" -o "$work/million.glb" >/dev/null 2>&1
-ob=$(stat -c %s "$work/million.pack"); gb=$(stat -c %s "$work/million.glb")
-printf '%-22s %10s %12s %12s %12s %8s %8s\n' million.obj "$t" "$ob" "$g" "$gb" \
-  "$(python3 -c "print('%.2f' % ($t / $g))")" "$(python3 -c "print('%.2f' % ($ob / $gb))")"
+for input in million.obj million-src.glb; do
+  read -r t kb < <(best_of_3 "$compile" "$work/$input" -o "$work/$input.pack" -q "${nocache[@]}")
+  read -r g gkb < <(best_of_3 gltfpack -noq -i "$work/$input" -o "$work/$input.out.glb")
+  ob=$(stat -c %s "$work/$input.pack"); gb=$(stat -c %s "$work/$input.out.glb")
+  printf "$fmt" "$input" "$t" "$(mib "$kb")" "$ob" "$g" "$(mib "$gkb")" "$gb" \
+    "$(ratio "$t" "$g")" "$(ratio "$kb" "$gkb")" "$(ratio "$ob" "$gb")"
+done

@@ -155,6 +155,14 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   policy.inputs = &inputs;
   std::vector<ImportedModel> models = import_models(*scene, policy, options, diags);
   if (diags.has_errors()) return std::nullopt;
+  if (report) {
+    for (const ImportedModel& m : models) {
+      for (const MeshData& mesh : m.meshes) {
+        report->imported_cache_misses += mesh.imported_cache_misses;
+        report->imported_triangles += mesh.indices.size() / 3;
+      }
+    }
+  }
   if (!generate_needed_tangents(*scene, models, diags)) return std::nullopt;
 
   // bake → write
@@ -168,7 +176,10 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
     report->textures_stored = bake_stats.textures_stored;
   }
   if (!contents) return std::nullopt;
-  std::vector<std::uint8_t> bytes = pack::write_pack(*contents);
+  // The contents hold everything the models gave: freeing the models, and each blob of the
+  // contents as it is written, keeps a large mesh in memory about once at the peak.
+  std::vector<ImportedModel>().swap(models);
+  std::vector<std::uint8_t> bytes = pack::write_pack(std::move(*contents));
 
   // The compiler's own output goes through the same verifier the player uses: a pack that
   // would be refused at load time is a compiler bug and must not be written.

@@ -83,6 +83,9 @@ struct CompileReport {
   std::size_t meshes_in = 0, meshes_stored = 0;
   std::size_t textures_in = 0, textures_stored = 0;
   std::uint64_t pack_bytes = 0;  // 0 when nothing was written
+  // The vertex cache figures of the imported meshes before the import stage optimised their
+  // order (MeshData::imported_cache_misses), summed, for the summary's "as imported" ACMR.
+  std::uint64_t imported_cache_misses = 0, imported_triangles = 0;
 };
 
 // True when `path` names a scene file (.yaml, .yml, .json). Anything else is taken for a

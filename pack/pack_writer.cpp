@@ -165,7 +165,10 @@ std::uint64_t compute_checksum(const std::uint8_t* bytes, std::size_t size) {
   return XXH3_64bits_digest(&state);
 }
 
-std::vector<std::uint8_t> write_pack(const PackContents& c) {
+namespace {
+
+// Writes `c`; with `release` (the same object), frees each blob once it is in the output.
+std::vector<std::uint8_t> write(const PackContents& c, PackContents* release) {
   const auto as_bytes = [](std::string_view s) {
     return std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
   };
@@ -232,6 +235,12 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
       p.emit(sink, c);
     } else {
       sink.put_bytes(p.blob);
+      if (release != nullptr) {
+        // Freed (not just cleared) so that the memory goes back before the next one is copied.
+        if (p.blob.data() == release->vertex_data.data()) std::vector<std::uint8_t>().swap(release->vertex_data);
+        else if (p.blob.data() == release->index_data.data()) std::vector<std::uint8_t>().swap(release->index_data);
+        else if (p.blob.data() == release->texel_data.data()) std::vector<std::uint8_t>().swap(release->texel_data);
+      }
     }
   }
 
@@ -241,5 +250,11 @@ std::vector<std::uint8_t> write_pack(const PackContents& c) {
   }
   return out;
 }
+
+}  // namespace
+
+std::vector<std::uint8_t> write_pack(const PackContents& c) { return write(c, nullptr); }
+
+std::vector<std::uint8_t> write_pack(PackContents&& c) { return write(c, &c); }
 
 }  // namespace diorama::pack

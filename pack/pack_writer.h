@@ -14,6 +14,10 @@ namespace diorama::pack {
 // reader sees every section it expects. `contents` must already be internally consistent
 // (the compiler builds it so); the writer does not validate references.
 std::vector<std::uint8_t> write_pack(const PackContents& contents);
+// The same bytes, releasing each of `contents`' large blobs (vertices, indices, texels) as
+// soon as it is copied, so that a large pack is held about once rather than twice at the
+// peak. `contents` is left valid but unspecified.
+std::vector<std::uint8_t> write_pack(PackContents&& contents);
 
 // XXH3-64 of `bytes` with the header's checksum field read as zero. `bytes` must hold at
 // least a Header.

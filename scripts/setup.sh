@@ -7,6 +7,8 @@ packages=(
   cmake ninja-build g++ pkg-config
   libglm-dev libopenmesh-dev libtinygltf-dev nlohmann-json3-dev
   libyaml-cpp-dev libvalijson-dev libstb-dev libxxhash-dev
+  # scene files: libfyaml reads them (yaml-cpp explains the ones it refuses)
+  libfyaml-dev
   googletest libgtest-dev libbenchmark-dev
   # an independent JSON Schema validator for the schema's range test
   python3-jsonschema

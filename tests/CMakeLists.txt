@@ -93,7 +93,7 @@ diorama_test(program_link_test program_link_test.cpp gl_test_support.cpp LABELS 
 target_link_libraries(program_link_test PRIVATE diorama_glsl diorama_render diorama_diff)
 add_dependencies(program_link_test diorama-compile diorama-play)
 
-diorama_test(scene_test scene_test.cpp yaml_scalar_test.cpp)
+diorama_test(scene_test scene_test.cpp scene_tree_test.cpp yaml_scalar_test.cpp)
 target_link_libraries(scene_test PRIVATE diorama_scene)
 
 diorama_test(shading_catalogue_test shading_catalogue_test.cpp)

@@ -129,6 +129,21 @@ TEST(PackWriter, OutputIsDeterministicAndPaddingIsZeroed) {
   EXPECT_EQ(write_pack(dirty), first);
 }
 
+// The compiler writes its contents by move, so that a large mesh is not held twice: the same
+// bytes, and the big blobs freed (capacity 0) once they are copied.
+TEST(PackWriter, WritingMovedContentsGivesTheSameBytesAndFreesTheBlobs) {
+  PackContents c = make_contents();
+  ASSERT_FALSE(c.vertex_data.empty());
+  ASSERT_FALSE(c.index_data.empty());
+  ASSERT_FALSE(c.texel_data.empty());
+  const Bytes copied = write_pack(static_cast<const PackContents&>(c));
+  EXPECT_FALSE(c.vertex_data.empty());  // the copying overload leaves them
+  EXPECT_EQ(write_pack(std::move(c)), copied);
+  EXPECT_EQ(c.vertex_data.capacity(), 0u);  // NOLINT(bugprone-use-after-move): what it promises
+  EXPECT_EQ(c.index_data.capacity(), 0u);
+  EXPECT_EQ(c.texel_data.capacity(), 0u);
+}
+
 TEST(PackWriter, WritesEveryRecordSectionEvenWhenEmpty) {
   PackContents c;
   c.scene.duration = 1;

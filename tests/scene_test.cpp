@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>  // reads the schema file itself
 
 #include "compiler/scene/scene_stages.h"
 
@@ -723,12 +724,12 @@ TEST(SceneSchema, DeterministicAndLeavesTheTreeAlone) {
   Diagnostics load;
   const std::optional<SceneSource> source = load_scene(kScenes / "invalid" / "e0102_shapes.yaml", {}, load);
   ASSERT_TRUE(source);
-  const std::string before = YAML::Dump(source->root);
+  const std::string before = yaml::dump(source->root);
   Diagnostics first, second;
   EXPECT_FALSE(check_schema(*source, first));
   EXPECT_FALSE(check_schema(*source, second));
   EXPECT_EQ(dump(first), dump(second));
-  EXPECT_EQ(YAML::Dump(source->root), before);
+  EXPECT_EQ(yaml::dump(source->root), before);
 }
 
 // ---------------------------------------------------------------------------------------------

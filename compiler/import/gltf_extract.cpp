@@ -347,12 +347,27 @@ std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p, c
     return result;
   }
   // Primitives often share one large vertex accessor and each index a part of it: keep
-  // only the vertices this one uses, in their original order.
-  // Sorted rather than a table the size of the accessor: that could be large for each of
-  // many small primitives.
-  std::vector<std::uint32_t> used = mesh.indices;
-  std::sort(used.begin(), used.end());
-  used.erase(std::unique(used.begin(), used.end()), used.end());
+  // only the vertices this one uses, in their original order. A table the size of the
+  // accessor (slot of each vertex, kNoSlot when unused) is linear, but only cheap when the
+  // primitive indexes most of the accessor; otherwise the used vertices are sorted, so that
+  // many small primitives of one large accessor do not each pay for the whole accessor.
+  // Both give the same ascending `used` and the same remapped indices.
+  constexpr std::uint32_t kNoSlot = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> used;
+  std::vector<std::uint32_t> slot_of;
+  if (count <= 2 * mesh.indices.size()) {
+    slot_of.assign(count, kNoSlot);
+    for (const std::uint32_t i : mesh.indices) slot_of[i] = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      if (slot_of[k] == kNoSlot) continue;
+      slot_of[k] = static_cast<std::uint32_t>(used.size());
+      used.push_back(static_cast<std::uint32_t>(k));
+    }
+  } else {
+    used = mesh.indices;
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+  }
   vertices_ += used.size();
   indices_ += mesh.indices.size();
   if (vertices_ > kMaxVertices || indices_ > kMaxIndices) {
@@ -394,8 +409,12 @@ std::optional<std::uint32_t> Extractor::mesh_for(const tinygltf::Primitive& p, c
   }
   if (key.skinned && !skin_streams(p, place, used, mesh)) return result;
   if (!morph_targets(p, key.mesh, place, used, mesh)) return result;
-  for (std::uint32_t& i : mesh.indices) {
-    i = static_cast<std::uint32_t>(std::lower_bound(used.begin(), used.end(), i) - used.begin());
+  if (!slot_of.empty()) {
+    for (std::uint32_t& i : mesh.indices) i = slot_of[i];
+  } else {
+    for (std::uint32_t& i : mesh.indices) {
+      i = static_cast<std::uint32_t>(std::lower_bound(used.begin(), used.end(), i) - used.begin());
+    }
   }
   if (!normals) compute_normals(mesh);
   int max_joint = -1;

@@ -456,6 +456,10 @@ std::optional<ImportedModel> import_impl(const ResolvedFile& file, ImportContext
     r.error(Code::ModelMalformed, "", "tinygltf refused it: " + err);
     return std::nullopt;
   }
+  // tinygltf holds its own copy of every buffer now, and extraction reads only that copy: the
+  // file's bytes (a .glb's whole BIN chunk) need not stay beside it. `all`, `c` and `text`
+  // view them and are not used past here.
+  std::vector<std::uint8_t>().swap(*bytes);
   return gltf::extract_model(model, root, *validated, state.images,
                              gltf::total_pixel_budget(ctx.image_limits), r);
 }

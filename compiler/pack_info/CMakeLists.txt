@@ -2,4 +2,4 @@
 add_library(diorama_pack_info STATIC pack_info.cpp pack_diff.cpp)
 target_link_libraries(diorama_pack_info
   PUBLIC diorama_base diorama_pack
-  PRIVATE diorama_warnings diorama_shading nlohmann_json::nlohmann_json PkgConfig::XXHASH)
+  PRIVATE diorama_warnings diorama_import diorama_shading nlohmann_json::nlohmann_json PkgConfig::XXHASH)

@@ -1,11 +1,14 @@
 #include "compiler/pack_info/pack_info.h"
 
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <map>
 #include <utility>
 
 #include <nlohmann/json.hpp>
+
+#include "compiler/import/mesh_optimize.h"
 
 namespace diorama {
 namespace {
@@ -75,9 +78,14 @@ PackSummary summarize(const pack::PackView& v) {
   s.vertex_bytes = v.vertex_data.size();
   s.index_bytes = v.index_data.size();
   s.texel_bytes = v.texel_data.size();
+  std::vector<std::uint32_t> indices;
   for (const auto& m : v.meshes) {
     s.vertices += m.vertex_count;
     s.triangles += m.index_count / 3;
+    // A copy: the blob is bytes, and the verifier checked the range and every index.
+    indices.resize(m.index_count);
+    if (m.index_count > 0) std::memcpy(indices.data(), v.index_data.data() + m.index_offset, m.index_count * 4ull);
+    s.cache_misses += vertex_cache_misses(indices, m.vertex_count);
   }
   for (const auto& m : v.materials) {
     if (m.shading == static_cast<std::uint32_t>(pack::Shading::Unlit)) ++s.unlit_materials;
@@ -155,6 +163,18 @@ std::string summary_text(const pack::PackView& v, const PackSummary& s) {
                   static_cast<unsigned long long>(s.morph_targets), static_cast<unsigned long long>(s.vertex_frames));
     out += line;
   }
+  if (s.triangles > 0) {
+    const auto acmr = [](double misses, double triangles) { return triangles > 0 ? misses / triangles : 0.0; };
+    std::snprintf(line, sizeof line, "  vertex cache: ACMR %.3f (FIFO of %u vertices)",
+                  acmr(double(s.cache_misses), double(s.triangles)), kVertexCacheSize);
+    out += line;
+    if (s.imported_cache_misses >= 0) {
+      std::snprintf(line, sizeof line, ", %.3f as imported",
+                    acmr(double(s.imported_cache_misses), double(s.imported_triangles)));
+      out += line;
+    }
+    out += "\n";
+  }
   std::snprintf(line, sizeof line, "  dedup: %llu shared meshes, %llu shared textures, %s saved\n",
                 static_cast<unsigned long long>(s.shared_meshes), static_cast<unsigned long long>(s.shared_textures),
                 human_bytes(s.dedup_saved_bytes).c_str());
@@ -198,6 +218,18 @@ std::string summary_json(const pack::PackView& v, const PackSummary& s) {
   j["skins"] = s.skins;
   j["clips"] = s.clips;
   j["tags"] = s.tags;
+  {
+    nlohmann::ordered_json cache;
+    cache["cache_size"] = kVertexCacheSize;
+    cache["acmr"] = s.triangles > 0 ? double(s.cache_misses) / double(s.triangles) : 0.0;
+    // null: the order the importers gave is not in the pack (see PackSummary).
+    cache["imported_acmr"] = nullptr;
+    if (s.imported_cache_misses >= 0) {
+      cache["imported_acmr"] =
+          s.imported_triangles > 0 ? double(s.imported_cache_misses) / double(s.imported_triangles) : 0.0;
+    }
+    j["vertex_cache"] = cache;
+  }
   j["dedup"] = {{"shared_meshes", s.shared_meshes},
                 {"shared_textures", s.shared_textures},
                 {"saved_bytes", s.dedup_saved_bytes}};

@@ -25,6 +25,15 @@ struct PackSummary {
   std::uint64_t unlit_materials = 0, emissive_materials = 0, entities_without_model = 0;
   // What pack format 3.0 added: vertex streams, and the records posing reads.
   std::uint64_t streams = 0, morph_targets = 0, vertex_frames = 0, nodes = 0, skins = 0, clips = 0, tags = 0;
+  // Vertex cache order (compiler/import/mesh_optimize.h, a FIFO of kVertexCacheSize vertices):
+  // vertices the cache transforms drawing every mesh's stored indices; / triangles = ACMR.
+  std::uint64_t cache_misses = 0;
+  // The same for the order the importers gave, before the compiler optimised it. The pack
+  // does not keep that order, so only the compile that made the pack knows it (it sets this
+  // from its CompileReport); -1: unknown, as for --info PACK. Counts every imported mesh, so
+  // a mesh the pack stores once for two models counts twice here, as it does not above.
+  std::int64_t imported_cache_misses = -1;
+  std::uint64_t imported_triangles = 0;
 };
 
 PackSummary summarize(const pack::PackView& view);

@@ -11,11 +11,15 @@ add_custom_command(
 add_library(diorama_expression STATIC expression_parse.cpp)
 target_link_libraries(diorama_expression PUBLIC diorama_base diorama_pack PRIVATE diorama_warnings)
 
+# libfyaml reads scene files (YAML 1.2, a mark on every node, fast enough for 100,000-entity
+# scenes); yaml-cpp, only for the files libfyaml refuses, says why in the words it always has.
+pkg_check_modules(FYAML REQUIRED IMPORTED_TARGET libfyaml)
+
 add_library(diorama_scene STATIC
   scene_load.cpp scene_schema.cpp scene_parse.cpp scene_check.cpp model_scene.cpp texgen.cpp
-  yaml_scalar.cpp yaml_valijson_adapter.cpp
+  scene_tree.cpp yaml_scalar.cpp yaml_valijson_adapter.cpp
   ${schema_header})
 target_include_directories(diorama_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(diorama_scene
   PUBLIC diorama_base diorama_expression diorama_shading diorama_glsl glm::glm yaml-cpp
-  PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json)
+  PRIVATE diorama_warnings valijson nlohmann_json::nlohmann_json PkgConfig::FYAML)

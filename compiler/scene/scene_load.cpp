@@ -1,8 +1,10 @@
 // The load stage: scene file bytes to a YAML tree, refusing what would make the parser or
 // the later stages misbehave: files that are not regular or too large, nesting deep enough
-// to exhaust yaml-cpp's recursion, and alias graphs that are cyclic or expand enormously.
+// to exhaust a parser's recursion, and alias graphs that are cyclic or expand enormously.
 // A .json file must be strict JSON; it is checked by a JSON parser first and only then read
-// by yaml-cpp, whose tree (with a mark on every node) is what the later stages work on.
+// as YAML. libfyaml builds the tree (scene_tree.h, a mark on every node) that the later stages
+// work on, in one pass; a file it refuses is read again by yaml-cpp, whose messages and places
+// the syntax and alias diagnostics keep.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -18,10 +20,12 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/yaml.h>
 
 #include "common/extension.h"
 #include "compiler/base/paths.h"
 #include "compiler/scene/scene_stages.h"
+#include "compiler/scene/scene_tree.h"
 
 namespace diorama {
 namespace {
@@ -422,9 +426,9 @@ std::string yaml_text_for_json(std::string_view json) {
 
 // JSON objects may not repeat a key (RFC 8259 leaves it undefined; we refuse it). The JSON
 // parser keeps no places, so the tree yaml-cpp built, which keeps every pair, is searched.
-void duplicate_keys(const std::filesystem::path& file, const YAML::Node& node, Diagnostics& diags, std::size_t& left) {
+void duplicate_keys(const std::filesystem::path& file, const yaml::Node& node, Diagnostics& diags, std::size_t& left) {
   if (node.IsMap()) {
-    std::unordered_map<std::string, YAML::Mark> seen;
+    std::unordered_map<std::string, yaml::Mark> seen;
     for (auto it = node.begin(); it != node.end() && left > 0; ++it) {
       const auto [first, inserted] = seen.emplace(it->first.Scalar(), it->first.Mark());
       if (!inserted) {
@@ -447,9 +451,9 @@ class GraphCheck {
       : file_(file), max_depth_(max_depth), diags_(diags) {}
 
   // DocumentCounter has bounded what aliases add, so this walk is as long as the file allows.
-  bool walk(const YAML::Node& node) {
+  bool walk(const yaml::Node& node) {
     if (!node.IsMap() && !node.IsSequence()) return true;
-    for (const YAML::Node& a : ancestors_) {
+    for (const yaml::Node& a : ancestors_) {
       if (a.is(node)) {
         diags_.error(Code::SceneLimit, mark_loc(file_, node.Mark()),
                      "a YAML alias refers to a mapping or sequence that contains it");
@@ -476,12 +480,98 @@ class GraphCheck {
   const std::filesystem::path& file_;
   std::size_t max_depth_;
   Diagnostics& diags_;
-  std::vector<YAML::Node> ancestors_;
+  std::vector<yaml::Node> ancestors_;
 };
+
+// yaml-cpp's reading of a text libfyaml refused: its diagnostic, or (yaml-cpp being more
+// lenient here and there) the one document it found, checked for what DocumentCounter checks.
+SourceLoc cpp_mark_loc(const std::filesystem::path& file, const YAML::Mark& mark) {
+  return mark_loc(file, yaml::Mark{mark.pos, mark.line, mark.column});
+}
+
+std::optional<YAML::Node> load_with_yaml_cpp(const std::filesystem::path& file, const std::string& text,
+                                             const char* language, const SceneLimits& limits, Diagnostics& diags) {
+  YAML::Node root;
+  try {
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentCounter counter(limits.max_alias_values);
+    for (int before = -1; parser.HandleNextDocument(counter); before = counter.furthest) {
+      if (counter.furthest <= before) {
+        const YAML::Mark& at = counter.starts.back();
+        // Marks count characters, not bytes; name the character only where the two agree.
+        const std::size_t pos = static_cast<std::size_t>(std::max(at.pos, 0));
+        const bool ascii = pos < text.size() && std::all_of(text.begin(), text.begin() + static_cast<long>(pos) + 1,
+                                                            [](char c) { return (c & 0x80) == 0; });
+        diags.error(Code::SceneSyntax, cpp_mark_loc(file, at),
+                    std::string("not valid ") + language + ": unexpected " +
+                        (ascii ? "'" + text.substr(pos, 1) + "'" : std::string("text")) + " at the top level");
+        return std::nullopt;
+      }
+      if (counter.cycle) {
+        diags.error(Code::SceneLimit, cpp_mark_loc(file, *counter.cycle),
+                    "a YAML alias refers to a mapping or sequence that contains it");
+        return std::nullopt;
+      }
+      if (counter.too_many) {
+        diags.error(Code::SceneLimit, cpp_mark_loc(file, *counter.too_many),
+                    "the scene expands to more than " + std::to_string(limits.max_alias_values) +
+                        " values through YAML aliases (each alias counts every value it repeats)");
+        return std::nullopt;
+      }
+    }
+    if (counter.starts.size() > 1) {
+      diags.error(Code::SceneSyntax, cpp_mark_loc(file, counter.starts[1]),
+                  "the scene file holds " + std::to_string(counter.starts.size()) +
+                      " YAML documents; a scene is a single document");
+      return std::nullopt;
+    }
+    std::istringstream again(text);
+    root.reset(YAML::Load(again));  // the one document, now known to end
+  } catch (const YAML::DeepRecursion& e) {
+    diags.error(Code::SceneLimit, cpp_mark_loc(file, e.mark), "the scene is nested too deeply for the YAML parser");
+    return std::nullopt;
+  } catch (const YAML::Exception& e) {
+    diags.error(Code::SceneSyntax, cpp_mark_loc(file, e.mark), std::string("not valid ") + language + ": " + e.msg);
+    return std::nullopt;
+  }
+  return root;
+}
+
+// A yaml-cpp tree as a scene tree, aliases expanded (DocumentCounter has bounded what they add
+// and refused cycles; yaml-cpp's depth guard bounds the recursion).
+yaml::Node convert(const YAML::Node& n, yaml::Tree& tree) {
+  const yaml::NodeType type = n.IsMap()        ? yaml::NodeType::Map
+                              : n.IsSequence() ? yaml::NodeType::Sequence
+                              : n.IsScalar()   ? yaml::NodeType::Scalar
+                                               : yaml::NodeType::Null;
+  yaml::NodeData& d = tree.add(type);
+  const YAML::Mark mark = n.Mark();
+  d.mark = {mark.pos, mark.line, mark.column};
+  d.tag = n.Tag().empty() ? "?" : n.Tag();
+  if (type == yaml::NodeType::Scalar) d.text = n.Scalar();
+  for (auto it = n.begin(); (type == yaml::NodeType::Map || type == yaml::NodeType::Sequence) && it != n.end(); ++it) {
+    yaml::Item item;
+    if (type == yaml::NodeType::Map) {
+      item.first = convert(it->first, tree);
+      item.second = convert(it->second, tree);
+    } else {
+      item.reset(convert(*it, tree));
+    }
+    d.items.push_back(item);
+  }
+  return yaml::Node(&d);
+}
+
+std::shared_ptr<const yaml::Tree> from_yaml_cpp(const YAML::Node& root) {
+  auto tree = std::make_shared<yaml::Tree>();
+  tree->root = convert(root, *tree);
+  return tree;
+}
 
 }  // namespace
 
-SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark) {
+SourceLoc mark_loc(const std::filesystem::path& file, const yaml::Mark& mark) {
   if (mark.line < 0) return {file.string(), 0, 0};
   return {file.string(), mark.line + 1, mark.column + 1};
 }
@@ -538,50 +628,21 @@ std::optional<SceneSource> load_scene(const std::filesystem::path& file, const S
       return std::nullopt;
     }
 
-    YAML::Node root;
-    try {
-      std::istringstream stream(text);
-      YAML::Parser parser(stream);
-      DocumentCounter counter(limits.max_alias_values);
-      for (int before = -1; parser.HandleNextDocument(counter); before = counter.furthest) {
-        if (counter.furthest <= before) {
-          const YAML::Mark& at = counter.starts.back();
-          // Marks count characters, not bytes; name the character only where the two agree.
-          const std::size_t pos = static_cast<std::size_t>(std::max(at.pos, 0));
-          const bool ascii = pos < text.size() && std::all_of(text.begin(), text.begin() + static_cast<long>(pos) + 1,
-                                                              [](char c) { return (c & 0x80) == 0; });
-          diags.error(Code::SceneSyntax, mark_loc(file, at),
-                      std::string("not valid ") + language + ": unexpected " +
-                          (ascii ? "'" + text.substr(pos, 1) + "'" : std::string("text")) + " at the top level");
-          return std::nullopt;
-        }
-        if (counter.cycle) {
-          diags.error(Code::SceneLimit, mark_loc(file, *counter.cycle),
-                      "a YAML alias refers to a mapping or sequence that contains it");
-          return std::nullopt;
-        }
-        if (counter.too_many) {
-          diags.error(Code::SceneLimit, mark_loc(file, *counter.too_many),
-                      "the scene expands to more than " + std::to_string(limits.max_alias_values) +
-                          " values through YAML aliases (each alias counts every value it repeats)");
-          return std::nullopt;
-        }
-      }
-      if (counter.starts.size() > 1) {
-        diags.error(Code::SceneSyntax, mark_loc(file, counter.starts[1]),
-                    "the scene file holds " + std::to_string(counter.starts.size()) +
-                        " YAML documents; a scene is a single document");
+    // libfyaml reads a well-formed scene in one pass. What it refuses is read again by
+    // yaml-cpp, whose messages and places every syntax and alias diagnostic has always given
+    // (tests and the docs' examples quote them); a file yaml-cpp takes is then used as it read it.
+    yaml::BuildFailure failure;
+    std::optional<std::shared_ptr<const yaml::Tree>> tree = yaml::build_tree(text, limits.max_alias_values, failure);
+    if (!tree) {
+      std::optional<YAML::Node> root = load_with_yaml_cpp(file, text, language, limits, diags);
+      if (!root) return std::nullopt;
+      if (root->IsNull()) {
+        diags.error(Code::SceneSyntax, at_file, "the scene file is empty");
         return std::nullopt;
       }
-      std::istringstream again(text);
-      root.reset(YAML::Load(again));  // the one document, now known to end
-    } catch (const YAML::DeepRecursion& e) {
-      diags.error(Code::SceneLimit, mark_loc(file, e.mark), "the scene is nested too deeply for the YAML parser");
-      return std::nullopt;
-    } catch (const YAML::Exception& e) {
-      diags.error(Code::SceneSyntax, mark_loc(file, e.mark), std::string("not valid ") + language + ": " + e.msg);
-      return std::nullopt;
+      tree = from_yaml_cpp(*root);
     }
+    const yaml::Node root = (*tree)->root;
     if (root.IsNull()) {
       diags.error(Code::SceneSyntax, at_file, "the scene file is empty");
       return std::nullopt;
@@ -593,7 +654,7 @@ std::optional<SceneSource> load_scene(const std::filesystem::path& file, const S
       if (diags.error_count() != errors_before) return std::nullopt;
     }
     if (!GraphCheck(file, limits.max_depth, diags).walk(root)) return std::nullopt;
-    return SceneSource{file, root, std::move(text)};
+    return SceneSource{file, *tree, root, std::move(text)};
   } catch (const std::bad_alloc&) {
     diags.error(Code::SceneLimit, at_file, "not enough memory to load the scene");
   } catch (const std::exception& e) {

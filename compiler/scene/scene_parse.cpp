@@ -114,38 +114,38 @@ class Parser {
     }
     for (auto it = source_.root.begin(); it != source_.root.end(); ++it) {
       const std::string key = it->first.Scalar();
-      const YAML::Node v = it->second;  // a copy: `it->` yields a temporary
+      const yaml::Node v = it->second;  // a copy: `it->` yields a temporary
       if (key == "scene") {
         parse_settings(v, scene);
       } else if (key == "cameras") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.cameras.push_back(parse_camera(k, n, p));
         });
       } else if (key == "lights") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.lights.push_back(parse_light(k, n, p));
         });
       } else if (key == "ambient") {
-        each_field(v, key, [&](const std::string& f, const YAML::Node& n, const std::string& p) {
+        each_field(v, key, [&](const std::string& f, const yaml::Node& n, const std::string& p) {
           if (f == "top") color(n, p, scene.ambient.top);
           if (f == "bottom") color(n, p, scene.ambient.bottom);
         });
       } else if (key == "sky") {
         parse_sky(v, key, scene.sky);
       } else if (key == "models") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.models.push_back(parse_model(k, n, p));
         });
       } else if (key == "textures") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.textures.push_back(parse_texture(k, n, p));
         });
       } else if (key == "materials") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.materials.push_back(parse_material(k, n, p));
         });
       } else if (key == "entities") {
-        each_named(v, key, [&](const YAML::Node& k, const YAML::Node& n, const std::string& p) {
+        each_named(v, key, [&](const yaml::Node& k, const yaml::Node& n, const std::string& p) {
           scene.entities.push_back(parse_entity(k, n, p));
         });
       }
@@ -180,37 +180,37 @@ class Parser {
 
   // ----- locations and reports
 
-  SourceLoc loc(const YAML::Node& n) const { return mark_loc(source_.path, n.Mark()); }
+  SourceLoc loc(const yaml::Node& n) const { return mark_loc(source_.path, n.Mark()); }
 
-  void wrong_shape(const YAML::Node& n, const std::string& path, std::string_view expected) {
+  void wrong_shape(const yaml::Node& n, const std::string& path, std::string_view expected) {
     diags_.error(Code::SceneSchema, loc(n), path + ": expected " + std::string(expected));
     unusable_ = true;
   }
 
-  void invalid(const YAML::Node& n, const std::string& message) { diags_.error(Code::InvalidValue, loc(n), message); }
+  void invalid(const yaml::Node& n, const std::string& message) { diags_.error(Code::InvalidValue, loc(n), message); }
 
-  void warn(Code code, const YAML::Node& n, std::string message) {
+  void warn(Code code, const yaml::Node& n, std::string message) {
     pending_.push_back(Diagnostic{Severity::Warning, code, loc(n), std::move(message)});
   }
 
   // ----- walking mappings in file order
 
   template <class F>
-  void each_field(const YAML::Node& map, const std::string& path, F&& f) {
+  void each_field(const yaml::Node& map, const std::string& path, F&& f) {
     if (!map.IsMap()) return wrong_shape(map, path, "a mapping");
     for (auto it = map.begin(); it != map.end(); ++it) f(it->first.Scalar(), it->second, join(path, it->first.Scalar()));
   }
 
   // Named elements keep duplicates (check_scene reports them) and their key's place.
   template <class F>
-  void each_named(const YAML::Node& map, const std::string& path, F&& f) {
+  void each_named(const yaml::Node& map, const std::string& path, F&& f) {
     if (!map.IsMap()) return wrong_shape(map, path, "a mapping");
     for (auto it = map.begin(); it != map.end(); ++it) f(it->first, it->second, join(path, it->first.Scalar()));
   }
 
   // ----- values
 
-  bool number(const YAML::Node& n, const std::string& path, double& out) {
+  bool number(const yaml::Node& n, const std::string& path, double& out) {
     const std::optional<double> v = n.IsScalar() && n.Tag() != "!" ? number_value(n.Scalar()) : std::nullopt;
     if (!v) {
       wrong_shape(n, path, "a number");
@@ -228,14 +228,14 @@ class Parser {
     return true;
   }
 
-  bool real(const YAML::Node& n, const std::string& path, float& out) {
+  bool real(const yaml::Node& n, const std::string& path, float& out) {
     double v = 0.0;
     if (!number(n, path, v)) return false;
     out = static_cast<float>(v);
     return true;
   }
 
-  bool integer(const YAML::Node& n, const std::string& path, int& out) {
+  bool integer(const yaml::Node& n, const std::string& path, int& out) {
     double v = 0.0;
     if (!number(n, path, v)) return false;
     if (std::trunc(v) != v) {
@@ -247,7 +247,7 @@ class Parser {
     return true;
   }
 
-  void at_least(const YAML::Node& n, const std::string& path, float& out, float minimum, bool exclusive) {
+  void at_least(const yaml::Node& n, const std::string& path, float& out, float minimum, bool exclusive) {
     if (!real(n, path, out)) return;
     if (exclusive ? !(out > minimum) : !(out >= minimum)) {
       invalid(n, path + ": must be " + (exclusive ? "greater than " : "at least ") + format_number(minimum) +
@@ -255,19 +255,19 @@ class Parser {
     }
   }
 
-  void boolean(const YAML::Node& n, const std::string& path, bool& out) {
+  void boolean(const yaml::Node& n, const std::string& path, bool& out) {
     const std::optional<bool> v = n.IsScalar() && n.Tag() != "!" ? bool_value(n.Scalar()) : std::nullopt;
     if (v) out = *v;
     else wrong_shape(n, path, "true or false");
   }
 
-  void text(const YAML::Node& n, const std::string& path, std::string& out) {
+  void text(const yaml::Node& n, const std::string& path, std::string& out) {
     if (!n.IsScalar()) return wrong_shape(n, path, "a string");
     out = n.Scalar();
   }
 
   template <class E, std::size_t N>
-  void choice(const YAML::Node& n, const std::string& path, const std::pair<std::string_view, E> (&table)[N], E& out) {
+  void choice(const yaml::Node& n, const std::string& path, const std::pair<std::string_view, E> (&table)[N], E& out) {
     if (n.IsScalar()) {
       for (const auto& [name, value] : table) {
         if (n.Scalar() == name) {
@@ -279,28 +279,28 @@ class Parser {
     wrong_shape(n, path, "one of the names the schema lists");
   }
 
-  bool vec(const YAML::Node& n, const std::string& path, float* out, std::size_t count) {
+  bool vec(const yaml::Node& n, const std::string& path, float* out, std::size_t count) {
     if (!n.IsSequence() || n.size() != count) {
       wrong_shape(n, path, "an array of " + std::to_string(count) + " numbers");
       return false;
     }
     bool ok = true;
     std::size_t i = 0;
-    for (const YAML::Node& item : n) {
+    for (const yaml::Node& item : n) {
       ok = real(item, join(path, i), out[i]) && ok;
       ++i;
     }
     return ok;
   }
 
-  bool vec3(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+  bool vec3(const yaml::Node& n, const std::string& path, glm::vec3& out) {
     glm::vec3 v(0.0f);
     if (!vec(n, path, &v.x, 3)) return false;
     out = v;
     return true;
   }
 
-  void color(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+  void color(const yaml::Node& n, const std::string& path, glm::vec3& out) {
     if (!vec3(n, path, out)) return;
     if (out.r < 0.0f || out.g < 0.0f || out.b < 0.0f) invalid(n, path + ": colour components must be at least 0");
     for (int i = 0; i < 3; ++i) {
@@ -316,7 +316,7 @@ class Parser {
     }
   }
 
-  void warn_zero_scale(const YAML::Node& n, const std::string& path, const glm::vec3& s, const std::string& what) {
+  void warn_zero_scale(const yaml::Node& n, const std::string& path, const glm::vec3& s, const std::string& what) {
     for (int i = 0; i < 3; ++i) {
       if (s[i] != 0.0f) continue;
       const auto k = static_cast<std::size_t>(i);
@@ -329,20 +329,20 @@ class Parser {
   }
 
   // A direction or axis: zero has none; the compiler normalises the rest.
-  void direction(const YAML::Node& n, const std::string& path, glm::vec3& out, bool normalise) {
+  void direction(const yaml::Node& n, const std::string& path, glm::vec3& out, bool normalise) {
     if (!vec3(n, path, out)) return;
     if (glm::dot(out, out) == 0.0f) return invalid(n, path + ": must not be [0, 0, 0]; it gives a direction");
     if (normalise) out = glm::normalize(out);
   }
 
-  void rotation(const YAML::Node& n, const std::string& path, Rotation& out) {
+  void rotation(const yaml::Node& n, const std::string& path, Rotation& out) {
     if (n.IsSequence()) {
       out.mode = pack::RotationMode::EulerXYZ;
       vec3(n, path, out.euler_degrees);
       return;
     }
     if (!n.IsMap()) return wrong_shape(n, path, "Euler angles [x, y, z] or {quaternion: [x, y, z, w]}");
-    each_field(n, path, [&](const std::string& f, const YAML::Node& q, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& q, const std::string& p) {
       if (f != "quaternion") return;
       float xyzw[4] = {0, 0, 0, 1};
       if (!vec(q, p, xyzw, 4)) return;
@@ -353,7 +353,7 @@ class Parser {
     });
   }
 
-  void scale(const YAML::Node& n, const std::string& path, glm::vec3& out) {
+  void scale(const yaml::Node& n, const std::string& path, glm::vec3& out) {
     if (n.IsSequence()) {
       vec3(n, path, out);
       return;
@@ -364,8 +364,8 @@ class Parser {
 
   // ----- the scene's parts
 
-  void parse_settings(const YAML::Node& n, SceneDesc& scene) {
-    each_field(n, "scene", [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+  void parse_settings(const yaml::Node& n, SceneDesc& scene) {
+    each_field(n, "scene", [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "name") text(v, p, scene.name);
       if (f == "duration") at_least(v, p, scene.duration, 0.0f, true);
       if (f == "frame_rate") at_least(v, p, scene.frame_rate, 0.0f, true);
@@ -377,10 +377,10 @@ class Parser {
     });
   }
 
-  void ignore_warnings(const YAML::Node& n, const std::string& path, std::vector<Code>& out) {
+  void ignore_warnings(const yaml::Node& n, const std::string& path, std::vector<Code>& out) {
     if (!n.IsSequence()) return wrong_shape(n, path, "an array of warning codes");
     std::size_t i = 0;
-    for (const YAML::Node& item : n) {
+    for (const yaml::Node& item : n) {
       const std::string p = join(path, i++);
       if (!item.IsScalar()) {
         wrong_shape(item, p, "a warning code such as W0120");
@@ -403,11 +403,11 @@ class Parser {
     }
   }
 
-  CameraDesc parse_camera(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  CameraDesc parse_camera(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     CameraDesc c;
     c.name = key.Scalar();
     c.loc = loc(key);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "position") vec3(v, p, c.position);
       if (f == "look_at") vec3(v, p, c.look_at.emplace(0.0f));
       if (f == "rotation") rotation(v, p, c.rotation.emplace());
@@ -423,12 +423,12 @@ class Parser {
     return c;
   }
 
-  LightDesc parse_light(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  LightDesc parse_light(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     LightDesc l;
-    std::optional<YAML::Node> cone, shadow;  // where they are, for the checks that need the light's type
+    std::optional<yaml::Node> cone, shadow;  // where they are, for the checks that need the light's type
     l.name = key.Scalar();
     l.loc = loc(key);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "type") choice(v, p, kLightKinds, l.kind);
       if (f == "color") color(v, p, l.color);
       if (f == "intensity") at_least(v, p, l.intensity, 0.0f, false);
@@ -452,15 +452,15 @@ class Parser {
     return l;
   }
 
-  void parse_cone(const YAML::Node& n, const std::string& path, LightDesc& l) {
-    const auto angle = [&](const YAML::Node& v, const std::string& p, float& out, bool zero_ok) {
+  void parse_cone(const yaml::Node& n, const std::string& path, LightDesc& l) {
+    const auto angle = [&](const yaml::Node& v, const std::string& p, float& out, bool zero_ok) {
       if (!real(v, p, out)) return;
       if (!((zero_ok ? out >= 0.0f : out > 0.0f) && out < 90.0f)) {
         invalid(v, p + ": must be " + (zero_ok ? "at least 0" : "greater than 0") + " and less than 90 degrees, found " +
                        format_number(out));
       }
     };
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "inner") angle(v, p, l.spot_inner_degrees, true);
       if (f == "outer") angle(v, p, l.spot_outer_degrees, false);
     });
@@ -471,10 +471,10 @@ class Parser {
   }
 
   // `shadow: true` takes every default; a mapping sets some of them.
-  void parse_shadow(const YAML::Node& n, const std::string& path, LightDesc& l) {
+  void parse_shadow(const yaml::Node& n, const std::string& path, LightDesc& l) {
     if (n.IsScalar()) return boolean(n, path, l.shadow);
     l.shadow = true;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "resolution") {
         int r = 0;
         if (!integer(v, p, r)) return;
@@ -492,8 +492,8 @@ class Parser {
     });
   }
 
-  void parse_attenuation(const YAML::Node& n, const std::string& path, glm::vec3& out) {
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+  void parse_attenuation(const yaml::Node& n, const std::string& path, glm::vec3& out) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "constant") at_least(v, p, out.x, 0.0f, false);
       if (f == "linear") at_least(v, p, out.y, 0.0f, false);
       if (f == "quadratic") at_least(v, p, out.z, 0.0f, false);
@@ -503,20 +503,20 @@ class Parser {
     }
   }
 
-  void parse_sky(const YAML::Node& n, const std::string& path, SkyDesc& sky) {
+  void parse_sky(const yaml::Node& n, const std::string& path, SkyDesc& sky) {
     sky.loc = loc(n);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "color") {
         sky.kind = SkyDesc::Kind::Color;
         color(v, p, sky.color);
       } else if (f == "gradient") {
         sky.kind = SkyDesc::Kind::Gradient;
-        each_field(v, p, [&](const std::string& g, const YAML::Node& c, const std::string& q) {
+        each_field(v, p, [&](const std::string& g, const yaml::Node& c, const std::string& q) {
           if (g == "top") color(c, q, sky.top);
           if (g == "bottom") color(c, q, sky.bottom);
         });
       } else if (f == "environment") {
-        each_field(v, p, [&](const std::string& e, const YAML::Node& c, const std::string& q) {
+        each_field(v, p, [&](const std::string& e, const yaml::Node& c, const std::string& q) {
           if (e == "equirect") {
             sky.kind = SkyDesc::Kind::Equirect;
             text(c, q, sky.equirect);
@@ -530,9 +530,9 @@ class Parser {
     });
   }
 
-  void parse_faces(const YAML::Node& n, const std::string& path, SkyDesc& sky) {
+  void parse_faces(const yaml::Node& n, const std::string& path, SkyDesc& sky) {
     static constexpr std::string_view kFaces[6] = {"px", "nx", "py", "ny", "pz", "nz"};  // the pack's face order
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       for (std::size_t i = 0; i < 6; ++i) {
         if (f == kFaces[i]) {
           text(v, p, sky.faces[i]);
@@ -542,18 +542,18 @@ class Parser {
     });
   }
 
-  ModelDesc parse_model(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  ModelDesc parse_model(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     ModelDesc m;
     m.name = key.Scalar();
     m.loc = loc(key);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "file") {
         text(v, p, m.file);
         m.file_loc = loc(v);
       } else if (f == "primitive") {
         m.primitive = parse_primitive(v, p);
       } else if (f == "import") {
-        each_field(v, p, [&](const std::string& g, const YAML::Node& o, const std::string& q) {
+        each_field(v, p, [&](const std::string& g, const yaml::Node& o, const std::string& q) {
           if (g == "scale") at_least(o, q, m.options.scale, 0.0f, true);
           if (g == "up_axis") {
             constexpr std::pair<std::string_view, ImportOptions::UpAxis> kAxes[] = {
@@ -572,14 +572,14 @@ class Parser {
   // import: normals {crease_angle}, weld (true | {tolerance}), simplify ({triangles} | {ratio}):
   // OpenMesh's topology work (compiler/import/mesh_topology.h). Targets that depend on the
   // mesh (more triangles than it has) are refused when it is imported.
-  void topology_option(const std::string& g, const YAML::Node& o, const std::string& q, ImportOptions& options) {
+  void topology_option(const std::string& g, const yaml::Node& o, const std::string& q, ImportOptions& options) {
     if (g == "weld" && !o.IsMap()) {
       bool on = false;
       boolean(o, q, on);
       if (on) options.weld_tolerance = 0.0f;
       return;
     }
-    each_field(o, q, [&](const std::string& h, const YAML::Node& x, const std::string& r) {
+    each_field(o, q, [&](const std::string& h, const yaml::Node& x, const std::string& r) {
       float value = 0.0f;
       int count = 0;
       if (g == "normals" && h == "crease_angle" && real(x, r, value)) {
@@ -604,17 +604,17 @@ class Parser {
       invalid(o, q + ": give triangles or ratio, not both");
   }
 
-  void count(const YAML::Node& n, const std::string& path, int& out, int minimum) {
+  void count(const yaml::Node& n, const std::string& path, int& out, int minimum) {
     if (integer(n, path, out) && (out < minimum || out > kMaxSegments)) {
       invalid(n, path + ": must be between " + std::to_string(minimum) + " and " + std::to_string(kMaxSegments) +
                      ", found " + n.Scalar());
     }
   }
 
-  PrimitiveDesc parse_primitive(const YAML::Node& n, const std::string& path) {
+  PrimitiveDesc parse_primitive(const yaml::Node& n, const std::string& path) {
     PrimitiveDesc d;
-    YAML::Node rings(YAML::NodeType::Undefined);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    yaml::Node rings(yaml::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "type") choice(v, p, kPrimitives, d.kind);
       if (f == "size") at_least(v, p, d.size, 0.0f, true);
       if (f == "radius") at_least(v, p, d.radius, 0.0f, true);
@@ -633,14 +633,14 @@ class Parser {
     return d;
   }
 
-  TextureDesc parse_texture(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  TextureDesc parse_texture(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     TextureDesc t;
     t.name = key.Scalar();
     t.loc = loc(key);
     // wrap and filter set both axes; the specific keys win whatever the order in the file.
     std::optional<pack::Wrap> wrap_s, wrap_t;
     std::optional<pack::Filter> min_filter, mag_filter;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "file") {
         text(v, p, t.file);
         t.file_loc = loc(v);
@@ -666,14 +666,14 @@ class Parser {
     return t;
   }
 
-  MaterialDesc parse_material(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  MaterialDesc parse_material(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     MaterialDesc m;
     m.name = key.Scalar();
     m.loc = loc(key);
     TexGenDesc texgen;
     // Parameters are looked up once the model is known, which may be named after them.
-    std::vector<std::tuple<std::string, YAML::Node, std::string>> params;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    std::vector<std::tuple<std::string, yaml::Node, std::string>> params;
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "shading") {
         m.shading_loc = loc(v);
         const shading::ModelSpec* spec = v.IsScalar() ? shading::find_model(v.Scalar()) : nullptr;
@@ -716,29 +716,29 @@ class Parser {
   // A uniform's name is judged here, on its own: an identifier GLSL lets the author use, which
   // the program's own u_ and gl_ names cannot take. Whether it clashes with the program's
   // names, and whether a texture it names exists, is check_scene's.
-  void parse_shader(const YAML::Node& n, const std::string& path, ShaderDesc& s) {
+  void parse_shader(const yaml::Node& n, const std::string& path, ShaderDesc& s) {
     s.loc = loc(n);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "file") {
         text(v, p, s.file);
         s.file_loc = loc(v);
       }
       if (f == "uniforms") {
-        each_named(v, p, [&](const YAML::Node& k, const YAML::Node& u, const std::string& q) {
+        each_named(v, p, [&](const yaml::Node& k, const yaml::Node& u, const std::string& q) {
           s.uniforms.push_back(parse_uniform(k, u, q));
         });
       }
     });
   }
 
-  ParamDesc parse_uniform(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  ParamDesc parse_uniform(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     ParamDesc d;
     d.name = key.Scalar();
     d.loc = loc(key);
     uniform_name(key, path, d.name);
-    YAML::Node value(YAML::NodeType::Undefined);
+    yaml::Node value(yaml::NodeType::Undefined);
     std::string value_path;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "type") choice(v, p, kUniformTypes, d.type);
       if (f == "value") {
         value = v;
@@ -768,7 +768,7 @@ class Parser {
     return d;
   }
 
-  void uniform_name(const YAML::Node& key, const std::string& path, const std::string& name) {
+  void uniform_name(const yaml::Node& key, const std::string& path, const std::string& name) {
     const bool identifier = !name.empty() && !(name[0] >= '0' && name[0] <= '9') &&
                             std::all_of(name.begin(), name.end(), [](char c) {
                               return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
@@ -786,11 +786,11 @@ class Parser {
   // texgen: {mode, space, axis, center, scale, offset, projector: {position, look_at, up, fov,
   // aspect}}. What a schema cannot say is checked here: a projector must look somewhere, with
   // an up that is not along its view.
-  void parse_texgen(const YAML::Node& n, const std::string& path, TexGenDesc& t) {
+  void parse_texgen(const yaml::Node& n, const std::string& path, TexGenDesc& t) {
     t.loc = loc(n);
-    YAML::Node projector(YAML::NodeType::Undefined);
+    yaml::Node projector(yaml::NodeType::Undefined);
     std::string projector_path;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "mode") choice(v, p, kTexGenModes, t.mode);
       if (f == "space") choice(v, p, kTexGenSpaces, t.space);
       if (f == "axis") choice(v, p, kTexGenAxes, t.axis);
@@ -809,7 +809,7 @@ class Parser {
         invalid(n, path + ": mode projector needs projector: {position, look_at, fov}");
         return;
       }
-      each_field(projector, projector_path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+      each_field(projector, projector_path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
         if (f == "position") vec3(v, p, t.position);
         if (f == "look_at") vec3(v, p, t.look_at);
         if (f == "up") vec3(v, p, t.up);
@@ -830,7 +830,7 @@ class Parser {
   }
 
   // One catalogue parameter of `spec` (record fields go to their MaterialDesc members).
-  void parse_param(MaterialDesc& m, const shading::ModelSpec& spec, const std::string& f, const YAML::Node& v,
+  void parse_param(MaterialDesc& m, const shading::ModelSpec& spec, const std::string& f, const yaml::Node& v,
                    const std::string& p) {
     const shading::ParamSpec* ps = shading::find_param(spec, f);
     if (ps == nullptr) {
@@ -863,7 +863,7 @@ class Parser {
     d.name = f;
     d.loc = loc(v);
     d.type = ps->type;
-    const auto in_range = [&](const YAML::Node& at, float x) {
+    const auto in_range = [&](const yaml::Node& at, float x) {
       if (x >= ps->minimum && x <= ps->maximum) return;
       invalid(at, p + ": must be between " + format_number(ps->minimum) + " and " + format_number(ps->maximum) +
                       ", found " + format_number(x));
@@ -904,7 +904,7 @@ class Parser {
         if (v.IsScalar()) {
           text(v, p, d.texture);
         } else {
-          each_field(v, p, [&](const std::string& g, const YAML::Node& w, const std::string& q) {
+          each_field(v, p, [&](const std::string& g, const yaml::Node& w, const std::string& q) {
             if (g == "texture") {
               text(w, q, d.texture);
               d.loc = loc(w);
@@ -925,10 +925,10 @@ class Parser {
     m.params.push_back(std::move(d));
   }
 
-  void parse_outline(const YAML::Node& n, const std::string& path, OutlineDesc& out) {
+  void parse_outline(const yaml::Node& n, const std::string& path, OutlineDesc& out) {
     out.loc = loc(n);
     out.mode = pack::OutlineMode::Hull;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "mode") choice(v, p, kOutlineModes, out.mode);
       if (f == "width" && real(v, p, out.width) && !(out.width > 0.0f && out.width <= 64.0f)) {
         invalid(v, p + ": must be more than 0 and at most 64 pixels, found " + format_number(out.width));
@@ -940,11 +940,11 @@ class Parser {
   // uv: {scale, offset, rotation} as one affine map on texture coordinates: scale first, then
   // rotate about the origin, then offset, u' = offset + R(rotation) (scale * u): the order of
   // glTF's KHR_texture_transform, with the rotation in degrees.
-  void parse_uv(const YAML::Node& n, const std::string& path, std::array<float, 6>& out) {
+  void parse_uv(const yaml::Node& n, const std::string& path, std::array<float, 6>& out) {
     float scale[2] = {1.0f, 1.0f};
     float offset[2] = {0.0f, 0.0f};
     float degrees = 0.0f;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "scale" && vec(v, p, scale, 2) && (scale[0] == 0.0f || scale[1] == 0.0f)) {
         invalid(v, p + ": a uv scale of 0 maps the whole surface to one line of texels; use a non-zero factor");
       }
@@ -956,12 +956,12 @@ class Parser {
     out = {c * scale[0], -s * scale[1], offset[0], s * scale[0], c * scale[1], offset[1]};
   }
 
-  EntityDesc parse_entity(const YAML::Node& key, const YAML::Node& n, const std::string& path) {
+  EntityDesc parse_entity(const yaml::Node& key, const yaml::Node& n, const std::string& path) {
     EntityDesc e;
     e.name = key.Scalar();
     e.loc = loc(key);
-    YAML::Node animators(YAML::NodeType::Undefined);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    yaml::Node animators(yaml::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "model") {
         text(v, p, e.model);
         e.model_loc = loc(v);
@@ -1007,9 +1007,9 @@ class Parser {
       return e;
     }
     std::size_t i = 0;
-    for (const YAML::Node& a : animators) {
+    for (const yaml::Node& a : animators) {
       const std::string p = join(list, i++);
-      each_field(a, p, [&](const std::string& f, const YAML::Node& v, const std::string& q) {
+      each_field(a, p, [&](const std::string& f, const yaml::Node& v, const std::string& q) {
         AnimatorDesc anim;
         anim.loc = loc(a);
         if (f == "oscillate") parse_oscillate(v, q, e, anim);
@@ -1024,10 +1024,10 @@ class Parser {
     return e;
   }
 
-  void parse_oscillate(const YAML::Node& n, const std::string& path, const EntityDesc& e, AnimatorDesc& a) {
+  void parse_oscillate(const yaml::Node& n, const std::string& path, const EntityDesc& e, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Oscillate;
     std::optional<float> offset;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "target") target(v, p, a);
       if (f == "amplitude") real(v, p, a.amplitude);
       if (f == "frequency") at_least(v, p, a.frequency, 0.0f, false);
@@ -1044,7 +1044,7 @@ class Parser {
   }
 
   // `translate.y` and the like: the channel and component an oscillation or expression drives.
-  void target(const YAML::Node& v, const std::string& p, AnimatorDesc& a) {
+  void target(const yaml::Node& v, const std::string& p, AnimatorDesc& a) {
     const std::string t = v.IsScalar() ? v.Scalar() : std::string();
     const std::size_t dot = t.find('.');
     const std::string_view axis = dot == std::string::npos ? std::string_view() : std::string_view(t).substr(dot + 1);
@@ -1060,7 +1060,7 @@ class Parser {
   }
 
   // `animation: run` or `animation: {clip, speed, mode, start, then: {clip, at, fade, speed, mode}}`.
-  void parse_animation(const YAML::Node& n, const std::string& path, EntityDesc& e) {
+  void parse_animation(const yaml::Node& n, const std::string& path, EntityDesc& e) {
     ClipPlayDesc& c = e.animation.emplace();
     c.loc = loc(n);
     if (n.IsScalar()) {
@@ -1068,7 +1068,7 @@ class Parser {
       return;
     }
     if (!n.IsMap()) return wrong_shape(n, path, "a clip name or a mapping {clip, speed, mode, start, then}");
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "clip") {
         text(v, p, c.clip);
         c.loc = loc(v);
@@ -1081,10 +1081,10 @@ class Parser {
   }
 
   // The clip faded to: its playback starts at `at`, the fade's start.
-  void parse_fade(const YAML::Node& n, const std::string& path, EntityDesc& e) {
+  void parse_fade(const yaml::Node& n, const std::string& path, EntityDesc& e) {
     ClipPlayDesc& c = e.fade.emplace();
     c.loc = loc(n);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "clip") {
         text(v, p, c.clip);
         c.loc = loc(v);
@@ -1096,9 +1096,9 @@ class Parser {
     });
   }
 
-  void parse_attach(const YAML::Node& n, const std::string& path, AttachDesc& a) {
+  void parse_attach(const yaml::Node& n, const std::string& path, AttachDesc& a) {
     a.loc = loc(n);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "to") {
         text(v, p, a.to);
         a.loc = loc(v);
@@ -1118,10 +1118,10 @@ class Parser {
 
   // The formula is compiled here, where the string's place in the file is still known, so an
   // error points at the offending character inside it.
-  void parse_expression(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+  void parse_expression(const yaml::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Expression;
-    YAML::Node value(YAML::NodeType::Undefined);
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    yaml::Node value(yaml::NodeType::Undefined);
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "target") target(v, p, a);
       if (f == "value") {
         text(v, p, a.expression);
@@ -1132,7 +1132,7 @@ class Parser {
     if (value.IsDefined() && value.IsScalar()) compile(value, join(path, "value"), a);
   }
 
-  void compile(const YAML::Node& value, const std::string& path, AnimatorDesc& a) {
+  void compile(const yaml::Node& value, const std::string& path, AnimatorDesc& a) {
     const Result<CompiledExpression, ExpressionError> r = diorama::parse_expression(a.expression);
     if (r.ok()) {
       a.expression_code = r->code;
@@ -1140,7 +1140,7 @@ class Parser {
     }
     const ExpressionError& e = r.error();
     SourceLoc at = loc(value);
-    const YAML::Mark mark = value.Mark();
+    const yaml::Mark mark = value.Mark();
     if (mark.line >= 0) {
       const ScalarPlace place =
           place_in_scalar(source_.text, {mark.pos, mark.line, mark.column}, value.Tag() != "!", value.Scalar(), e.offset);
@@ -1149,9 +1149,9 @@ class Parser {
     diags_.error(e.code, at, path + ": " + e.message);
   }
 
-  void parse_ballistic(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+  void parse_ballistic(const yaml::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Ballistic;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "velocity") vec3(v, p, a.velocity);
       if (f == "acceleration") vec3(v, p, a.acceleration);
       if (f == "start") real(v, p, a.start);
@@ -1168,20 +1168,20 @@ class Parser {
     });
   }
 
-  void parse_spin(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+  void parse_spin(const yaml::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Spin;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "axis") direction(v, p, a.axis, true);
       if (f == "degrees_per_second") real(v, p, a.degrees_per_second);
     });
   }
 
-  void parse_path(const YAML::Node& n, const std::string& path, AnimatorDesc& a) {
+  void parse_path(const yaml::Node& n, const std::string& path, AnimatorDesc& a) {
     a.kind = pack::AnimatorKind::Path;
-    YAML::Node orient(YAML::NodeType::Undefined);
+    yaml::Node orient(yaml::NodeType::Undefined);
     // Keys with handles, judged once the interpolation is known (it may come after the keys).
-    std::vector<std::pair<YAML::Node, std::string>> handles;
-    each_field(n, path, [&](const std::string& f, const YAML::Node& v, const std::string& p) {
+    std::vector<std::pair<yaml::Node, std::string>> handles;
+    each_field(n, path, [&](const std::string& f, const yaml::Node& v, const std::string& p) {
       if (f == "mode") choice(v, p, kPathModes, a.mode);
       if (f == "interpolation") choice(v, p, kInterpolations, a.interpolation);
       if (f == "orient") {
@@ -1191,10 +1191,10 @@ class Parser {
       if (f != "keys") return;
       if (!v.IsSequence()) return wrong_shape(v, p, "an array");
       std::size_t i = 0;
-      for (const YAML::Node& k : v) {
+      for (const yaml::Node& k : v) {
         KeyframeDesc key;
         key.loc = loc(k);
-        each_field(k, join(p, i++), [&](const std::string& g, const YAML::Node& x, const std::string& q) {
+        each_field(k, join(p, i++), [&](const std::string& g, const yaml::Node& x, const std::string& q) {
           if (g == "time") {
             key.loc = loc(x);  // E0107 points at the time that is out of order
             at_least(x, q, key.time, 0.0f, false);

@@ -7,6 +7,8 @@
 // re-explained from the schema itself, found by walking it along the error's path.
 #include <algorithm>
 #include <charconv>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -40,12 +42,10 @@ using yaml_valijson::SceneAdapter;
 // ---------------------------------------------------------------------------------------------
 // Walking the schema alongside the document.
 
-// A default-constructed YAML::Node is a defined null; "no such node" must be Undefined.
-// Nodes are rebound with reset(), never assigned: yaml-cpp's operator= writes through to the
-// node assigned to, which would rewrite the scene (or the schema) being read.
-YAML::Node absent() { return YAML::Node(YAML::NodeType::Undefined); }
+// "No such node": an undefined handle.
+yaml::Node absent() { return yaml::Node(); }
 
-YAML::Node member(const YAML::Node& map, std::string_view key) {
+yaml::Node member(const yaml::Node& map, std::string_view key) {
   if (!map.IsMap()) return absent();
   for (auto it = map.begin(); it != map.end(); ++it) {
     if (it->first.Scalar() == key) return it->second;
@@ -53,10 +53,10 @@ YAML::Node member(const YAML::Node& map, std::string_view key) {
   return absent();
 }
 
-std::vector<std::string> strings(const YAML::Node& seq) {
+std::vector<std::string> strings(const yaml::Node& seq) {
   std::vector<std::string> out;
   if (seq.IsSequence()) {
-    for (const YAML::Node& item : seq) out.push_back(item.Scalar());
+    for (const yaml::Node& item : seq) out.push_back(item.Scalar());
   }
   return out;
 }
@@ -113,7 +113,7 @@ std::string plain_list(const std::vector<std::string>& names) {
   return out;
 }
 
-std::string found(const YAML::Node& n) {
+std::string found(const yaml::Node& n) {
   switch (kind_of(n)) {
     case Kind::Null: return "nothing";
     case Kind::Bool: return "a boolean";
@@ -130,13 +130,13 @@ std::string found(const YAML::Node& n) {
 
 class SchemaNav {
  public:
-  explicit SchemaNav(YAML::Node root) : root_(std::move(root)) {}
-  const YAML::Node& root() const { return root_; }
+  explicit SchemaNav(std::shared_ptr<const yaml::Tree> tree) : tree_(std::move(tree)), root_(tree_->root) {}
+  const yaml::Node& root() const { return root_; }
 
   // Follows local references ("#/definitions/name"); the schema is ours, so no other kind.
-  YAML::Node deref(YAML::Node s) const {
+  yaml::Node deref(yaml::Node s) const {
     for (int hops = 0; hops < 16 && s.IsMap(); ++hops) {
-      const YAML::Node ref = member(s, "$ref");
+      const yaml::Node ref = member(s, "$ref");
       if (!ref.IsScalar()) break;
       const std::string_view prefix = "#/definitions/";
       if (ref.Scalar().rfind(prefix, 0) != 0) break;
@@ -147,44 +147,44 @@ class SchemaNav {
 
   // The oneOf branch whose type is the node's; every oneOf in the schema is of that shape or
   // only about which keys are present (no "type" in the branches), where nothing is chosen.
-  YAML::Node choose(const YAML::Node& schema, const YAML::Node& node) const {
-    const YAML::Node s = deref(schema);
-    for (const YAML::Node& branch : member(s, "oneOf")) {
-      const YAML::Node b = deref(branch);
+  yaml::Node choose(const yaml::Node& schema, const yaml::Node& node) const {
+    const yaml::Node s = deref(schema);
+    for (const yaml::Node& branch : member(s, "oneOf")) {
+      const yaml::Node b = deref(branch);
       if (type_matches(member(b, "type"), node)) return b;
     }
     return s;
   }
 
   // True when the schema's oneOf branches are told apart by type and none takes this node.
-  bool no_branch_takes(const YAML::Node& schema, const YAML::Node& node) const {
-    const YAML::Node one_of = member(schema, "oneOf");
+  bool no_branch_takes(const yaml::Node& schema, const yaml::Node& node) const {
+    const yaml::Node one_of = member(schema, "oneOf");
     if (!one_of.IsSequence()) return false;
-    for (const YAML::Node& branch : one_of) {
-      const YAML::Node b = deref(branch);
+    for (const yaml::Node& branch : one_of) {
+      const yaml::Node b = deref(branch);
       if (!member(b, "type").IsDefined() || type_matches(member(b, "type"), node)) return false;
     }
     return true;
   }
 
-  YAML::Node child(const YAML::Node& schema, const YAML::Node& node, const Step& step) const {
+  yaml::Node child(const yaml::Node& schema, const yaml::Node& node, const Step& step) const {
     return child_of_chosen(choose(schema, node), step);
   }
 
   // As child(), given the parent's schema already passed through choose().
-  static YAML::Node child_of_chosen(const YAML::Node& s, const Step& step) {
+  static yaml::Node child_of_chosen(const yaml::Node& s, const Step& step) {
     if (step.index >= 0) return member(s, "items");
-    const YAML::Node p = member(member(s, "properties"), step.key);
+    const yaml::Node p = member(member(s, "properties"), step.key);
     if (p.IsDefined()) return p;
-    const YAML::Node extra = member(s, "additionalProperties");
+    const yaml::Node extra = member(s, "additionalProperties");
     return extra.IsMap() ? extra : absent();
   }
 
   // Named collections (cameras, entities, ...) take any key; E0105 handles duplicates there.
-  static bool is_collection(const YAML::Node& s) { return member(s, "additionalProperties").IsMap(); }
+  static bool is_collection(const yaml::Node& s) { return member(s, "additionalProperties").IsMap(); }
 
-  std::string expected(const YAML::Node& schema) const {
-    const YAML::Node s = deref(schema);
+  std::string expected(const yaml::Node& schema) const {
+    const yaml::Node s = deref(schema);
     // The root's title names the format, not a kind of value.
     if (member(s, "title").IsScalar() && !s.is(root_)) return member(s, "title").Scalar();
     if (member(s, "enum").IsSequence()) return "one of " + plain_list(strings(member(s, "enum")));
@@ -196,13 +196,13 @@ class SchemaNav {
     if (type == "object") return "a mapping";
     if (type == "array") return "an array";
     std::vector<std::string> options;
-    for (const YAML::Node& branch : member(s, "oneOf")) options.push_back(expected(branch));
+    for (const yaml::Node& branch : member(s, "oneOf")) options.push_back(expected(branch));
     if (!options.empty()) return plain_list(options);
     return "something else";
   }
 
  private:
-  static bool type_matches(const YAML::Node& type, const YAML::Node& node) {
+  static bool type_matches(const yaml::Node& type, const yaml::Node& node) {
     if (!type.IsScalar()) return false;
     const std::string& t = type.Scalar();
     const Kind k = kind_of(node);
@@ -215,7 +215,8 @@ class SchemaNav {
     return t == "null" && k == Kind::Null;
   }
 
-  YAML::Node root_;
+  std::shared_ptr<const yaml::Tree> tree_;
+  yaml::Node root_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -230,9 +231,9 @@ struct Pending {
 };
 
 struct Located {
-  YAML::Node node = absent();
-  YAML::Node key = absent();  // the key naming `node` in its mapping, when it has one
-  YAML::Node schema = absent();
+  yaml::Node node = absent();
+  yaml::Node key = absent();  // the key naming `node` in its mapping, when it has one
+  yaml::Node schema = absent();
   std::vector<Step> path;
   bool ok = false;
 };
@@ -248,7 +249,7 @@ class Explainer {
   std::vector<Pending>& pending() { return pending_; }
   bool full() const { return pending_.size() >= kMaxPending; }
 
-  SourceLoc loc_of(const YAML::Node& n) const { return mark_loc(source_.path, n.Mark()); }
+  SourceLoc loc_of(const yaml::Node& n) const { return mark_loc(source_.path, n.Mark()); }
   // An empty value's mark is wherever the parser found out it was empty, often the next line.
   SourceLoc value_loc(const Located& at) const {
     if (kind_of(at.node) == Kind::Null && at.key.IsDefined()) return loc_of(at.key);
@@ -266,15 +267,15 @@ class Explainer {
 
   // Before valijson: keys must be names, and a mapping of fixed keys may not repeat one.
   // Returns false when the tree has something the validator cannot be shown.
-  bool prewalk(const YAML::Node& node, const YAML::Node& schema, std::vector<Step>& path) {
+  bool prewalk(const yaml::Node& node, const yaml::Node& schema, std::vector<Step>& path) {
     if (path.size() > 256) return true;  // load_scene bounds depth; this only keeps us finite
     bool ok = true;
     if (node.IsMap()) {
-      const YAML::Node s = nav_.choose(schema, node);
+      const yaml::Node s = nav_.choose(schema, node);
       const bool fixed = !SchemaNav::is_collection(s);
-      const YAML::Node properties = member(s, "properties");
-      const YAML::Node extra = member(s, "additionalProperties");
-      std::unordered_map<std::string, YAML::Node> seen;  // first key of each name, in fixed mappings
+      const yaml::Node properties = member(s, "properties");
+      const yaml::Node extra = member(s, "additionalProperties");
+      std::unordered_map<std::string, yaml::Node> seen;  // first key of each name, in fixed mappings
       for (auto it = node.begin(); it != node.end(); ++it) {
         if (!it->first.IsScalar()) {
           // JSON's ",," reaches here too: YAML reads the gap as an empty (null) key.
@@ -293,16 +294,16 @@ class Explainer {
             continue;
           }
         }
-        YAML::Node child = member(properties, key);
+        yaml::Node child = member(properties, key);
         if (!child.IsDefined() && extra.IsMap()) child.reset(extra);
         path.push_back({key, -1});
         ok = prewalk(it->second, child, path) && ok;
         path.pop_back();
       }
     } else if (node.IsSequence()) {
-      const YAML::Node items = member(nav_.choose(schema, node), "items");
+      const yaml::Node items = member(nav_.choose(schema, node), "items");
       long index = 0;
-      for (const YAML::Node& item : node) {
+      for (const yaml::Node& item : node) {
         path.push_back({"", index++});
         ok = prewalk(item, items, path) && ok;
         path.pop_back();
@@ -320,7 +321,7 @@ class Explainer {
       std::string step = context[i];
       if (step.size() >= 2 && step.front() == '[' && step.back() == ']') step = step.substr(1, step.size() - 2);
       if (at.node.IsMap()) {
-        YAML::Node key = absent(), value = absent();
+        yaml::Node key = absent(), value = absent();
         for (auto it = at.node.begin(); it != at.node.end(); ++it) {
           if (it->first.Scalar() == step) {
             key.reset(it->first);
@@ -342,7 +343,7 @@ class Explainer {
         }
         at.path.push_back({"", index});
         at.schema.reset(nav_.child(at.schema, at.node, at.path.back()));
-        const YAML::Node& seq = at.node;  // const: indexing a non-const node may insert
+        const yaml::Node& seq = at.node;  // const: indexing a non-const node may insert
         at.node.reset(seq[static_cast<std::size_t>(index)]);
         at.key.reset(absent());
       } else {
@@ -363,7 +364,7 @@ class Explainer {
       return;
     }
     const std::string name = label(at.path);
-    const YAML::Node chosen = nav_.choose(at.schema, at.node);
+    const yaml::Node chosen = nav_.choose(at.schema, at.node);
     if (starts("Value type not permitted")) {
       // With a oneOf, the branches not of the node's type each report a type error here.
       if (member(at.schema, "oneOf").IsDefined() && !nav_.no_branch_takes(at.schema, at.node)) return;
@@ -415,7 +416,7 @@ class Explainer {
   }
 
  private:
-  static std::vector<std::string> strings_of_keys(const YAML::Node& map) {
+  static std::vector<std::string> strings_of_keys(const yaml::Node& map) {
     std::vector<std::string> out;
     if (map.IsMap()) {
       for (auto it = map.begin(); it != map.end(); ++it) out.push_back(it->first.Scalar());
@@ -423,7 +424,7 @@ class Explainer {
     return out;
   }
 
-  std::vector<std::string> unknown_key_names(const YAML::Node& node, const YAML::Node& schema) const {
+  std::vector<std::string> unknown_key_names(const yaml::Node& node, const yaml::Node& schema) const {
     std::vector<std::string> out;
     if (!node.IsMap() || SchemaNav::is_collection(schema)) return out;
     const std::vector<std::string> known = strings_of_keys(member(schema, "properties"));
@@ -457,7 +458,7 @@ class Explainer {
   }
 
   // valijson names only the first unknown key of a mapping; name them all.
-  void unknown_keys(const Located& at, const YAML::Node& schema) {
+  void unknown_keys(const Located& at, const yaml::Node& schema) {
     const std::vector<std::string> known = strings_of_keys(member(schema, "properties"));
     for (auto it = at.node.begin(); it != at.node.end(); ++it) {
       const std::string key = it->first.Scalar();
@@ -471,9 +472,9 @@ class Explainer {
   }
 
   // The keys of a oneOf whose branches each require one key ("file" or "primitive").
-  std::vector<std::string> branch_keys(const YAML::Node& schema) const {
+  std::vector<std::string> branch_keys(const yaml::Node& schema) const {
     std::vector<std::string> keys;
-    for (const YAML::Node& branch : member(schema, "oneOf")) {
+    for (const yaml::Node& branch : member(schema, "oneOf")) {
       const std::vector<std::string> required = strings(member(branch, "required"));
       if (required.size() != 1 || member(branch, "type").IsDefined()) return {};
       keys.push_back(required[0]);
@@ -492,21 +493,21 @@ class Explainer {
 
   // Dependencies in the schema are of two shapes: a key needing another key, and a key
   // allowed only when a property (the light's or primitive's type) has certain values.
-  void dependencies(const Located& at, const YAML::Node& schema) {
-    const YAML::Node deps = member(schema, "dependencies");
+  void dependencies(const Located& at, const yaml::Node& schema) {
+    const yaml::Node deps = member(schema, "dependencies");
     for (auto it = at.node.begin(); it != at.node.end(); ++it) {
       const std::string key = it->first.Scalar();
-      const YAML::Node dep = member(deps, key);
+      const yaml::Node dep = member(deps, key);
       if (!dep.IsDefined()) continue;
       const std::string name = label(at.path) + "." + key;
       const std::vector<std::string> needs = dep.IsSequence() ? strings(dep) : strings(member(dep, "required"));
       for (const std::string& n : needs) {
         if (!member(at.node, n).IsDefined()) add(loc_of(it->first), name + ": only allowed together with '" + n + "'");
       }
-      const YAML::Node props = member(dep, "properties");
+      const yaml::Node props = member(dep, "properties");
       for (auto p = props.begin(); p != props.end(); ++p) {
         const std::string prop = p->first.Scalar();
-        const YAML::Node value = member(at.node, prop);
+        const yaml::Node value = member(at.node, prop);
         const std::vector<std::string> allowed = strings(member(p->second, "enum"));
         const std::vector<std::string> valid =
             strings(member(nav_.deref(member(member(schema, "properties"), prop)), "enum"));
@@ -543,7 +544,15 @@ void emit(std::vector<Pending>& pending, Diagnostics& diags) {
 bool check_schema(const SceneSource& source, Diagnostics& diags) {
   const SourceLoc at_file{source.path.string(), 0, 0};
   try {
-    const SchemaNav nav(YAML::Load(embedded::kSceneSchema));
+    yaml::BuildFailure failure;
+    const std::optional<std::shared_ptr<const yaml::Tree>> schema_tree =
+        yaml::build_tree(embedded::kSceneSchema, std::numeric_limits<std::size_t>::max(), failure);
+    if (!schema_tree) {
+      diags.error(Code::Internal, at_file,
+                  "the built-in scene schema is not valid JSON (line " + std::to_string(failure.at.line + 1) + ")");
+      return false;
+    }
+    const SchemaNav nav(*schema_tree);
     valijson::Schema schema;
     try {
       valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);

@@ -4,17 +4,19 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
-
-#include <yaml-cpp/yaml.h>
+#include <string>
 
 #include "compiler/base/diagnostics.h"
 #include "compiler/scene/scene.h"
+#include "compiler/scene/scene_tree.h"
 
 namespace diorama {
 
 struct SceneLimits {
-  std::uint64_t max_file_bytes = 16ull << 20;
+  // 100,000 entities with a transform and two animators each are about 25 MB of YAML.
+  std::uint64_t max_file_bytes = 64ull << 20;
   std::size_t max_depth = 64;  // nesting of mappings and sequences
   // Values reached through YAML aliases (each alias counts its anchor's whole subtree), the
   // "billion laughs" bound; values written out in the file do not count.
@@ -25,18 +27,19 @@ struct SceneLimits {
 // checked as strict JSON (RFC 8259), then read by the YAML parser for the marks.
 struct SceneSource {
   std::filesystem::path path;  // as given; diagnostics print it this way
-  YAML::Node root;
-  // The text yaml-cpp read (a JSON file as rewritten for it, same lines and columns), so a
+  std::shared_ptr<const yaml::Tree> tree;  // owns every node; root is its root
+  yaml::Node root;
+  // The text the YAML parser read (a JSON file as rewritten for it, same lines and columns), so a
   // place inside a scalar (an expression's bad character) can be found past quotes, escapes
   // and folded lines. May be empty (a tree built in memory): then a quoted scalar's text is
   // taken to start one column after its mark.
   std::string text;
 };
 
-// compiler/scene/scene_load.cpp: where a node of `file` is, for diagnostics: yaml-cpp's 0-based
-// mark made 1-based, or line 0 (the whole file) for a node yaml-cpp has no mark for. Every
+// compiler/scene/scene_load.cpp: where a node of `file` is, for diagnostics: the node's 0-based
+// mark (scene_tree.h) made 1-based, or line 0 (the whole file) for a node with no mark. Every
 // stage that reports at a node uses this, so one node is always reported at one place.
-SourceLoc mark_loc(const std::filesystem::path& file, const YAML::Mark& mark);
+SourceLoc mark_loc(const std::filesystem::path& file, const yaml::Mark& mark);
 
 // compiler/scene/scene_load.cpp: reads the file (regular file, size cap), rejects too-deep nesting
 // before parsing, parses YAML, or strict JSON for a .json file (no comments, trailing commas,

@@ -2,7 +2,7 @@
 
 namespace diorama::yaml_valijson {
 
-Kind kind_of(const YAML::Node& n) {
+Kind kind_of(const yaml::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return Kind::Null;
   if (n.IsMap()) return Kind::Map;
   if (n.IsSequence()) return Kind::Sequence;
@@ -19,8 +19,8 @@ bool SceneFrozenValue::equalTo(const valijson::adapters::Adapter& other, bool st
   return SceneAdapter(node_).equalTo(other, strict);
 }
 
-SceneArrayIterator SceneArray::begin() const { return SceneArrayIterator(items_, 0); }
-SceneArrayIterator SceneArray::end() const { return SceneArrayIterator(items_, items_->size()); }
+SceneArrayIterator SceneArray::begin() const { return SceneArrayIterator(node_, 0); }
+SceneArrayIterator SceneArray::end() const { return SceneArrayIterator(node_, node_.size()); }
 SceneObjectIterator SceneObject::begin() const { return SceneObjectIterator(node_.begin()); }
 SceneObjectIterator SceneObject::end() const { return SceneObjectIterator(node_.end()); }
 SceneObjectIterator SceneObject::find(const std::string& name) const {

@@ -1,7 +1,7 @@
 // Internal to diorama_scene, for scene_schema.cpp: the valijson adapter the scene tree is
 // validated through. Not part of any library's interface.
 //
-// valijson's own yaml-cpp adapter types every scalar as a string (so `type: string` accepts a
+// valijson's own yaml-cpp adapter (the scene was once a yaml-cpp tree) types every scalar as a string (so `type: string` accepts a
 // mapping, and an enum compared with a mapping aborts). This one types nodes by kind_of():
 // quoted (or !!str-tagged) scalars are strings; plain ones are null, a boolean, an integer, a
 // decimal number (.inf and .nan included; parse_scene turns those into E0108) or else a
@@ -25,8 +25,7 @@
 #include <valijson/internal/adapter.hpp>
 #include <valijson/internal/basic_adapter.hpp>
 #include <valijson/internal/frozen_value.hpp>
-#include <yaml-cpp/yaml.h>
-
+#include "compiler/scene/scene_tree.h"
 #include "compiler/scene/yaml_scalar.h"
 
 namespace diorama::yaml_valijson {
@@ -34,64 +33,60 @@ namespace diorama::yaml_valijson {
 enum class Kind { Null, Bool, Integer, Float, String, Map, Sequence };
 
 // What `n` is to the schema; an undefined node is Null.
-Kind kind_of(const YAML::Node& n);
+Kind kind_of(const yaml::Node& n);
 
 class SceneAdapter;
 class SceneArrayIterator;
 class SceneObjectIterator;
 using SceneObjectMember = std::pair<std::string, SceneAdapter>;
 
-// valijson steps array iterators backwards (uniqueItems), which yaml-cpp's cannot do, so an
-// array is iterated through a vector of its items.
-using Items = std::shared_ptr<const std::vector<YAML::Node>>;
-
+// valijson steps array iterators backwards (uniqueItems): an array is iterated by index into
+// its node's items.
 class SceneArray {
  public:
   using const_iterator = SceneArrayIterator;
   using iterator = SceneArrayIterator;
-  SceneArray() : items_(std::make_shared<std::vector<YAML::Node>>()) {}
-  explicit SceneArray(const YAML::Node& node) {
-    auto items = std::make_shared<std::vector<YAML::Node>>();
-    for (auto it = node.begin(); it != node.end(); ++it) items->push_back(static_cast<const YAML::Node&>(*it));
-    items_ = std::move(items);
-  }
+  SceneArray() = default;
+  explicit SceneArray(const yaml::Node& node) : node_(node) {}
   SceneArrayIterator begin() const;
   SceneArrayIterator end() const;
-  std::size_t size() const { return items_->size(); }
+  std::size_t size() const { return node_.size(); }
 
  private:
-  Items items_;
+  yaml::Node node_;
 };
 
 class SceneObject {
  public:
   using const_iterator = SceneObjectIterator;
   using iterator = SceneObjectIterator;
-  SceneObject() : node_(YAML::NodeType::Map) {}
-  explicit SceneObject(const YAML::Node& node) : node_(node) {}
+  SceneObject() : node_(yaml::NodeType::Map) {}
+  explicit SceneObject(const yaml::Node& node) : node_(node) {}
   SceneObjectIterator begin() const;
   SceneObjectIterator end() const;
   SceneObjectIterator find(const std::string& name) const;
   std::size_t size() const { return node_.size(); }
 
  private:
-  YAML::Node node_;
+  yaml::Node node_;
 };
 
+// Frozen values are the schema's own (enum and const values): the schema's tree outlives the
+// valijson::Schema that holds them (check_schema), and no tree changes, so a handle is enough.
 class SceneFrozenValue : public valijson::adapters::FrozenValue {
  public:
-  explicit SceneFrozenValue(const YAML::Node& node) : node_(YAML::Clone(node)) {}
+  explicit SceneFrozenValue(const yaml::Node& node) : node_(node) {}
   FrozenValue* clone() const override { return new SceneFrozenValue(node_); }
   bool equalTo(const valijson::adapters::Adapter& other, bool strict) const override;
 
  private:
-  YAML::Node node_;
+  yaml::Node node_;
 };
 
 class SceneValue {
  public:
-  SceneValue() : node_(YAML::NodeType::Map) {}
-  explicit SceneValue(const YAML::Node& node) : node_(node), kind_(kind_of(node)) {}
+  SceneValue() : node_(yaml::NodeType::Map) {}
+  explicit SceneValue(const yaml::Node& node) : node_(node), kind_(kind_of(node)) {}
 
   valijson::adapters::FrozenValue* freeze() const { return new SceneFrozenValue(node_); }
   // The getters report, by their result, whether the value is of the kind asked for.
@@ -130,7 +125,7 @@ class SceneValue {
   bool isString() const { return kind_ == Kind::String; }
 
  private:
-  YAML::Node node_;
+  yaml::Node node_;
   Kind kind_ = Kind::Map;
 };
 
@@ -138,7 +133,7 @@ class SceneAdapter : public valijson::adapters::BasicAdapter<SceneAdapter, Scene
                                                                 SceneObject, SceneValue> {
  public:
   SceneAdapter() = default;
-  explicit SceneAdapter(const YAML::Node& node) : BasicAdapter(SceneValue(node)) {}
+  explicit SceneAdapter(const yaml::Node& node) : BasicAdapter(SceneValue(node)) {}
 };
 
 class SceneArrayIterator {
@@ -148,20 +143,20 @@ class SceneArrayIterator {
   using difference_type = std::ptrdiff_t;
   using pointer = SceneAdapter*;
   using reference = SceneAdapter&;
-  SceneArrayIterator(Items items, std::size_t index) : items_(std::move(items)), index_(index) {}
-  SceneAdapter operator*() const { return SceneAdapter((*items_)[index_]); }
+  SceneArrayIterator(yaml::Node node, std::size_t index) : node_(node), index_(index) {}
+  SceneAdapter operator*() const { return SceneAdapter(node_[index_]); }
   valijson::adapters::DerefProxy<SceneAdapter> operator->() const {
     return valijson::adapters::DerefProxy<SceneAdapter>(**this);
   }
   bool operator==(const SceneArrayIterator& o) const { return index_ == o.index_; }
   bool operator!=(const SceneArrayIterator& o) const { return index_ != o.index_; }
   SceneArrayIterator& operator++() { return ++index_, *this; }
-  SceneArrayIterator operator++(int) { return {items_, index_++}; }
+  SceneArrayIterator operator++(int) { return {node_, index_++}; }
   SceneArrayIterator& operator--() { return --index_, *this; }
   void advance(std::ptrdiff_t n) { index_ = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(index_) + n); }
 
  private:
-  Items items_;
+  yaml::Node node_;
   std::size_t index_;
 };
 
@@ -172,10 +167,10 @@ class SceneObjectIterator {
   using difference_type = std::ptrdiff_t;
   using pointer = SceneObjectMember*;
   using reference = SceneObjectMember&;
-  explicit SceneObjectIterator(YAML::const_iterator it) : it_(it) {}
+  explicit SceneObjectIterator(yaml::Node::const_iterator it) : it_(it) {}
   // Keys are checked to be scalars before validation, so Scalar() is the whole key.
   SceneObjectMember operator*() const {
-    return {it_->first.Scalar(), SceneAdapter(static_cast<const YAML::Node&>(it_->second))};
+    return {it_->first.Scalar(), SceneAdapter(it_->second)};
   }
   valijson::adapters::DerefProxy<SceneObjectMember> operator->() const {
     return valijson::adapters::DerefProxy<SceneObjectMember>(**this);
@@ -186,13 +181,13 @@ class SceneObjectIterator {
   SceneObjectIterator operator++(int) { return SceneObjectIterator(it_++); }
 
  private:
-  YAML::const_iterator it_;
+  yaml::Node::const_iterator it_;
 };
 
 }  // namespace diorama::yaml_valijson
 
 template <>
 struct valijson::adapters::AdapterTraits<diorama::yaml_valijson::SceneAdapter> {
-  using DocumentType = YAML::Node;
+  using DocumentType = diorama::yaml::Node;
   static std::string adapterName() { return "DioramaSceneAdapter"; }
 };
