@@ -1,4 +1,4 @@
-// The OpenMesh importer and the import dispatcher: every shared OBJ/OFF/PLY/STL asset
+// The OBJ/OFF/PLY/STL importer and the import dispatcher: every shared OBJ/OFF/PLY/STL asset
 // imports or is refused with its own code, counts match the files, corner attributes split
 // vertices, hostile files are refused quickly, and ImportOptions transform the model.
 #include <gtest/gtest.h>
@@ -362,6 +362,15 @@ TEST_F(MeshFiles, NonManifoldFacesAreKept) {
   ASSERT_TRUE(r.model) << r.messages();
   EXPECT_EQ(triangles(r.mesh()), 3u);
   expect_well_formed(r.mesh(), false);
+}
+
+TEST_F(MeshFiles, NonManifoldFacesShareTheFileVertices) {
+  // OpenMesh's reader split the third face's two vertices off (7 vertices); the file has 5 and
+  // no attribute splits them, so the mesh has 5, smooth across the fin.
+  const Imported r = run("fin.obj", "v 0 0 0\nv 0 1 0\nv 1 0 0\nv -1 0 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
+  ASSERT_TRUE(r.model) << r.messages();
+  EXPECT_EQ(r.mesh().vertices.size(), 5u);
+  EXPECT_EQ(triangles(r.mesh()), 3u);
 }
 
 TEST_F(MeshFiles, DegenerateFacesAreSkippedWithAWarning) {

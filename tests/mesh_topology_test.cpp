@@ -113,6 +113,7 @@ TEST(CreaseNormals, UvSeamsDoNotCrease) {
   for (std::size_t i = 0; i < n; ++i) {
     pack::Vertex v = m.vertices[i];
     v.uv[0] = 0.5f;
+    v.normal = {1, 0, 0};  // a copy's own normal, which crease_normals must replace
     m.vertices.push_back(v);
   }
   for (std::size_t t = 0; t < 6; ++t) m.indices[t] += static_cast<std::uint32_t>(n);  // two triangles use the copies

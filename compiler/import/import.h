@@ -211,7 +211,7 @@ void report_material_warnings(ImportedModel& model, const ImportContext& ctx);
 // glTF 2.0, .gltf or .glb (compiler/import/import_gltf.cpp).
 std::optional<ImportedModel> import_gltf(const ResolvedFile& file, ImportContext& ctx);
 
-// OBJ, OFF, PLY, STL through OpenMesh (compiler/import/import_mesh.cpp).
+// OBJ, OFF, PLY, STL through our checked readers (compiler/import/import_mesh.cpp); the name is historical.
 std::optional<ImportedModel> import_openmesh(const ResolvedFile& file, ImportContext& ctx);
 
 // Quake 2 MD2 (compiler/import/import_md2.cpp) and Quake 3 MD3 (compiler/import/import_md3.cpp): vertex
