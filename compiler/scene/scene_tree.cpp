@@ -12,11 +12,6 @@
 namespace diorama::yaml {
 namespace {
 
-const std::string& empty_string() {
-  static const std::string kEmpty;
-  return kEmpty;
-}
-
 const std::string& no_tag() {
   static const std::string kNoTag = "?";
   return kNoTag;
@@ -36,11 +31,8 @@ const NodeData& empty_map() {
 
 Node::Node(NodeType type) : data_(type == NodeType::Map ? &empty_map() : nullptr) {}
 
-NodeType Node::Type() const { return data_ ? data_->type : NodeType::Undefined; }
-const std::string& Node::Scalar() const { return data_ && data_->type == NodeType::Scalar ? data_->text : empty_string(); }
 const std::string& Node::Tag() const { return data_ ? data_->tag : no_tag(); }
 yaml::Mark Node::Mark() const { return data_ ? data_->mark : yaml::Mark{}; }
-std::size_t Node::size() const { return data_ ? data_->items.size() : 0; }
 Node::const_iterator Node::begin() const { return data_ ? data_->items.begin() : no_items().begin(); }
 Node::const_iterator Node::end() const { return data_ ? data_->items.end() : no_items().end(); }
 Node Node::operator[](std::size_t i) const {
@@ -154,14 +146,16 @@ class Builder {
           break;
         case FYET_SCALAR: {
           const fy_event_scalar_data& s = raw->scalar;
-          const std::string value = token_text(s.value);
+          std::string value = token_text(s.value);
           const fy_scalar_style style = s.value ? fy_token_scalar_style(s.value) : FYSS_PLAIN;
           const bool plain = style == FYSS_PLAIN || style == FYSS_ANY;
           const bool tagged = s.tag != nullptr;
           NodeData& d = tree_->add(plain && !tagged && null_text(value) ? NodeType::Null : NodeType::Scalar);
-          if (d.type == NodeType::Scalar) d.text = value;
-          d.tag = tagged ? token_text(s.tag) : plain ? "?" : "!";
-          if (s.value == nullptr || (value.empty() && plain && !tagged && !s.anchor)) {
+          if (tagged) d.tag = token_text(s.tag);
+          else if (!plain) d.tag = "!";
+          const bool empty = value.empty();
+          if (d.type == NodeType::Scalar) d.text = std::move(value);
+          if (s.value == nullptr || (empty && plain && !tagged && !s.anchor)) {
             pending_null_ = &d;  // marked where the next token starts, as yaml-cpp does
           } else {
             std::optional<std::size_t> at = start_of(text_, s.anchor, s.tag, s.value);

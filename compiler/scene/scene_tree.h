@@ -50,7 +50,7 @@ class Node {
   // no meaning without a tree.
   explicit Node(NodeType type);
 
-  NodeType Type() const;
+  NodeType Type() const;  // inline below, with the other accessors the stages call per node
   bool IsDefined() const { return data_ != nullptr; }
   bool IsNull() const { return Type() == NodeType::Null; }
   bool IsScalar() const { return Type() == NodeType::Scalar; }
@@ -92,6 +92,14 @@ struct NodeData {
   Mark mark;
   std::vector<Item> items;
 };
+
+// The accessors every stage calls for every node, inline: a 100,000-entity scene has millions.
+inline NodeType Node::Type() const { return data_ ? data_->type : NodeType::Undefined; }
+inline std::size_t Node::size() const { return data_ ? data_->items.size() : 0; }
+inline const std::string& Node::Scalar() const {
+  static const std::string kEmpty;
+  return data_ && data_->type == NodeType::Scalar ? data_->text : kEmpty;
+}
 
 // Owns every node. Node handles into it stay valid as long as it lives.
 class Tree {
