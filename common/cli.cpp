@@ -125,7 +125,8 @@ diorama::Result<diorama::Ok, Error> Parser::parse(int argc, const char* const* a
   return parse(args);
 }
 
-diorama::Result<diorama::Ok, Error> Parser::parse(const std::vector<std::string>& args) const {
+diorama::Result<diorama::Ok, Error> Parser::parse(const std::vector<std::string>& args,
+                                                  std::vector<std::string>* typed_options) const {
   std::vector<const Option*> seen;
   bool only_positionals = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -162,7 +163,7 @@ diorama::Result<diorama::Ok, Error> Parser::parse(const std::vector<std::string>
       }
     }
     if (!option) {
-      std::string message = "unknown option " + quoted(typed);
+      std::string message = std::string("unknown ") + settings_.noun + " " + quoted(typed);
       if (const std::string near = suggest(typed); !near.empty()) message += "; did you mean " + quoted(near) + "?";
       return Error{ErrorKind::UnknownOption, typed, std::move(message)};
     }
@@ -187,6 +188,7 @@ diorama::Result<diorama::Ok, Error> Parser::parse(const std::vector<std::string>
     if (option->handler) {
       if (auto s = option->handler(value); !s) return Error{ErrorKind::BadValue, typed, s.error()};
     }
+    if (typed_options) typed_options->push_back(typed);
     if (option->stops) return diorama::Ok{};
   }
   return diorama::Ok{};
@@ -207,7 +209,7 @@ std::string Parser::help() const {
       if (!o.value.empty()) head += " " + o.value;
       out += head;
       std::size_t column = head.size();
-      if (column + 1 >= kHelpColumn) {
+      if (column + 1 > kHelpColumn) {
         out += '\n';
         column = 0;
       }

@@ -72,6 +72,7 @@ class Parser {
     bool allow_repeats = false;    // every option behaves as repeatable
     bool attached_values = false;  // a short option's value may follow it directly: -j4
     std::size_t help_width = 92;   // --help wraps at this column
+    const char* noun = "option";   // "unknown option '--x'" (the player says "flag")
   };
 
   Parser() = default;
@@ -83,8 +84,10 @@ class Parser {
   // Called for each positional argument in order; without one, a positional is an error.
   Parser& positional(Handler handler);
 
-  // `args` excludes the program name.
-  diorama::Result<diorama::Ok, Error> parse(const std::vector<std::string>& args) const;
+  // `args` excludes the program name. `typed`, when given, receives each option read, as
+  // typed ("-o" or "--output", without "=VALUE"), in order: what a rule between options names.
+  diorama::Result<diorama::Ok, Error> parse(const std::vector<std::string>& args,
+                                            std::vector<std::string>* typed = nullptr) const;
   // From main(): skips argv[0].
   diorama::Result<diorama::Ok, Error> parse(int argc, const char* const* argv) const;
 

@@ -7,4 +7,3 @@ add_executable(diorama-diff main.cpp)
 target_link_libraries(diorama-diff PRIVATE diorama_diff diorama_warnings)
 set_target_properties(diorama-diff PROPERTIES EXPORT_NAME diff)  # Diorama::diff
 install(TARGETS diorama-diff EXPORT DioramaTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
-target_compile_definitions(diorama-diff PRIVATE DIORAMA_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,5 @@
 // diorama-diff: parses the command line, reads the two images, compares them, writes the heat
 // map and prints the report. The work itself is in image_diff.h and png_io.h.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/cli.h"
+#include "common/version.h"
 #include "diff/diff_error.h"
 #include "diff/image_diff.h"
 #include "diff/png_io.h"
@@ -22,7 +23,7 @@ using diorama::diff::Result;
 constexpr int kExitMatch = 0;
 constexpr int kExitDiffer = 1;
 
-constexpr const char* kHelp =
+constexpr const char* kUsage =
     "usage: diorama-diff EXPECTED ACTUAL [--max-channel-delta N] [--max-failing-fraction F]\n"
     "                    [--diff OUT.png] [--json]\n"
     "       diorama-diff --help | --version\n"
@@ -30,20 +31,10 @@ constexpr const char* kHelp =
     "Compares two PNG images pixel by pixel, typically a golden image (EXPECTED) with a frame\n"
     "rendered by diorama-play (ACTUAL), and prints the largest and mean channel difference, how\n"
     "many pixels fail, and the verdict.\n"
+    "\n";
+
+constexpr const char* kNotes =
     "\n"
-    "options:\n"
-    "  --max-channel-delta N     an integer 0..255, default 0: a pixel fails when any of its\n"
-    "                            channels (alpha included) differs by more than N\n"
-    "  --max-failing-fraction F  a number 0..1, default 0: the images match when at most F of\n"
-    "                            all pixels fail (exactly F passes)\n"
-    "  --diff OUT.png            write a heat map (written atomically): equal pixels as dimmed\n"
-    "                            grey, differences of 1 to N blue, failing pixels (N + 1 and\n"
-    "                            more) yellow to red (255 off); not written when the images differ\n"
-    "                            in size, since they cannot be aligned\n"
-    "  --json                    print the report as one JSON object on stdout, errors\n"
-    "                            included ({\"result\": \"error\", \"code\": ...}, exit 2)\n"
-    "  -h, --help                print this help\n"
-    "  --version                 print the version\n"
     "Values may also be given as --flag=VALUE.\n"
     "\n"
     "Images are compared as pictures: grey, RGB and palette files are expanded to RGBA (alpha\n"
@@ -74,23 +65,6 @@ DiffError usage(std::string where, std::string message) {
   return {DiffCode::Usage, std::move(where), std::move(message)};
 }
 
-std::optional<int> parse_delta(std::string_view text) {
-  int value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value < 0 || value > 255)
-    return std::nullopt;
-  return value;
-}
-
-std::optional<double> parse_fraction(std::string_view text) {
-  double value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  // from_chars accepts "nan" and "inf"; the range test below rejects both.
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !(value >= 0.0 && value <= 1.0))
-    return std::nullopt;
-  return value;
-}
-
 bool same_file(const std::string& a, const std::string& b) {
   namespace fs = std::filesystem;
   if (fs::path(a).lexically_normal() == fs::path(b).lexically_normal()) return true;
@@ -98,68 +72,64 @@ bool same_file(const std::string& a, const std::string& b) {
   return fs::equivalent(a, b, ec) && !ec;
 }
 
+// Every flag once: parsing and the options part of --help. --help and --version do not end
+// the line here: a mistake anywhere on it is still an error.
+diorama::cli::Parser make_parser(Options& o, std::vector<std::string>& positional) {
+  using diorama::cli::Status;
+  diorama::cli::Parser p;
+  p.add({.names = {"--max-channel-delta"}, .value = "N", .expects = "N, an integer from 0 to 255",
+         .help = "an integer 0..255, default 0: a pixel fails when any of its channels (alpha included) "
+                 "differs by more than N",
+         .handler = [&o](std::string_view v) -> Status {
+           auto n = diorama::cli::parse_unsigned(v, 0, 255);
+           if (!n) return "expected an integer from 0 to 255, got '" + std::string(v) + "'";
+           o.tolerance.max_channel_delta = static_cast<int>(*n);
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"--max-failing-fraction"}, .value = "F", .expects = "F, a number from 0 to 1",
+         .help = "a number 0..1, default 0: the images match when at most F of all pixels fail (exactly F "
+                 "passes)",
+         .handler = [&o](std::string_view v) -> Status {
+           auto f = diorama::cli::parse_number_in(v, 0.0, 1.0);
+           if (!f) return "expected a number from 0 to 1 (such as 0.001), got '" + std::string(v) + "'";
+           o.tolerance.max_failing_fraction = *f;
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"--diff"}, .value = "OUT.png", .expects = "the PNG file to write the heat map to",
+         .help = "write a heat map (written atomically): equal pixels as dimmed grey, differences of 1 to N "
+                 "blue, failing pixels (N + 1 and more) yellow to red (255 off); not written when the images "
+                 "differ in size, since they cannot be aligned",
+         .handler = [&o](std::string_view v) -> Status {
+           if (v.empty()) return std::string("needs a file name, got an empty one");
+           o.heat_map = std::string(v);
+           return diorama::Ok{};
+         }});
+  p.add({.names = {"--json"},
+         .help = "print the report as one JSON object on stdout, errors included ({\"result\": \"error\", "
+                 "\"code\": ...}, exit 2)",
+         .repeatable = true, .handler = diorama::cli::set_true(o.json)});
+  p.add({.names = {"-h", "--help"}, .help = "print this help", .repeatable = true,
+         .handler = diorama::cli::set_true(o.help)});
+  p.add({.names = {"--version"}, .help = "print the version", .repeatable = true,
+         .handler = diorama::cli::set_true(o.version)});
+  p.positional([&positional](std::string_view v) -> Status {
+    positional.emplace_back(v);
+    return diorama::Ok{};
+  });
+  return p;
+}
+
+std::string help_text() {
+  Options o;
+  std::vector<std::string> positional;
+  return kUsage + make_parser(o, positional).help() + kNotes;
+}
+
 Result<Options> parse(const std::vector<std::string>& args) {
   Options o;
   std::vector<std::string> positional;
-  bool delta_seen = false, fraction_seen = false, options_done = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (options_done || arg == "-" || arg.empty() || arg[0] != '-') {
-      positional.push_back(arg);
-      continue;
-    }
-    if (arg == "--") {
-      options_done = true;
-      continue;
-    }
-    const std::size_t eq = arg.find('=');
-    const std::string flag = arg.substr(0, eq);
-    std::optional<std::string> inline_value;
-    if (eq != std::string::npos) inline_value = arg.substr(eq + 1);
-    const auto value = [&](const char* what) -> Result<std::string> {
-      if (inline_value) return *inline_value;
-      if (i + 1 >= args.size()) return usage(flag, std::string("needs a value: ") + what);
-      return args[++i];
-    };
-    const auto no_value = [&]() -> Result<diorama::diff::Ok> {
-      if (inline_value) return usage(flag, "takes no value");
-      return diorama::diff::Ok{};
-    };
-    if (flag == "-h" || flag == "--help") {
-      if (auto r = no_value(); !r) return r.error();
-      o.help = true;
-    } else if (flag == "--version") {
-      if (auto r = no_value(); !r) return r.error();
-      o.version = true;
-    } else if (flag == "--json") {
-      if (auto r = no_value(); !r) return r.error();
-      o.json = true;
-    } else if (flag == "--max-channel-delta") {
-      if (delta_seen) return usage(flag, "is given twice");
-      delta_seen = true;
-      auto v = value("N, an integer from 0 to 255");
-      if (!v) return v.error();
-      const auto n = parse_delta(*v);
-      if (!n) return usage(flag, "expected an integer from 0 to 255, got '" + *v + "'");
-      o.tolerance.max_channel_delta = *n;
-    } else if (flag == "--max-failing-fraction") {
-      if (fraction_seen) return usage(flag, "is given twice");
-      fraction_seen = true;
-      auto v = value("F, a number from 0 to 1");
-      if (!v) return v.error();
-      const auto f = parse_fraction(*v);
-      if (!f) return usage(flag, "expected a number from 0 to 1 (such as 0.001), got '" + *v + "'");
-      o.tolerance.max_failing_fraction = *f;
-    } else if (flag == "--diff") {
-      if (o.heat_map) return usage(flag, "is given twice");
-      auto v = value("the PNG file to write the heat map to");
-      if (!v) return v.error();
-      if (v->empty()) return usage(flag, "needs a file name, got an empty one");
-      o.heat_map = *v;
-    } else {
-      return usage(arg, "unknown option; see diorama-diff --help");
-    }
-  }
+  const diorama::cli::Parser p = make_parser(o, positional);
+  if (auto parsed = p.parse(args); !parsed) return usage(parsed.error().flag, parsed.error().message);
   if (o.help || o.version) return o;
   if (positional.size() != 2) {
     std::string got = std::to_string(positional.size());
@@ -228,16 +198,16 @@ int main(int argc, char** argv) {
   if (!options) return fail({options.error()}, json);
   if (options->help) {
     if (json)
-      std::fputs(("{\n  \"result\": \"help\",\n  \"help\": " + diorama::diff::json_quote(kHelp) + "\n}\n").c_str(), stdout);
+      std::fputs(("{\n  \"result\": \"help\",\n  \"help\": " + diorama::diff::json_quote(help_text()) + "\n}\n").c_str(), stdout);
     else
-      std::fputs(kHelp, stdout);
+      std::fputs(help_text().c_str(), stdout);
     return kExitMatch;
   }
   if (options->version) {
     if (json)
-      std::fputs("{\n  \"result\": \"version\",\n  \"version\": \"" DIORAMA_VERSION "\"\n}\n", stdout);
+      std::fputs("{\n  \"result\": \"version\",\n  \"version\": \"" DIORAMA_VERSION_STRING "\"\n}\n", stdout);
     else
-      std::fputs("diorama-diff " DIORAMA_VERSION "\n", stdout);
+      std::fputs("diorama-diff " DIORAMA_VERSION_STRING "\n", stdout);
     return kExitMatch;
   }
   return run(*options);

@@ -182,6 +182,11 @@ Failure check_sections(const Header& h, std::span<const std::uint8_t> bytes,
 
 }  // namespace
 
+std::string describe(const ReadFailure& failure) {
+  return std::string(read_error_name(failure.code)) + " at byte " + std::to_string(failure.offset) + ": " +
+         failure.message;
+}
+
 const char* read_error_name(ReadError code) {
   switch (code) {
     case ReadError::Truncated: return "truncated";

@@ -33,6 +33,16 @@ struct ReadFailure {
 // Stable short name of a code, e.g. "bad-checksum".
 const char* read_error_name(ReadError code);
 
+// The one way a read failure is told to a person, in every program:
+// "bad-checksum at byte 96: <message>" (callers add the file and their own context).
+std::string describe(const ReadFailure& failure);
+
+// The largest pack file any program reads (diorama-compile --info, diorama-play): larger than
+// any pack the compiler writes for a real scene, small enough to refuse a wrong file (a disk
+// image, a video) before trying to hold it in memory. One figure, so a pack one tool accepts
+// is never refused by another for its size.
+inline constexpr std::uint64_t kMaxPackFileBytes = std::uint64_t{16} << 30;
+
 using ReadResult = std::variant<PackView, ReadFailure>;
 
 // `bytes` is the whole file; the returned view refers into it.

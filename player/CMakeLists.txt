@@ -48,4 +48,3 @@ add_executable(diorama-play main.cpp)
 target_link_libraries(diorama-play PRIVATE diorama_player diorama_warnings)
 set_target_properties(diorama-play PROPERTIES EXPORT_NAME play)  # Diorama::play
 install(TARGETS diorama-play EXPORT DioramaTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
-target_compile_definitions(diorama-play PRIVATE DIORAMA_VERSION="${PROJECT_VERSION}")

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/interrupt.h"
+#include "common/version.h"
 #include "pack/pack_format.h"
 #include "player/options.h"
 #include "player/run.h"
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (options->mode == Mode::Version) {
-    std::cout << "diorama-play " << DIORAMA_VERSION << " (pack format " << diorama::pack::kVersionMajor << "."
+    std::cout << "diorama-play " << diorama::kVersion << " (pack format " << diorama::pack::kVersionMajor << "."
               << diorama::pack::kVersionMinor << ")\n";
     return 0;
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "common/cli.h"
 #include "player/frame_output.h"
 #include "player/video.h"
 
@@ -108,103 +109,139 @@ Result<FrameRange> parse_frames(std::string_view flag, const std::string& value)
   return FrameRange{*first, *last, *step};
 }
 
-enum class Arg { None, Value };
-
-struct FlagSpec {
-  std::string_view name;
-  std::string_view alias;  // a short spelling, or empty
-  Arg arg;
-  std::string_view value_hint;  // what the value looks like, for "needs a value" messages
-};
-
-constexpr FlagSpec kFlags[] = {
-    {"--backend", "", Arg::Value, "egl, osmesa or glfw"},
-    {"--size", "", Arg::Value, "WxH such as 1280x720"},
-    {"--fullscreen", "", Arg::None, ""},
-    {"--no-vsync", "", Arg::None, ""},
-    {"--msaa", "", Arg::Value, "a sample count of 0, 2, 4, 8 or 16"},
-    {"--camera", "", Arg::Value, "a camera name"},
-    {"--time", "", Arg::Value, "a time in seconds >= 0"},
-    {"--frames", "", Arg::Value, "A:B or A:B:STEP"},
-    {"--duration", "", Arg::Value, "a duration in seconds > 0"},
-    {"--output", "-o", Arg::Value, "an output file"},
-    {"--video", "", Arg::Value, "a video file such as out.mp4"},
-    {"--quit-after", "", Arg::Value, "a time in seconds > 0"},
-    {"--verbose", "", Arg::None, ""},
-    {"--dump-pose", "", Arg::Value, "a time in seconds such as 1.5"},
-    {"--json", "", Arg::None, ""},
-    {"--help", "-h", Arg::None, ""},
-    {"--version", "", Arg::None, ""},
-};
-
-const FlagSpec* find_flag(std::string_view name) {
-  for (const auto& f : kFlags) {
-    if (f.name == name || (!f.alias.empty() && f.alias == name)) return &f;
-  }
-  return nullptr;
-}
-
-// Errors name the flag as it was typed ("-o" or "--output").
+// What the rules between flags need to know beyond PlayOptions.
 struct Given {
   bool time = false;
   bool dump_pose = false;
+  bool help = false;
+  bool version = false;
 };
 
-Status apply_flag(const FlagSpec& spec, const std::string& typed, const std::string& value, PlayOptions& o,
-                  Given& given) {
-  const std::string_view n = spec.name;
-  if (n == "--backend") {
-    auto b = parse_backend_flag(typed, value);
-    if (!b) return b.error();
-    o.backend = *b;
-  } else if (n == "--size") {
-    return parse_size(typed, value, o);
-  } else if (n == "--fullscreen") {
-    o.fullscreen = true;
-  } else if (n == "--no-vsync") {
-    o.vsync = false;
-  } else if (n == "--msaa") {
-    auto m = parse_msaa(typed, value);
-    if (!m) return m.error();
-    o.msaa = *m;
-  } else if (n == "--camera") {
-    if (value.empty()) return usage(typed, "expected a camera name, got ''");
-    o.camera = value;
-  } else if (n == "--time") {
-    const auto t = parse_seconds(value);
-    if (!t) return usage(typed, "expected a time in seconds >= 0 such as 2.5, got " + quoted(value));
-    o.time = *t;
-    given.time = true;
-  } else if (n == "--duration") {
-    const auto d = parse_seconds(value);
-    if (!d || *d <= 0.0) return usage(typed, "expected a duration in seconds > 0 such as 4, got " + quoted(value));
-    o.duration = *d;
-  } else if (n == "--frames") {
-    auto f = parse_frames(typed, value);
-    if (!f) return f.error();
-    o.frames = *f;
-  } else if (n == "--output") {
-    if (value.empty()) return usage(typed, "expected an output file, got ''");
-    o.output = value;
-  } else if (n == "--video") {
-    if (value.empty()) return usage(typed, "expected a video file such as out.mp4, got ''");
-    if (auto s = check_video_path(value); !s) return usage(typed, s.error().message);
-    o.video = value;
-  } else if (n == "--quit-after") {
-    const auto t = parse_seconds(value);
-    if (!t || *t <= 0.0) return usage(typed, "expected a time in seconds > 0 such as 10, got " + quoted(value));
-    o.quit_after = *t;
-  } else if (n == "--verbose") {
-    o.verbose = true;
-  } else if (n == "--dump-pose") {
-    const auto t = parse_signed_seconds(value);
-    if (!t) return usage(typed, "expected a time in seconds such as 1.5 (negative allowed), got " + quoted(value));
-    o.dump_time = *t;
-    given.dump_pose = true;
-  } else if (n == "--json") {
-    o.json = true;
-  }
-  return Ok{};
+// Adapts a value parser returning Result<T> (PlayError) to a cli handler storing into `target`.
+template <class T, class Parse>
+cli::Handler with(T& target, Parse parse) {
+  return [&target, parse](std::string_view v) -> cli::Status {
+    auto r = parse(std::string(v));
+    if (!r) return r.error().message;
+    target = std::move(*r);
+    return Ok{};
+  };
+}
+
+// Every flag, once: its spellings, its value, its help line and what it does. Errors name the
+// flag as typed ("-o" or "--output"); the parser supplies it.
+cli::Parser make_parser(PlayOptions& o, Given& given) {
+  cli::Parser p({.noun = "flag"});
+  const std::string g = "flags";
+  p.add({.names = {"--backend"}, .value = "NAME", .expects = "egl, osmesa or glfw",
+         .help = "the OpenGL context: glfw (a window), egl or osmesa (headless). Default: glfw for the window; "
+                 "EGL, then OSMesa, for -o and --video. glfw with -o or --video renders offscreen in a window's "
+                 "context",
+         .group = g, .handler = [&o](std::string_view v) -> cli::Status {
+           auto b = parse_backend_flag("--backend", std::string(v));
+           if (!b) return b.error().message;
+           o.backend = *b;
+           return Ok{};
+         }});
+  p.add({.names = {"--size"}, .value = "WxH", .expects = "WxH such as 1280x720",
+         .help = "window size, or the image and video size; 1 to 16384 each (default 1280x720)", .group = g,
+         .handler = [&o](std::string_view v) -> cli::Status {
+           if (auto s = parse_size("--size", std::string(v), o); !s) return s.error().message;
+           return Ok{};
+         }});
+  p.add({.names = {"--fullscreen"}, .help = "window only: fill the primary monitor at its current mode",
+         .group = g, .handler = cli::set_true(o.fullscreen)});
+  p.add({.names = {"--no-vsync"}, .help = "do not wait for the display between frames (matters in a window)",
+         .group = g, .handler = cli::set_to(o.vsync, false)});
+  p.add({.names = {"--msaa"}, .value = "N", .expects = "a sample count of 0, 2, 4, 8 or 16",
+         .help = "multisampling with N samples: 0 (off, the default), 2, 4, 8 or 16", .group = g,
+         .handler = with(o.msaa, [](const std::string& v) { return parse_msaa("--msaa", v); })});
+  p.add({.names = {"--camera"}, .value = "NAME", .expects = "a camera name",
+         .help = "look through the camera called NAME (default: the scene's default camera)", .group = g,
+         .handler = [&o](std::string_view v) -> cli::Status {
+           if (v.empty()) return std::string("expected a camera name, got ''");
+           o.camera = std::string(v);
+           return Ok{};
+         }});
+  p.add({.names = {"--time"}, .value = "T", .expects = "a time in seconds >= 0",
+         .help = "the moment of the still frame (-o), or where the video starts (--video), in seconds >= 0 "
+                 "(default 0)",
+         .group = g, .handler = [&o, &given](std::string_view v) -> cli::Status {
+           const auto t = parse_seconds(v);
+           if (!t) return "expected a time in seconds >= 0 such as 2.5, got " + quoted(v);
+           o.time = *t;
+           given.time = true;
+           return Ok{};
+         }});
+  p.add({.names = {"--duration"}, .value = "D", .expects = "a duration in seconds > 0",
+         .help = "with --video: encode D seconds (D > 0) from --time; without it, the video runs from --time "
+                 "to the scene's last frame",
+         .group = g, .handler = [&o](std::string_view v) -> cli::Status {
+           const auto d = parse_seconds(v);
+           if (!d || *d <= 0.0) return "expected a duration in seconds > 0 such as 4, got " + quoted(v);
+           o.duration = *d;
+           return Ok{};
+         }});
+  p.add({.names = {"--frames"}, .value = "A:B[:STEP]", .expects = "A:B or A:B:STEP",
+         .help = "scene frames A, A+STEP, ... up to B (STEP defaults to 1; at most 1000000 frames). With -o, "
+                 "the path is a pattern with one field: %d, %4d or %04d (%% for a literal %). With --video, "
+                 "the default is the whole scene",
+         .group = g, .handler = [&o](std::string_view v) -> cli::Status {
+           auto f = parse_frames("--frames", std::string(v));
+           if (!f) return f.error().message;
+           o.frames = *f;
+           return Ok{};
+         }});
+  p.add({.names = {"-o", "--output"}, .value = "PATH", .expects = "an output file",
+         .help = "write a PNG image (or numbered PNGs with --frames); the name must end in .png", .group = g,
+         .handler = [&o](std::string_view v) -> cli::Status {
+           if (v.empty()) return std::string("expected an output file, got ''");
+           o.output = std::string(v);
+           return Ok{};
+         }});
+  p.add({.names = {"--video"}, .value = "PATH", .expects = "a video file such as out.mp4",
+         .help = "write a video through ffmpeg: .mp4 or .mkv (H.264) or .webm (VP9)", .group = g,
+         .handler = [&o](std::string_view v) -> cli::Status {
+           if (v.empty()) return std::string("expected a video file such as out.mp4, got ''");
+           if (auto s = check_video_path(std::string(v)); !s) return s.error().message;
+           o.video = std::string(v);
+           return Ok{};
+         }});
+  p.add({.names = {"--quit-after"}, .value = "S", .expects = "a time in seconds > 0",
+         .help = "window only: close after S seconds of scene time (S > 0)", .group = g,
+         .handler = [&o](std::string_view v) -> cli::Status {
+           const auto t = parse_seconds(v);
+           if (!t || *t <= 0.0) return "expected a time in seconds > 0 such as 10, got " + quoted(v);
+           o.quit_after = *t;
+           return Ok{};
+         }});
+  p.add({.names = {"--dump-pose"}, .value = "T", .expects = "a time in seconds such as 1.5",
+         .help = "print, at scene time T (seconds, any sign), the world matrix of every entity, of every node "
+                 "of its model and of every joint of its skins, without an OpenGL context (see docs/cli.md)",
+         .group = g, .handler = [&o, &given](std::string_view v) -> cli::Status {
+           const auto t = parse_signed_seconds(v);
+           if (!t) return "expected a time in seconds such as 1.5 (negative allowed), got " + quoted(v);
+           o.dump_time = *t;
+           given.dump_pose = true;
+           return Ok{};
+         }});
+  p.add({.names = {"--json"}, .help = "with --dump-pose: print one JSON object instead of text", .group = g,
+         .handler = cli::set_true(o.json)});
+  p.add({.names = {"--verbose"}, .help = "print details of the run to stderr", .group = g,
+         .handler = cli::set_true(o.verbose)});
+  // Help and version answer at once, whatever follows; errors before them still count.
+  p.add({.names = {"-h", "--help"}, .help = "print this help", .group = g, .stops = true,
+         .handler = cli::set_true(given.help)});
+  p.add({.names = {"--version"}, .help = "print the version", .group = g, .stops = true,
+         .handler = cli::set_true(given.version)});
+  p.positional([&o](std::string_view a) -> cli::Status {
+    if (!o.pack_path.empty())
+      return "expected one pack file, got a second one: " + quoted(o.pack_path) + " and " + quoted(a);
+    if (a.empty()) return std::string("expected a pack file, got ''");
+    o.pack_path = std::string(a);
+    return Ok{};
+  });
+  return p;
 }
 
 // --dump-pose prints text and opens nothing: flags about images, videos or windows are mistakes.
@@ -272,60 +309,17 @@ Result<PlayOptions> parse_options(const std::vector<std::string>& args) {
   PlayOptions o;
   Given given;
   std::vector<std::string> typed_flags;  // as typed, in order: what a conflict names
-  bool only_positionals = false;  // after "--"
-  std::vector<const FlagSpec*> seen;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (!only_positionals && a == "--") {
-      only_positionals = true;
-      continue;
-    }
-    // A lone "-" is a (strange) file name, not a flag.
-    if (only_positionals || a.size() < 2 || a[0] != '-') {
-      if (!o.pack_path.empty()) {
-        return usage(a, "expected one pack file, got a second one: " + quoted(o.pack_path) + " and " + quoted(a));
-      }
-      if (a.empty()) return usage("PACK", "expected a pack file, got ''");
-      o.pack_path = a;
-      continue;
-    }
-    // --flag=value; short flags (-o, -h) take their value as the next argument only.
-    std::string typed = a;
-    std::optional<std::string> inline_value;
-    if (a.starts_with("--")) {
-      if (const std::size_t eq = a.find('='); eq != std::string::npos) {
-        typed = a.substr(0, eq);
-        inline_value = a.substr(eq + 1);
-      }
-    }
-    const FlagSpec* spec = find_flag(typed);
-    if (!spec) return usage(typed, "unknown flag " + quoted(typed) + " (see --help)");
-    // Help and version answer at once, whatever follows; errors before them still count.
-    if (spec->name == "--help" || spec->name == "--version") {
-      PlayOptions info;
-      info.mode = spec->name == "--help" ? Mode::Help : Mode::Version;
-      return info;
-    }
-    if (std::find(seen.begin(), seen.end(), spec) != seen.end()) {
-      return usage(typed, typed + " was given more than once");
-    }
-    seen.push_back(spec);
-    std::string value;
-    if (spec->arg == Arg::Value) {
-      if (inline_value) {
-        value = *inline_value;
-      } else if (i + 1 < args.size()) {
-        // The next argument is the value even when it starts with '-', so "--time -1" says
-        // what is wrong with -1 rather than calling it an unknown flag.
-        value = args[++i];
-      } else {
-        return usage(typed, "expected " + std::string(spec->value_hint) + " after " + typed + ", got nothing");
-      }
-    } else if (inline_value) {
-      return usage(typed, typed + " takes no value, got " + quoted(*inline_value));
-    }
-    if (auto s = apply_flag(*spec, typed, value, o, given); !s) return s.error();
-    typed_flags.push_back(typed);
+  const cli::Parser parser = make_parser(o, given);
+  const std::vector<std::string> rest(args.empty() ? args.begin() : args.begin() + 1, args.end());
+  if (auto parsed = parser.parse(rest, &typed_flags); !parsed) {
+    const cli::Error& e = parsed.error();
+    // An empty positional is the missing pack's name, "PACK", not ''.
+    return usage(e.kind == cli::ErrorKind::Positional && e.flag.empty() ? "PACK" : e.flag, e.message);
+  }
+  if (given.help || given.version) {
+    PlayOptions info;
+    info.mode = given.help ? Mode::Help : Mode::Version;
+    return info;
   }
   if (o.pack_path.empty()) return usage("PACK", "expected a pack file (diorama-play PACK [flags]), got none");
   if (auto s = choose_dump_pose(o, given, typed_flags); !s) return s.error();
@@ -346,36 +340,11 @@ std::string usage_text() {
          "Plays a pack written by diorama-compile. Every flag that takes a value also accepts\n"
          "--flag=VALUE.\n"
          "\n"
-         "flags:\n"
-         "  --backend NAME      the OpenGL context: glfw (a window), egl or osmesa (headless).\n"
-         "                      Default: glfw for the window; EGL, then OSMesa, for -o and --video.\n"
-         "                      glfw with -o or --video renders offscreen in a window's context\n"
-         "  --size WxH          window size, or the image and video size; 1 to 16384 each\n"
-         "                      (default 1280x720)\n"
-         "  --fullscreen        window only: fill the primary monitor at its current mode\n"
-         "  --no-vsync          do not wait for the display between frames (matters in a window)\n"
-         "  --msaa N            multisampling with N samples: 0 (off, the default), 2, 4, 8 or 16\n"
-         "  --camera NAME       look through the camera called NAME (default: the scene's default\n"
-         "                      camera)\n"
-         "  --time T            the moment of the still frame (-o), or where the video starts\n"
-         "                      (--video), in seconds >= 0 (default 0)\n"
-         "  --duration D        with --video: encode D seconds (D > 0) from --time; without it,\n"
-         "                      the video runs from --time to the scene's last frame\n"
-         "  --frames A:B[:STEP] scene frames A, A+STEP, ... up to B (STEP defaults to 1; at most\n"
-         "                      1000000 frames). With -o, the path is a pattern with one field:\n"
-         "                      %d, %4d or %04d (%% for a literal %). With --video, the default is\n"
-         "                      the whole scene\n"
-         "  -o, --output PATH   write a PNG image (or numbered PNGs with --frames); the name must\n"
-         "                      end in .png\n"
-         "  --video PATH        write a video through ffmpeg: .mp4 or .mkv (H.264) or .webm (VP9)\n"
-         "  --quit-after S      window only: close after S seconds of scene time (S > 0)\n"
-         "  --dump-pose T       print, at scene time T (seconds, any sign), the world matrix of\n"
-         "                      every entity, of every node of its model and of every joint of\n"
-         "                      its skins, without an OpenGL context (see docs/cli.md)\n"
-         "  --json              with --dump-pose: print one JSON object instead of text\n"
-         "  --verbose           print details of the run to stderr\n"
-         "  -h, --help          print this help\n"
-         "  --version           print the version\n"
+         + [] {
+             PlayOptions o;
+             Given given;
+             return make_parser(o, given).help();
+           }() +
          "\n"
          "Output folders are checked before anything is drawn, and an output that is the pack\n"
          "itself (by any name) is refused. Outputs are written to an unnamed temporary file and\n"
