@@ -248,6 +248,31 @@ TEST(PackDiff, ReorderedMeshesAreNoChange) {
   EXPECT_TRUE(diff_packs(std::get<pack::PackView>(ra), std::get<pack::PackView>(rm)).differs());
 }
 
+// Where a section's names are not unique its records are matched by index, and the output says
+// so; references to them are then "#i".
+TEST(PackDiff, RepeatedNamesAreMatchedByIndex) {
+  using namespace pack::test_util;
+  pack::PackContents c = make_contents();
+  ASSERT_GE(c.entities.size(), 3u);
+  c.entities[1].name = c.entities[0].name;
+  pack::PackContents moved = c;
+  moved.entities[2].translate[1] += 2;
+  const Bytes ba = pack::write_pack(c), bb = pack::write_pack(moved);
+  const auto ra = pack::read_pack(ba), rb = pack::read_pack(bb);
+  ASSERT_FALSE(failure_of(ra)) << describe(ra);
+  ASSERT_FALSE(failure_of(rb)) << describe(rb);
+  const PackDiff d = diff_packs(std::get<pack::PackView>(ra), std::get<pack::PackView>(rb));
+  const SectionDiff& entities = section(d, "entities");
+  EXPECT_EQ(entities.matched_by, "index");
+  ASSERT_EQ(entities.items.size(), 1u) << text_of(d);
+  EXPECT_EQ(entities.items[0].key, "#2");
+  const FieldChange* translate = change(entities.items[0], "translate");
+  ASSERT_NE(translate, nullptr) << text_of(d);
+  EXPECT_NE(translate->old_value, translate->new_value);
+  EXPECT_NE(text_of(d).find("entities (matched by index, "), std::string::npos) << text_of(d);
+  EXPECT_EQ(section(d, "lights").matched_by, "name");
+}
+
 TEST(PackDiff, JsonCarriesTypedValues) {
   TempDir tmp;
   Variant changed;
