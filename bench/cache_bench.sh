@@ -71,9 +71,11 @@ report = os.path.join(work, "report.json")
 if subprocess.run([compile, "--help"], capture_output=True, text=True).stdout.find("--report") >= 0:
     run("--cache-dir", cache, "--report", report, out="warm2.pack")
     try:
+        if not os.path.exists(report):
+            raise ValueError("no report written")
         stages = json.load(open(report)).get("stages", [])
         print("warm stages: " + ", ".join("%s %.1f ms" % (s["name"], 1000 * s["seconds"]) for s in stages))
-    except (ValueError, KeyError, TypeError):
+    except (ValueError, KeyError, TypeError, OSError):
         print("warm stages: (report not in the expected shape)")
 ratio = min(best["warm"]) / min(best["no cache"])
 print("warm / cold (no cache): %.4f (%.2f%%); goal <= 3%%; warm / cold (with store): %.4f"

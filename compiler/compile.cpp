@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/extension.h"
+#include "compiler/cache/cache.h"
 #include "common/read_file.h"
 #include "compiler/import/tangents.h"
 #include "compiler/outputs/depfile.h"
@@ -56,7 +57,7 @@ unsigned import_threads(const CompileOptions& options, std::size_t models) {
 // list and the lists are joined in model order, so diagnostics and the models vector (and
 // thus the pack) are the same for any thread count.
 std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolicy& policy,
-                                         const CompileOptions& options, Diagnostics& diags) {
+                                         const CompileOptions& options, Diagnostics& diags, ImportCache* cache) {
   const std::size_t n = scene.models.size();
   std::vector<ImportedModel> models(n);
   std::vector<Diagnostics> model_diags(n);
@@ -67,7 +68,8 @@ std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolic
       const ModelDesc& m = scene.models[i];
       ImportContext ctx{policy, options.image_limits, options.max_json_depth, m.primitive ? m.loc : m.file_loc,
                         model_diags[i]};
-      auto imported = import_model(m, scene, ctx);
+      // Through the import cache when there is one: same model, diagnostics and inputs.
+      auto imported = cache ? cache->import_model(m, scene, ctx) : import_model(m, scene, ctx);
       if (imported) models[i] = std::move(*imported);
       ++done;
     }
@@ -153,7 +155,18 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   PathPolicy policy = policy_for_scene(scene->file);
   policy.max_file_bytes = options.max_file_bytes;
   policy.inputs = &inputs;
-  std::vector<ImportedModel> models = import_models(*scene, policy, options, diags);
+  std::optional<ImportCache> cache;
+  if (options.use_cache && !options.cache_dir.empty()) cache.emplace(options.cache_dir, options.cache_max_bytes, diags);
+  const auto cache_report = [&] {
+    if (!cache) return;
+    cache->take_warnings(diags);
+    if (!report) return;
+    report->cache_hits = cache->hits();
+    report->cache_misses = cache->misses();
+    report->cache_warnings = cache->warnings();
+  };
+  std::vector<ImportedModel> models = import_models(*scene, policy, options, diags, cache ? &*cache : nullptr);
+  cache_report();
   if (diags.has_errors()) return std::nullopt;
   if (report) {
     for (const ImportedModel& m : models) {
@@ -168,7 +181,9 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   // bake → write
   clock.start("bake");
   BakeStats bake_stats;
-  auto contents = bake(*scene, models, policy, options.image_limits, diags, bake_stats);
+  auto contents = bake(*scene, models, policy, options.image_limits, diags, bake_stats, cache ? &*cache : nullptr);
+  cache_report();
+  if (cache) cache->finish();
   if (report) {
     report->meshes_in = bake_stats.meshes_in;
     report->meshes_stored = bake_stats.meshes_stored;
@@ -187,7 +202,8 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   const pack::ReadResult check = pack::read_pack(bytes);
   if (const auto* failure = std::get_if<pack::ReadFailure>(&check)) {
     diags.error(Code::Internal, {options.output.string(), 0, 0},
-                "the baked pack fails verification (" + pack::describe(*failure) + ")");
+                "the baked pack fails verification (" + std::string(pack::read_error_name(failure->code)) + " at byte " +
+                    std::to_string(failure->offset) + ": " + failure->message + ")");
     return std::nullopt;
   }
   if (!check_output_is_not_input(options.output, inputs, diags)) return std::nullopt;

@@ -1,9 +1,6 @@
 // diorama-compile: parses the command line, runs the pipeline, prints diagnostics and the
 // summary, and picks the exit code. Nothing else happens here.
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,11 +15,11 @@
 
 #include "common/cli.h"
 #include "common/interrupt.h"
-#include "common/progress.h"
 #include "common/version.h"
 #include "compiler/base/diagnostic_format.h"
 #include "compiler/compile.h"
 #include "compiler/outputs/report.h"
+#include "compiler/cache/cache.h"
 #include "compiler/pack_info/pack_diff.h"
 #include "compiler/pack_info/pack_info.h"
 #include "pack/pack_reader.h"
@@ -47,6 +44,7 @@ constexpr const char* kUsage =
     "       diorama-compile MODEL -o PACK [--json] [--quiet] [--werror] [FRAMING] [CACHE] [BUILD]\n"
     "       diorama-compile --info PACK [--json]\n"
     "       diorama-compile --diff OLD NEW [--json]\n"
+    "       diorama-compile --cache-info | --cache-clear [--cache-dir DIR] [--cache-max-size SIZE]\n"
     "       diorama-compile --help | --version\n";
 
 constexpr const char* kDescription =
@@ -89,6 +87,8 @@ struct Args {
   std::string cache_dir;  // --cache-dir; empty: the XDG default main() resolves
   bool no_cache = false;
   std::uint64_t cache_max_bytes = 1ull << 30;
+  bool cache_info = false;   // --cache-info
+  bool cache_clear = false;  // --cache-clear
   bool md = false;        // -MD
   std::string mf;         // -MF FILE
   std::string report;     // --report FILE.json
@@ -183,6 +183,10 @@ diorama::cli::Parser make_parser(Args& a) {
          .help = "the cache's size cap, least recently used entries going first (default 1G; suffixes K, M, G, "
                  "T or KiB, MiB, GiB, TiB)",
          .group = "import cache", .handler = diorama::cli::store_parsed(a.cache_max_bytes, diorama::cli::parse_size)});
+  p.add({.names = {"--cache-info"}, .help = "print the import cache's folder, entry count, size and cap instead of compiling",
+         .group = "import cache", .handler = diorama::cli::set_true(a.cache_info)});
+  p.add({.names = {"--cache-clear"}, .help = "remove every entry of the import cache instead of compiling",
+         .group = "import cache", .handler = diorama::cli::set_true(a.cache_clear)});
 
   p.add({.names = {"-MD"},
          .help = "also write a depfile (Makefile syntax, as GCC's -MD; Ninja's deps = gcc) naming every file "
@@ -246,16 +250,38 @@ int usage_error(const std::string& message) {
 int run_info(const Args& args) {
   Diagnostics diags;
   // Packs can be large; they are read whole (the verifier needs every byte for the checksum).
-  const auto bytes = diorama::read_input_file(args.info, diorama::pack::kMaxPackFileBytes, Code::FileRead, diags);
+  const auto bytes = diorama::read_input_file(args.info, 8ull << 30, Code::FileRead, diags);
   if (!bytes) return print_diagnostics_and_exit_code(diags);
   const auto result = diorama::pack::read_pack(*bytes);
   if (const auto* failure = std::get_if<diorama::pack::ReadFailure>(&result)) {
-    diags.error(Code::PackInvalid, {args.info, 0, 0}, diorama::pack::describe(*failure));
+    diags.error(Code::PackInvalid, {args.info, 0, 0},
+                std::string(diorama::pack::read_error_name(failure->code)) + " at byte " +
+                    std::to_string(failure->offset) + ": " + failure->message);
     return print_diagnostics_and_exit_code(diags);
   }
   const auto& view = std::get<diorama::pack::PackView>(result);
   const auto summary = diorama::summarize(view);
   std::fputs((args.json ? diorama::summary_json(view, summary) : diorama::summary_text(view, summary)).c_str(), stdout);
+  return kExitOk;
+}
+
+// --cache-info, --cache-clear: the folder's figures (after clearing: what was removed).
+int run_cache_admin(const Args& args, const std::filesystem::path& dir) {
+  if (dir.empty()) {
+    std::fprintf(stderr, "diorama-compile: no cache folder: give --cache-dir, or set XDG_CACHE_HOME or HOME\n");
+    return kExitUsage;
+  }
+  const auto result = args.cache_clear ? diorama::cache_clear(dir) : diorama::cache_info(dir, args.cache_max_bytes);
+  if (const auto* why = std::get_if<std::string>(&result)) {
+    std::fprintf(stderr, "%s: error: %s\n", dir.string().c_str(), why->c_str());
+    return kExitIo;
+  }
+  diorama::CacheInfo info = std::get<diorama::CacheInfo>(result);
+  info.max_bytes = args.cache_max_bytes;
+  if (args.cache_clear) std::printf("removed %llu entries (%llu bytes) from %s\n",
+                                    static_cast<unsigned long long>(info.entries),
+                                    static_cast<unsigned long long>(info.bytes), dir.string().c_str());
+  else std::fputs(diorama::format_cache_info(info).c_str(), stdout);
   return kExitOk;
 }
 
@@ -266,12 +292,14 @@ int run_diff(const Args& args) {
   const std::string paths[2] = {args.diff_old, args.input};
   for (int i = 0; i < 2; ++i) {
     Diagnostics diags;
-    auto read = diorama::read_input_file(paths[i], diorama::pack::kMaxPackFileBytes, Code::FileRead, diags);
+    auto read = diorama::read_input_file(paths[i], 8ull << 30, Code::FileRead, diags);
     if (read) {
       bytes[i] = std::move(*read);
       results[i] = diorama::pack::read_pack(bytes[i]);
       if (const auto* failure = std::get_if<diorama::pack::ReadFailure>(&results[i]))
-        diags.error(Code::PackInvalid, {paths[i], 0, 0}, diorama::pack::describe(*failure));
+        diags.error(Code::PackInvalid, {paths[i], 0, 0},
+                    std::string(diorama::pack::read_error_name(failure->code)) + " at byte " +
+                        std::to_string(failure->offset) + ": " + failure->message);
     }
     if (print_diagnostics_and_exit_code(diags) != kExitOk)
       return diags.worst_category() == Category::Input ? kExitDiffInvalid : kExitIo;
@@ -298,18 +326,9 @@ int run_compile(const Args& args, const std::filesystem::path& cache_dir) {
   else if (args.md) options.depfile = args.output + ".d";
   options.report = args.report;
   options.threads = args.jobs;
-  // A progress line on stderr once the compile has run about a second, only on a terminal and
-  // never with -q; cleared before anything else is printed.
-  diorama::ProgressLine progress(
-      !args.quiet && ::isatty(STDERR_FILENO) == 1, [] { return std::chrono::steady_clock::now(); },
-      diorama::file_sink(stderr));
-  options.progress = [&progress](const diorama::CompileProgress& p) {
-    progress.update(p.stage, p.done, p.stage == "import" ? p.total : 0);
-  };
   Diagnostics diags;
   diorama::CompileReport report;
   const auto bytes = diorama::compile(options, diags, &report);
-  progress.clear();
   int code = exit_code_of(diags);
   const bool werror_refused = !bytes && code == kExitOk && args.werror;
   if (werror_refused) code = kExitInvalid;
@@ -370,6 +389,12 @@ int main(int argc, char** argv) {
   if (!args.info.empty()) {
     if (!args.input.empty() || !args.output.empty()) return usage_error("--info takes only a pack file");
     return run_info(args);
+  }
+  if (args.cache_info || args.cache_clear) {
+    if (!args.input.empty() || !args.output.empty()) return usage_error("--cache-info and --cache-clear take no scene");
+    return run_cache_admin(args, args.cache_dir.empty()
+                                     ? default_cache_dir(std::getenv("XDG_CACHE_HOME"), std::getenv("HOME"))
+                                     : std::filesystem::path(args.cache_dir));
   }
   if (args.input.empty()) return usage_error("no scene file given");
   if (args.output.empty()) return usage_error("no output given (use -o PACK)");

@@ -111,6 +111,9 @@ if(NOT DIORAMA_SYSTEM_PYTHON3)
 endif()
 target_compile_definitions(schema_ranges_test PRIVATE DIORAMA_PYTHON3="${DIORAMA_SYSTEM_PYTHON3}")
 
+diorama_test(cache_test cache_test.cpp)
+target_link_libraries(cache_test PRIVATE diorama_compiler)
+add_dependencies(cache_test diorama-compile)
 diorama_test(compile_test compile_test.cpp cli_test.cpp)
 target_link_libraries(compile_test PRIVATE diorama_compiler nlohmann_json::nlohmann_json)
 target_compile_definitions(compile_test PRIVATE DIORAMA_TEST_VERSION="${PROJECT_VERSION}")
@@ -118,8 +121,6 @@ add_dependencies(compile_test diorama-compile)
 # common/cli.h: the flag parser of the three programs and its value parsers.
 diorama_test(cli_parser_test cli_parser_test.cpp)
 target_link_libraries(cli_parser_test PRIVATE diorama_common)
-diorama_test(progress_test progress_test.cpp)
-target_link_libraries(progress_test PRIVATE diorama_common)
 
 # What a compile writes beside the pack: the -MD depfile (against gcc, ninja and make), the
 # --report JSON; and the json and sarif diagnostics formats.

@@ -16,6 +16,7 @@
 
 #include "compiler/bake/bake_internal.h"
 #include "compiler/bake/bake.h"
+#include "compiler/cache/cache.h"
 #include "compiler/glsl/custom_shader.h"
 #include "compiler/image/ibl.h"
 #include "pack/pack_streams.h"
@@ -35,53 +36,56 @@ void align_blob(std::vector<std::uint8_t>& blob) {
   blob.resize((blob.size() + pack::kSectionAlignment - 1) / pack::kSectionAlignment * pack::kSectionAlignment, 0);
 }
 
-std::optional<Image> load_image(const PathPolicy& policy, const std::string& file, const SourceLoc& at,
-                                const std::string& what, const ImageLimits& limits, Diagnostics& diags) {
-  const auto resolved = resolve_file(policy, policy.root, file, at, what, diags);
-  if (!resolved) return std::nullopt;
-  const auto bytes = read_resolved(policy, *resolved, at, diags);
-  if (!bytes) return std::nullopt;
-  return decode_image(*bytes, limits, at, what + " (" + file + ")", diags);
-}
-
 // The sky's environment as one cube texture, from six faces or one panorama.
 // Its image-based lighting (compiler/image/ibl.h) goes into `scene`: the prefiltered cube as a second
 // Cube texture and the irradiance coefficients.
 std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPolicy& policy, const ImageLimits& limits,
-                                              ContentStore& store, pack::SceneRecord& scene, Diagnostics& diags) {
-  std::array<Image, 6> faces;
+                                              ContentStore& store, pack::SceneRecord& scene, Diagnostics& diags,
+                                              ImportCache* cache) {
+  // Each face's mip chain (or the panorama's six) comes through the import cache when there is one.
+  std::vector<std::vector<Image>> chains(6);
   if (sky.kind == SkyDesc::Kind::CubeFaces) {
     static constexpr const char* kFaceNames[6] = {"px", "nx", "py", "ny", "pz", "nz"};
     bool ok = true;
     for (int i = 0; i < 6; ++i) {
-      auto img = load_image(policy, sky.faces[i], sky.face_locs[i], std::string("sky face ") + kFaceNames[i], limits,
-                            diags);
-      if (!img) {
+      auto chain = load_image_chains(cache, policy, sky.faces[i], sky.face_locs[i],
+                                     std::string("sky face ") + kFaceNames[i], limits, "mip srgb", 1,
+                                     [](const Image& img) { return cache::ImageChains{build_mip_chain(img, true)}; },
+                                     diags);
+      if (!chain) {
         ok = false;
         continue;
       }
-      faces[i] = std::move(*img);
+      chains[i] = std::move(chain->front());
     }
     if (!ok) return std::nullopt;
     for (int i = 0; i < 6; ++i) {
-      if (faces[i].width != faces[i].height || faces[i].width != faces[0].width) {
+      const Image& f = chains[i].front();
+      const Image& f0 = chains[0].front();
+      if (f.width != f.height || f.width != f0.width) {
         diags.error(Code::CubeMapShape, sky.face_locs[i],
-                    std::string("sky face ") + kFaceNames[i] + " is " + std::to_string(faces[i].width) + "x" +
-                        std::to_string(faces[i].height) + "; every face must be square and the size of face px (" +
-                        std::to_string(faces[0].width) + "x" + std::to_string(faces[0].height) + ")");
+                    std::string("sky face ") + kFaceNames[i] + " is " + std::to_string(f.width) + "x" +
+                        std::to_string(f.height) + "; every face must be square and the size of face px (" +
+                        std::to_string(f0.width) + "x" + std::to_string(f0.height) + ")");
         ok = false;
       }
     }
     if (!ok) return std::nullopt;
   } else {
-    auto pano = load_image(policy, sky.equirect, sky.equirect_loc, "sky panorama", limits, diags);
-    if (!pano) return std::nullopt;
-    // A face a quarter of the panorama's width keeps about the panorama's angular resolution.
-    const std::uint32_t face = std::max<std::uint32_t>(1, std::bit_floor(std::max<std::uint32_t>(1, pano->width / 4)));
-    faces = equirect_to_cube(*pano, face, true);
+    auto six = load_image_chains(cache, policy, sky.equirect, sky.equirect_loc, "sky panorama", limits,
+                                 "equirect cube faces, mip srgb", 6, [](const Image& pano) {
+                                   // A face a quarter of the panorama's width keeps about the
+                                   // panorama's angular resolution.
+                                   const std::uint32_t face = std::max<std::uint32_t>(
+                                       1, std::bit_floor(std::max<std::uint32_t>(1, pano.width / 4)));
+                                   cache::ImageChains out;
+                                   for (const Image& f : equirect_to_cube(pano, face, true))
+                                     out.push_back(build_mip_chain(f, true));
+                                   return out;
+                                 }, diags);
+    if (!six) return std::nullopt;
+    chains = std::move(*six);
   }
-  std::vector<std::vector<Image>> chains;
-  for (const Image& f : faces) chains.push_back(build_mip_chain(f, true));
   auto ibl = compute_ibl(chains);
   if (!ibl) {
     // The chains are well formed by construction, so only memory can fail here.
@@ -562,7 +566,7 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
 
 std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
                                        const PathPolicy& policy, const ImageLimits& limits, Diagnostics& diags,
-                                       BakeStats& stats) {
+                                       BakeStats& stats, ImportCache* cache) {
   try {
     pack::PackContents out;
     ContentStore store(out);
@@ -573,17 +577,21 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     // Scene textures, in file order.
     std::map<std::string, std::uint32_t> texture_index;
     for (const TextureDesc& t : scene.textures) {
-      auto img = load_image(policy, t.file, t.file_loc, "texture '" + t.name + "'", limits, diags);
-      if (!img) continue;
       const bool srgb = t.color_space == pack::ColorSpace::Srgb;
-      texture_index[t.name] = store.add_texture(t.name, pack::TextureKind::Texture2D, {build_mip_chain(*img, srgb)},
+      // Decoded and mipmapped through the import cache when there is one.
+      auto chain = load_image_chains(cache, policy, t.file, t.file_loc, "texture '" + t.name + "'", limits,
+                                     srgb ? "mip srgb" : "mip linear", 1,
+                                     [&](const Image& img) { return cache::ImageChains{build_mip_chain(img, srgb)}; },
+                                     diags);
+      if (!chain) continue;
+      texture_index[t.name] = store.add_texture(t.name, pack::TextureKind::Texture2D, *chain,
                                                 t.color_space, t.wrap_s, t.wrap_t, t.min_filter, t.mag_filter);
     }
 
     out.scene.environment = pack::kNone;
     out.scene.ibl_specular = pack::kNone;  // image-based lighting: none until an environment gives it
     if (scene.sky.kind == SkyDesc::Kind::CubeFaces || scene.sky.kind == SkyDesc::Kind::Equirect) {
-      if (auto env = bake_environment(scene.sky, policy, limits, store, out.scene, diags)) out.scene.environment = *env;
+      if (auto env = bake_environment(scene.sky, policy, limits, store, out.scene, diags, cache)) out.scene.environment = *env;
     }
     if (diags.error_count() != errors_before) return std::nullopt;
 

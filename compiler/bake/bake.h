@@ -28,9 +28,11 @@ struct BakeStats {
   std::size_t meshes_in = 0, meshes_stored = 0;
   std::size_t textures_in = 0, textures_stored = 0;
 };
-// bake() as above, also filling `stats` (as far as baking got).
+// bake() as above, also filling `stats` (as far as baking got). With `cache`
+// (compiler/cache/cache.h), the scene's textures and sky images are decoded and mipmapped
+// through it.
 std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector<ImportedModel>& models,
                                        const PathPolicy& policy, const ImageLimits& limits,
-                                       Diagnostics& diags, BakeStats& stats);
+                                       Diagnostics& diags, BakeStats& stats, class ImportCache* cache = nullptr);
 
 }  // namespace diorama

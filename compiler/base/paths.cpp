@@ -211,6 +211,24 @@ void InputFiles::record(const fs::path& path) { add(path, nullptr); }
 
 void InputFiles::record(const fs::path& path, std::span<const std::uint8_t> bytes) { add(path, &bytes); }
 
+void InputFiles::record_hashed(const fs::path& path, std::uint64_t size, std::string xxh3_128) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  const auto device = static_cast<std::uint64_t>(st.st_dev);
+  const auto inode = static_cast<std::uint64_t>(st.st_ino);
+  const std::lock_guard lock(mutex_);
+  for (File& f : files_) {
+    if (f.device == device && f.inode == inode) {
+      if (f.xxh3_128.empty()) {
+        f.xxh3_128 = std::move(xxh3_128);
+        f.size = size;
+      }
+      return;
+    }
+  }
+  files_.push_back({device, inode, path, size, std::move(xxh3_128)});
+}
+
 void InputFiles::add(const fs::path& path, const std::span<const std::uint8_t>* bytes) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return;

@@ -35,6 +35,9 @@ class InputFiles {
   // not a file that was read, and is ignored. With `bytes` (what was read), also its hash.
   void record(const std::filesystem::path& path);
   void record(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+  // As record(path, bytes) for a file its reader hashed itself (the import cache streams large
+  // files through XXH3-128 rather than holding them).
+  void record_hashed(const std::filesystem::path& path, std::uint64_t size, std::string xxh3_128);
   // The recorded input that `output` is (the same device and inode, links followed), if any.
   std::optional<std::filesystem::path> same_file(const std::filesystem::path& output) const;
   std::size_t size() const;

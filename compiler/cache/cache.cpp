@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <system_error>
 #include <type_traits>
@@ -95,8 +96,50 @@ bool materials_unused(const ModelDesc& model, const SceneDesc& scene) {
                       [&](const EntityDesc& e) { return uses(e) && e.material.empty(); });
 }
 
-Key model_key(const ModelDesc& model, const SceneDesc& scene, const ImportContext& ctx,
-              std::span<const std::uint8_t> file_bytes) {
+// The size and XXH3-128 (as content_hash_hex writes it) of a regular file, read in 1 MiB
+// pieces: a warm compile of a large model never allocates or faults in the whole file just to
+// learn that it has not changed. Nullopt when it cannot be read or is over `max_bytes`.
+struct FileHash {
+  std::uint64_t size = 0;
+  std::string hex;
+};
+std::optional<FileHash> hash_file(const fs::path& path, std::uint64_t max_bytes) {
+  // O_NONBLOCK: a FIFO swapped in for the file must not block the open (fstat refuses it).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  std::optional<FileHash> out;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<std::uint64_t>(st.st_size) <= max_bytes) {
+    XXH3_state_t state;
+    XXH3_128bits_reset(&state);
+    std::vector<std::uint8_t> buffer(std::size_t{1} << 20);
+    std::uint64_t total = 0;
+    bool ok = true;
+    for (;;) {
+      const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) ok = false;
+      if (n <= 0) break;
+      total += static_cast<std::uint64_t>(n);
+      if (total > max_bytes) {
+        ok = false;
+        break;
+      }
+      XXH3_128bits_update(&state, buffer.data(), static_cast<std::size_t>(n));
+    }
+    if (ok) {
+      const XXH128_hash_t h = XXH3_128bits_digest(&state);
+      char text[33];
+      std::snprintf(text, sizeof text, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
+                    static_cast<unsigned long long>(h.low64));
+      out = FileHash{total, text};
+    }
+  }
+  ::close(fd);
+  return out;
+}
+
+Key model_key(const ModelDesc& model, const SceneDesc& scene, const ImportContext& ctx, const FileHash& file) {
   KeyHasher h;
   h.text("diorama import cache: model");
   h.text(cache::compiler_version());
@@ -122,7 +165,8 @@ Key model_key(const ModelDesc& model, const SceneDesc& scene, const ImportContex
   ignored.erase(std::unique(ignored.begin(), ignored.end()), ignored.end());
   h.u64(ignored.size());
   for (const std::uint16_t c : ignored) h.value(c);
-  h.bytes(file_bytes);
+  h.u64(file.size);
+  h.text(file.hex);
   return h.key();
 }
 
@@ -272,10 +316,9 @@ std::optional<ImportedModel> ImportCache::import_model(const ModelDesc& model, c
   probe.inputs = nullptr;
   const auto file = resolve_file(probe, scene.root, model.file, model.file_loc, "model", quiet);
   if (!file) return diorama::import_model(model, scene, ctx);
-  auto read = read_whole_file(file->path, ctx.policy.max_file_bytes);
-  auto* bytes = std::get_if<std::vector<std::uint8_t>>(&read);
-  if (!bytes) return diorama::import_model(model, scene, ctx);
-  const Key key = model_key(model, scene, ctx, *bytes);
+  const std::optional<FileHash> model_hash = hash_file(file->path, ctx.policy.max_file_bytes);
+  if (!model_hash) return diorama::import_model(model, scene, ctx);
+  const Key key = model_key(model, scene, ctx, *model_hash);
   const fs::path model_dir = file->path.parent_path();
   const fs::path& root = ctx.policy.root;
   const std::string root_str = root_text(root);
@@ -292,7 +335,7 @@ std::optional<ImportedModel> ImportCache::import_model(const ModelDesc& model, c
       } else {
         cache::ModelEntry& e = std::get<cache::ModelEntry>(parsed);
         // Every dependency must still hold the bytes it held; read under the same rules.
-        std::vector<std::pair<fs::path, std::vector<std::uint8_t>>> deps;
+        std::vector<std::pair<fs::path, FileHash>> deps;
         bool same = true;
         for (const cache::Dependency& d : e.dependencies) {
           const fs::path joined = (model_dir / fs::path(d.path)).lexically_normal();
@@ -302,13 +345,12 @@ std::optional<ImportedModel> ImportCache::import_model(const ModelDesc& model, c
             same = false;
             break;
           }
-          auto dep = read_whole_file(canonical, ctx.policy.max_file_bytes);
-          auto* dep_bytes = std::get_if<std::vector<std::uint8_t>>(&dep);
-          if (!dep_bytes || dep_bytes->size() != d.size || content_hash_hex(*dep_bytes) != d.xxh3_128) {
+          auto dep = hash_file(canonical, ctx.policy.max_file_bytes);
+          if (!dep || dep->size != d.size || dep->hex != d.xxh3_128) {
             same = false;
             break;
           }
-          deps.emplace_back(canonical, std::move(*dep_bytes));
+          deps.emplace_back(canonical, std::move(*dep));
         }
         for (std::size_t i = 0; same && i < e.absent.size(); ++i) {
           std::error_code ec;
@@ -317,8 +359,8 @@ std::optional<ImportedModel> ImportCache::import_model(const ModelDesc& model, c
         }
         if (same) {
           if (ctx.policy.inputs) {
-            ctx.policy.inputs->record(file->path, *bytes);
-            for (const auto& [path, dep_bytes] : deps) ctx.policy.inputs->record(path, dep_bytes);
+            ctx.policy.inputs->record_hashed(file->path, model_hash->size, model_hash->hex);
+            for (auto& [path, dep] : deps) ctx.policy.inputs->record_hashed(path, dep.size, std::move(dep.hex));
           }
           for (cache::StoredDiagnostic& d : e.diagnostics) {
             SourceLoc loc = d.at_context ? ctx.at : d.loc;
@@ -352,7 +394,12 @@ std::optional<ImportedModel> ImportCache::import_model(const ModelDesc& model, c
   try {
     cache::ModelEntry e;
     for (const InputFiles::File& f : own_inputs.files()) {
-      if (f.path == file->path) continue;
+      if (f.path == file->path) {
+        // Changed since it was hashed for the key (an editor saving meanwhile): the model is
+        // not the key's, so it is not stored under it.
+        if (f.xxh3_128 != model_hash->hex) return result;
+        continue;
+      }
       // A file recorded without its bytes has no hash to compare later: not cacheable.
       if (f.xxh3_128.empty()) return result;
       e.dependencies.push_back({f.path.lexically_relative(model_dir).generic_string(), f.size, f.xxh3_128});
