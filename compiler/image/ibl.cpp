@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <new>
 #include <numbers>
+#include <system_error>
+#include <thread>
 
 #include "pack/pack_format.h"
 
@@ -199,38 +202,71 @@ std::vector<LobeSample> lobe_samples(double roughness, std::uint32_t source_size
   return out;
 }
 
+Image prefilter_face(const LinearCube& src, const std::vector<LobeSample>& lobe, int face, std::uint32_t size) {
+  Image img;
+  img.width = img.height = size;
+  img.rgba.resize(std::size_t(size) * size * 4);
+  for (std::uint32_t j = 0; j < size; ++j) {
+    for (std::uint32_t i = 0; i < size; ++i) {
+      const Vec3 n = normalize(face_direction(face, texel_centre(i, size), texel_centre(j, size)));
+      const Vec3 up = std::abs(n.z) < 0.999 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
+      const Vec3 tx = normalize(cross(up, n));
+      const Vec3 ty = cross(n, tx);
+      double sum[4] = {0, 0, 0, 0};
+      double total = 0;
+      for (const LobeSample& ls : lobe) {
+        const Vec3 l = tx * ls.l.x + ty * ls.l.y + n * ls.l.z;
+        double v[4];
+        src.sample(l, ls.lod, v);
+        for (int k = 0; k < 4; ++k) sum[k] += v[k] * ls.weight;
+        total += ls.weight;
+      }
+      const std::size_t o = (std::size_t(j) * size + i) * 4;
+      for (int k = 0; k < 4; ++k) {
+        const double linear = total > 0 ? sum[k] / total : 0.0;
+        img.rgba[o + std::size_t(k)] =
+            k == 3 ? to_unorm8(linear) : to_unorm8(double(linear_to_srgb(static_cast<float>(linear))));
+      }
+    }
+  }
+  return img;
+}
+
+// Faces large enough to be worth a thread of their own; below it the thread costs more.
+constexpr std::uint32_t kThreadedFaceSize = 16;
+
 void prefilter_level(const LinearCube& src, double roughness, std::uint32_t size,
                      std::vector<std::vector<Image>>& faces) {
   const std::vector<LobeSample> lobe = lobe_samples(roughness, src.sizes[0], kIblSampleCount);
-  for (int face = 0; face < 6; ++face) {
-    Image img;
-    img.width = img.height = size;
-    img.rgba.resize(std::size_t(size) * size * 4);
-    for (std::uint32_t j = 0; j < size; ++j) {
-      for (std::uint32_t i = 0; i < size; ++i) {
-        const Vec3 n = normalize(face_direction(face, texel_centre(i, size), texel_centre(j, size)));
-        const Vec3 up = std::abs(n.z) < 0.999 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
-        const Vec3 tx = normalize(cross(up, n));
-        const Vec3 ty = cross(n, tx);
-        double sum[4] = {0, 0, 0, 0};
-        double total = 0;
-        for (const LobeSample& ls : lobe) {
-          const Vec3 l = tx * ls.l.x + ty * ls.l.y + n * ls.l.z;
-          double v[4];
-          src.sample(l, ls.lod, v);
-          for (int k = 0; k < 4; ++k) sum[k] += v[k] * ls.weight;
-          total += ls.weight;
-        }
-        const std::size_t o = (std::size_t(j) * size + i) * 4;
-        for (int k = 0; k < 4; ++k) {
-          const double linear = total > 0 ? sum[k] / total : 0.0;
-          img.rgba[o + std::size_t(k)] =
-              k == 3 ? to_unorm8(linear) : to_unorm8(double(linear_to_srgb(static_cast<float>(linear))));
-        }
+  // The six faces are independent and each is computed by the same code in the same order on
+  // whichever thread runs it, so the bytes are those of one thread; only the wall time differs.
+  std::array<Image, 6> images;
+  std::array<std::exception_ptr, 6> errors;
+  const auto run = [&](int face) {
+    try {
+      images[std::size_t(face)] = prefilter_face(src, lobe, face, size);
+    } catch (...) {
+      errors[std::size_t(face)] = std::current_exception();
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int face = 1; face < 6; ++face) {
+      if (size < kThreadedFaceSize) {
+        run(face);
+        continue;
+      }
+      try {
+        pool.emplace_back(run, face);
+      } catch (const std::system_error&) {
+        run(face);  // no thread to be had: this one does it
       }
     }
-    faces[std::size_t(face)].push_back(std::move(img));
-  }
+    run(0);
+  }  // the pool joins here
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (std::size_t face = 0; face < 6; ++face) faces[face].push_back(std::move(images[face]));
 }
 
 // Solid angle of the cube-face region [-1, x] x [-1, y] seen from the centre, up to a constant

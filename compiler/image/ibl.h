@@ -22,8 +22,9 @@
 //   is below what an 8-bit prefiltered cube already loses, and it is the same expression in
 //   C++ and GLSL, so CPU reference values follow the shader exactly.
 //
-// Everything is deterministic: one thread, a fixed Hammersley sample set, a fixed summation
-// order; the same input gives the same bytes on every run.
+// Everything is deterministic: a fixed Hammersley sample set and a fixed summation order per
+// texel; the prefiltered faces are computed on threads of their own, each by the same code, so
+// the same input gives the same bytes on every run and any number of cores.
 #pragma once
 
 #include <array>
