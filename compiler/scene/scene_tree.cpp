@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <functional>
 #include <limits>
 #include <unordered_map>
 #include <utility>
@@ -107,6 +106,12 @@ std::size_t next_token(std::string_view text, std::size_t event_start, std::size
   return event_start;
 }
 
+// Frees one event (a plain struct: a std::function per event cost an allocation each).
+struct EventFree {
+  fy_parser* parser;
+  void operator()(fy_event* e) const { fy_parser_event_free(parser, e); }
+};
+
 bool null_text(std::string_view s) { return s.empty() || s == "~" || s == "null" || s == "Null" || s == "NULL"; }
 
 class Builder {
@@ -132,8 +137,7 @@ class Builder {
     for (;;) {
       fy_event* raw = fy_parser_parse(parser.get());
       if (!raw) break;
-      const std::unique_ptr<fy_event, std::function<void(fy_event*)>> event(
-          raw, [&](fy_event* e) { fy_parser_event_free(parser.get(), e); });
+      const std::unique_ptr<fy_event, EventFree> event(raw, EventFree{parser.get()});
       const fy_mark* start = fy_event_start_mark(raw);
       if (start && pending_null_) {
         pending_null_->mark = lines_.at(next_token(text_, start->input_pos, last_end_));
