@@ -202,8 +202,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   const pack::ReadResult check = pack::read_pack(bytes);
   if (const auto* failure = std::get_if<pack::ReadFailure>(&check)) {
     diags.error(Code::Internal, {options.output.string(), 0, 0},
-                "the baked pack fails verification (" + std::string(pack::read_error_name(failure->code)) + " at byte " +
-                    std::to_string(failure->offset) + ": " + failure->message + ")");
+                "the baked pack fails verification (" + pack::describe(*failure) + ")");
     return std::nullopt;
   }
   if (!check_output_is_not_input(options.output, inputs, diags)) return std::nullopt;

@@ -1,6 +1,9 @@
 // diorama-compile: parses the command line, runs the pipeline, prints diagnostics and the
 // summary, and picks the exit code. Nothing else happens here.
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +18,7 @@
 
 #include "common/cli.h"
 #include "common/interrupt.h"
+#include "common/progress.h"
 #include "common/version.h"
 #include "compiler/base/diagnostic_format.h"
 #include "compiler/compile.h"
@@ -250,13 +254,11 @@ int usage_error(const std::string& message) {
 int run_info(const Args& args) {
   Diagnostics diags;
   // Packs can be large; they are read whole (the verifier needs every byte for the checksum).
-  const auto bytes = diorama::read_input_file(args.info, 8ull << 30, Code::FileRead, diags);
+  const auto bytes = diorama::read_input_file(args.info, diorama::pack::kMaxPackFileBytes, Code::FileRead, diags);
   if (!bytes) return print_diagnostics_and_exit_code(diags);
   const auto result = diorama::pack::read_pack(*bytes);
   if (const auto* failure = std::get_if<diorama::pack::ReadFailure>(&result)) {
-    diags.error(Code::PackInvalid, {args.info, 0, 0},
-                std::string(diorama::pack::read_error_name(failure->code)) + " at byte " +
-                    std::to_string(failure->offset) + ": " + failure->message);
+    diags.error(Code::PackInvalid, {args.info, 0, 0}, diorama::pack::describe(*failure));
     return print_diagnostics_and_exit_code(diags);
   }
   const auto& view = std::get<diorama::pack::PackView>(result);
@@ -292,14 +294,12 @@ int run_diff(const Args& args) {
   const std::string paths[2] = {args.diff_old, args.input};
   for (int i = 0; i < 2; ++i) {
     Diagnostics diags;
-    auto read = diorama::read_input_file(paths[i], 8ull << 30, Code::FileRead, diags);
+    auto read = diorama::read_input_file(paths[i], diorama::pack::kMaxPackFileBytes, Code::FileRead, diags);
     if (read) {
       bytes[i] = std::move(*read);
       results[i] = diorama::pack::read_pack(bytes[i]);
       if (const auto* failure = std::get_if<diorama::pack::ReadFailure>(&results[i]))
-        diags.error(Code::PackInvalid, {paths[i], 0, 0},
-                    std::string(diorama::pack::read_error_name(failure->code)) + " at byte " +
-                        std::to_string(failure->offset) + ": " + failure->message);
+        diags.error(Code::PackInvalid, {paths[i], 0, 0}, diorama::pack::describe(*failure));
     }
     if (print_diagnostics_and_exit_code(diags) != kExitOk)
       return diags.worst_category() == Category::Input ? kExitDiffInvalid : kExitIo;
@@ -326,9 +326,18 @@ int run_compile(const Args& args, const std::filesystem::path& cache_dir) {
   else if (args.md) options.depfile = args.output + ".d";
   options.report = args.report;
   options.threads = args.jobs;
+  // A progress line on stderr once the compile has run about a second, only on a terminal and
+  // never with -q; cleared before anything else is printed.
+  diorama::ProgressLine progress(
+      !args.quiet && ::isatty(STDERR_FILENO) == 1, [] { return std::chrono::steady_clock::now(); },
+      diorama::file_sink(stderr));
+  options.progress = [&progress](const diorama::CompileProgress& p) {
+    progress.update(p.stage, p.done, p.stage == "import" ? p.total : 0);
+  };
   Diagnostics diags;
   diorama::CompileReport report;
   const auto bytes = diorama::compile(options, diags, &report);
+  progress.clear();
   int code = exit_code_of(diags);
   const bool werror_refused = !bytes && code == kExitOk && args.werror;
   if (werror_refused) code = kExitInvalid;

@@ -121,6 +121,8 @@ add_dependencies(compile_test diorama-compile)
 # common/cli.h: the flag parser of the three programs and its value parsers.
 diorama_test(cli_parser_test cli_parser_test.cpp)
 target_link_libraries(cli_parser_test PRIVATE diorama_common)
+diorama_test(progress_test progress_test.cpp)
+target_link_libraries(progress_test PRIVATE diorama_common)
 
 # What a compile writes beside the pack: the -MD depfile (against gcc, ninja and make), the
 # --report JSON; and the json and sarif diagnostics formats.
