@@ -2,7 +2,7 @@
 # The import cache's goal: a warm recompile of a scene whose only large input is a
 # 1-million-triangle OBJ takes at most 3% of the cold compile. Cold and warm side by side in
 # one run on this machine. Usage: bench/cache_bench.sh [BUILD_DIR]
-# Figures, each the best of 5 runs: `no cache` (--no-cache), `cold` (an empty cache folder:
+# Figures, each the best of 5 runs (wall time, and CPU time, which a loaded machine disturbs less): `no cache` (--no-cache), `cold` (an empty cache folder:
 # import, then store the entry) and `warm` (the same scene again, every entry a hit). Also the
 # warm compile's own stage times from --report, to show where its time goes.
 set -euo pipefail
@@ -49,21 +49,28 @@ YAML
 import json, os, shutil, subprocess, sys, time
 compile, work = sys.argv[1], sys.argv[2]
 scene, cache = os.path.join(work, "scene.yaml"), os.path.join(work, "cache")
-def run(*extra, out="out.pack"):
+cpu = {"no cache": [], "cold": [], "warm": []}
+def run(*extra, out="out.pack", kind=None):
     t0 = time.perf_counter()
-    subprocess.run([compile, scene, "-o", os.path.join(work, out), "-q", *extra], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    p = subprocess.Popen([compile, scene, "-o", os.path.join(work, out), "-q", *extra],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        sys.exit("failed: " + " ".join(extra))
+    if kind:
+        cpu[kind].append(usage.ru_utime + usage.ru_stime)
     return time.perf_counter() - t0
 best = {"no cache": [], "cold": [], "warm": []}
 for _ in range(5):
-    best["no cache"].append(run("--no-cache", out="plain.pack"))
+    best["no cache"].append(run("--no-cache", out="plain.pack", kind="no cache"))
     shutil.rmtree(cache, ignore_errors=True)
-    best["cold"].append(run("--cache-dir", cache, out="cold.pack"))
-    best["warm"].append(run("--cache-dir", cache, out="warm.pack"))
+    best["cold"].append(run("--cache-dir", cache, out="cold.pack", kind="cold"))
+    best["warm"].append(run("--cache-dir", cache, out="warm.pack", kind="warm"))
 same = all(open(os.path.join(work, p), "rb").read() == open(os.path.join(work, "plain.pack"), "rb").read()
            for p in ("cold.pack", "warm.pack"))
 for k, v in best.items():
-    print("%-9s %8.3f s   (runs: %s)" % (k, min(v), " ".join("%.3f" % t for t in v)))
+    print("%-9s %8.3f s wall, %6.3f s CPU (user + sys)   (wall runs: %s)"
+          % (k, min(v), min(cpu[k]), " ".join("%.3f" % t for t in v)))
 entry = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(cache) for f in fs)
 print("cache entry bytes: %d, pack bytes: %d, warm pack == cold pack == uncached pack: %s"
       % (entry, os.path.getsize(os.path.join(work, "warm.pack")), same))
@@ -77,6 +84,8 @@ if subprocess.run([compile, "--help"], capture_output=True, text=True).stdout.fi
         print("warm stages: " + ", ".join("%s %.1f ms" % (s["name"], 1000 * s["seconds"]) for s in stages))
     except (ValueError, KeyError, TypeError, OSError):
         print("warm stages: (report not in the expected shape)")
+print("CPU: warm / cold (no cache): %.4f (%.2f%%)" % (min(cpu["warm"]) / min(cpu["no cache"]),
+                                                    100 * min(cpu["warm"]) / min(cpu["no cache"])))
 ratio = min(best["warm"]) / min(best["no cache"])
 print("warm / cold (no cache): %.4f (%.2f%%); goal <= 3%%; warm / cold (with store): %.4f"
       % (ratio, 100 * ratio, min(best["warm"]) / min(best["cold"])))
