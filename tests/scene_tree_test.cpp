@@ -143,11 +143,14 @@ TEST(SceneTree, HundredThousandEntitiesFitTheLimit) {
   testing::TempDir dir;
   const std::string text = crowd(100000);
   ASSERT_GT(text.size(), std::size_t{16} << 20);
+  // Loading alone (the stages after it are linear too, bench/scene_bench.sh times them all):
+  // this also runs under the sanitizers.
   Diagnostics diags;
-  const std::optional<SceneDesc> scene = load_and_validate(dir.write("crowd.yaml", text), SceneLimits{}, diags);
-  ASSERT_TRUE(scene) << (diags.items().empty() ? std::string() : diags.items().front().message);
-  EXPECT_EQ(scene->entities.size(), 100000u);
-  EXPECT_EQ(scene->entities.back().animators.size(), 2u);
+  const std::optional<SceneSource> source = load_scene(dir.write("crowd.yaml", text), SceneLimits{}, diags);
+  ASSERT_TRUE(source) << (diags.items().empty() ? std::string() : diags.items().front().message);
+  EXPECT_EQ(source->root["entities"].size(), 100000u);
+  EXPECT_EQ(source->root["entities"]["e99999"]["animators"].size(), 2u);
+  EXPECT_EQ(source->root["entities"]["e99999"]["model"].Mark().line + 1, 3 + 6 * 99999 + 2);  // 6 lines an entity
 }
 
 }  // namespace
