@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <system_error>
 #include <thread>
 
 #include "common/extension.h"
-#include "compiler/cache/cache.h"
 #include "common/read_file.h"
+#include "compiler/cache/cache.h"
 #include "compiler/import/tangents.h"
 #include "compiler/outputs/depfile.h"
 #include "pack/pack_reader.h"
@@ -62,7 +64,10 @@ std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolic
   std::vector<ImportedModel> models(n);
   std::vector<Diagnostics> model_diags(n);
   std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
+  // Models finished, guarded by `mutex` so the progress display can wait for the next one.
+  std::mutex mutex;
+  std::condition_variable finished;
+  std::size_t done = 0;
   const auto work = [&] {
     for (std::size_t i = next++; i < n; i = next++) {
       const ModelDesc& m = scene.models[i];
@@ -71,7 +76,11 @@ std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolic
       // Through the import cache when there is one: same model, diagnostics and inputs.
       auto imported = cache ? cache->import_model(m, scene, ctx) : import_model(m, scene, ctx);
       if (imported) models[i] = std::move(*imported);
-      ++done;
+      {
+        const std::lock_guard lock(mutex);
+        ++done;
+      }
+      finished.notify_one();
     }
   };
   const unsigned threads = import_threads(options, n);
@@ -86,14 +95,16 @@ std::vector<ImportedModel> import_models(const SceneDesc& scene, const PathPolic
       // No more threads to be had: the ones started (and this one) do the work.
     }
     if (options.progress && !pool.empty()) {
-      // The progress callback runs on this thread only; it polls while the workers import.
+      // The progress callback runs on this thread only; it waits for each model the workers
+      // finish (never a fixed sleep, which would put a floor under every compile's time).
       std::size_t shown = 0;
       while (shown < n) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        if (const std::size_t d = done.load(); d != shown) {
-          shown = d;
-          options.progress(CompileProgress{"import", d, n});
+        {
+          std::unique_lock lock(mutex);
+          finished.wait(lock, [&] { return done != shown; });
+          shown = done;
         }
+        options.progress(CompileProgress{"import", shown, n});
       }
     }
     work();

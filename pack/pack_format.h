@@ -272,7 +272,8 @@ struct SceneRecord {
   std::uint32_t pad3;
   // Version 4: image-based lighting from the environment sky, computed by the compiler.
   // ibl_specular: a Cube texture whose level k is the environment prefiltered with the GGX
-  // lobe of roughness k / (mip_count - 1), or kNone (no environment). irradiance_sh: 9
+  // lobe of roughness k / (mip_count - 1), or kNone (no environment, or no pbr or custom
+  // material to read it: the player then reads the sky's own mips). irradiance_sh: 9
   // order-2 spherical-harmonic coefficients (RGB, in the order of docs/rendering.md) of the
   // cosine-weighted environment radiance, all zero without an environment.
   std::uint32_t ibl_specular = kNone;

@@ -34,7 +34,8 @@ std::array<Image, 6> faces() {
   return out;
 }
 
-std::string sky_scene(const testing::TempDir& tmp, const std::array<Image, 6>& f = faces()) {
+// With `pbr`, a material that reads the prefiltered cube (environment_filtered()).
+std::string sky_scene(const testing::TempDir& tmp, const std::array<Image, 6>& f = faces(), bool pbr = true) {
   std::string yaml = "cameras:\n  front: {position: [0, 0, 3], look_at: [0, 0, 0]}\nsky:\n  environment:\n    faces:\n";
   for (int i = 0; i < 6; ++i) {
     diff::Image img{8, 8, 4, f[std::size_t(i)].rgba};
@@ -42,6 +43,7 @@ std::string sky_scene(const testing::TempDir& tmp, const std::array<Image, 6>& f
     EXPECT_TRUE(written.ok());
     yaml += std::string("      ") + kFaceNames[i] + ": " + kFaceNames[i] + ".png\n";
   }
+  if (pbr) yaml += "materials:\n  shiny: {shading: pbr, metallic: 1, roughness: 0.3}\n";
   return yaml;
 }
 
@@ -74,6 +76,29 @@ TEST(IblPack, EnvironmentSkyStoresItsPrefilteredCubeAndIrradiance) {
   EXPECT_TRUE(std::equal(want.begin(), want.end(), v.texel_data.begin() + std::ptrdiff_t(t.data_offset)));
   EXPECT_EQ(v.scene.irradiance_sh, expected->irradiance_sh);
   EXPECT_GT(v.scene.irradiance_sh[0], 0.0f);
+}
+
+// No material reads the prefiltered cube (the seed models and the other catalogue models use the
+// sky itself and its irradiance): it is neither computed nor stored, and the irradiance is
+// the same as with it.
+TEST(IblPack, WithoutAPbrOrCustomMaterialOnlyTheIrradianceIsStored) {
+  const testing::TempDir tmp;
+  const Compiled c = compile_scene(tmp, sky_scene(tmp, faces(), false) +
+                                            "materials:\n  chrome: {shading: phong_environment}\n");
+  ASSERT_TRUE(c.bytes.has_value()) << c.messages();
+  const pack::PackView v = c.view();
+  std::vector<std::vector<Image>> chains;
+  for (const Image& f : faces()) chains.push_back(build_mip_chain(f, true));
+  const auto expected = compute_ibl(chains);
+  ASSERT_TRUE(expected.ok());
+  ASSERT_NE(v.scene.environment, pack::kNone);
+  EXPECT_EQ(v.scene.ibl_specular, pack::kNone);
+  EXPECT_EQ(v.textures.size(), 1u);  // the sky alone
+  EXPECT_EQ(v.scene.irradiance_sh, expected->irradiance_sh);
+  const auto sh_only = compute_ibl(chains, false);
+  ASSERT_TRUE(sh_only.ok());
+  EXPECT_TRUE(sh_only->specular.empty());
+  EXPECT_EQ(sh_only->irradiance_sh, expected->irradiance_sh);
 }
 
 // A uniform sky prefilters to itself byte for byte, so the pack stores one cube for both, and

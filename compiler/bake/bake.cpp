@@ -36,12 +36,24 @@ void align_blob(std::vector<std::uint8_t>& blob) {
   blob.resize((blob.size() + pack::kSectionAlignment - 1) / pack::kSectionAlignment * pack::kSectionAlignment, 0);
 }
 
+// Whether any material may read the prefiltered specular cube (environment_filtered() in
+// shading/glsl/surface.glsl): pbr does, and a custom shader may. Without one, the cube is not
+// computed (most of a sky's bake time) nor stored, and the player falls back to the sky.
+bool reads_prefiltered_environment(const SceneDesc& scene, const std::vector<ImportedModel>& models) {
+  for (const MaterialDesc& m : scene.materials)
+    if (m.shading == pack::Shading::Pbr || m.shading == pack::Shading::Custom) return true;
+  for (const ImportedModel& model : models)
+    for (const ImportedMaterial& m : model.materials)
+      if (m.pbr && !m.unlit) return true;
+  return false;
+}
+
 // The sky's environment as one cube texture, from six faces or one panorama.
 // Its image-based lighting (compiler/image/ibl.h) goes into `scene`: the prefiltered cube as a second
-// Cube texture and the irradiance coefficients.
+// Cube texture (only with `prefilter_specular`) and the irradiance coefficients.
 std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPolicy& policy, const ImageLimits& limits,
                                               ContentStore& store, pack::SceneRecord& scene, Diagnostics& diags,
-                                              ImportCache* cache) {
+                                              ImportCache* cache, bool prefilter_specular) {
   // Each face's mip chain (or the panorama's six) comes through the import cache when there is one.
   std::vector<std::vector<Image>> chains(6);
   if (sky.kind == SkyDesc::Kind::CubeFaces) {
@@ -86,7 +98,7 @@ std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPoli
     if (!six) return std::nullopt;
     chains = std::move(*six);
   }
-  auto ibl = compute_ibl(chains);
+  auto ibl = compute_ibl(chains, prefilter_specular);
   if (!ibl) {
     // The chains are well formed by construction, so only memory can fail here.
     const SourceLoc& at = sky.kind == SkyDesc::Kind::CubeFaces ? sky.face_locs[0] : sky.equirect_loc;
@@ -96,9 +108,11 @@ std::optional<std::uint32_t> bake_environment(const SkyDesc& sky, const PathPoli
   const std::uint32_t env = store.add_texture("sky", pack::TextureKind::Cube, chains, pack::ColorSpace::Srgb,
                                               pack::Wrap::ClampToEdge, pack::Wrap::ClampToEdge, pack::Filter::Linear,
                                               pack::Filter::Linear);
-  scene.ibl_specular = store.add_texture("sky/ibl", pack::TextureKind::Cube, ibl->specular, pack::ColorSpace::Srgb,
-                                         pack::Wrap::ClampToEdge, pack::Wrap::ClampToEdge, pack::Filter::Linear,
-                                         pack::Filter::Linear);
+  if (prefilter_specular) {
+    scene.ibl_specular = store.add_texture("sky/ibl", pack::TextureKind::Cube, ibl->specular, pack::ColorSpace::Srgb,
+                                           pack::Wrap::ClampToEdge, pack::Wrap::ClampToEdge, pack::Filter::Linear,
+                                           pack::Filter::Linear);
+  }
   scene.irradiance_sh = ibl->irradiance_sh;
   return env;
 }
@@ -591,7 +605,9 @@ std::optional<pack::PackContents> bake(const SceneDesc& scene, const std::vector
     out.scene.environment = pack::kNone;
     out.scene.ibl_specular = pack::kNone;  // image-based lighting: none until an environment gives it
     if (scene.sky.kind == SkyDesc::Kind::CubeFaces || scene.sky.kind == SkyDesc::Kind::Equirect) {
-      if (auto env = bake_environment(scene.sky, policy, limits, store, out.scene, diags, cache)) out.scene.environment = *env;
+      if (auto env = bake_environment(scene.sky, policy, limits, store, out.scene, diags, cache,
+                                      reads_prefiltered_environment(scene, models)))
+        out.scene.environment = *env;
     }
     if (diags.error_count() != errors_before) return std::nullopt;
 

@@ -315,12 +315,17 @@ IrradianceSh project_irradiance(const LinearCube& src) {
 
 }  // namespace
 
-Result<Ibl, IblError> compute_ibl(std::span<const std::vector<Image>> cube) {
+Result<Ibl, IblError> compute_ibl(std::span<const std::vector<Image>> cube, bool prefilter_specular) {
   if (!well_formed(cube)) return IblError::MalformedCube;
   try {
     Ibl out;
-    out.specular.resize(6);
     const std::uint32_t first = level_at_most(cube, kIblMaxFaceSize);
+    const std::uint32_t sh_level = level_at_most(cube, kIblShFaceSize);
+    if (!prefilter_specular) {
+      out.irradiance_sh = project_irradiance(decode_linear(cube, sh_level));
+      return out;
+    }
+    out.specular.resize(6);
     const LinearCube linear = decode_linear(cube, first);
     const std::uint32_t size = cube[0][first].width;
     const std::uint32_t levels = pack::full_mip_count(size, size);
@@ -328,7 +333,6 @@ Result<Ibl, IblError> compute_ibl(std::span<const std::vector<Image>> cube) {
     for (std::uint32_t k = 1; k < levels; ++k)
       prefilter_level(linear, double(k) / double(levels - 1), std::max<std::uint32_t>(1, size >> k), out.specular);
 
-    const std::uint32_t sh_level = level_at_most(cube, kIblShFaceSize);
     out.irradiance_sh = project_irradiance(sh_level == first ? linear : decode_linear(cube, sh_level));
     return out;
   } catch (const std::bad_alloc&) {

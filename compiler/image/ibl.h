@@ -64,8 +64,10 @@ enum class IblError {
 };
 
 // `cube` is an environment as bake_environment stores it: six faces in the order above, each a
-// full mip chain (build_mip_chain(face, true)) of sRGB-encoded RGBA8 texels.
-Result<Ibl, IblError> compute_ibl(std::span<const std::vector<Image>> cube);
+// full mip chain (build_mip_chain(face, true)) of sRGB-encoded RGBA8 texels. Without
+// `prefilter_specular`, only the irradiance is computed and `specular` stays empty: the
+// prefilter is most of the cost, and only materials that read environment_filtered() need it.
+Result<Ibl, IblError> compute_ibl(std::span<const std::vector<Image>> cube, bool prefilter_specular = true);
 
 // E(n) of the convention above, unclamped, for a unit n.
 std::array<float, 3> evaluate_irradiance(const IrradianceSh& sh, const std::array<float, 3>& n);
