@@ -17,3 +17,5 @@ target_link_libraries(diorama_compiler
 
 add_executable(diorama-compile main.cpp)
 target_link_libraries(diorama-compile PRIVATE diorama_compiler diorama_warnings)
+set_target_properties(diorama-compile PROPERTIES EXPORT_NAME compile)  # Diorama::compile
+install(TARGETS diorama-compile EXPORT DioramaTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -1,6 +1,6 @@
 // Expression bytecode: how an `expression` animator's formula of t is stored in the pack
 // (the Expressions blob) and evaluated by the player. The compiler parses the author's text
-// (compiler/expression_parse.h) into this code; the pack verifier checks it with
+// (compiler/scene/expression_parse.h) into this code; the pack verifier checks it with
 // verify_expression(); the player runs it with evaluate_expression(). Part of the pack
 // contract: a change to an opcode's meaning is a major version change.
 //
