@@ -219,7 +219,11 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
   if (!check_output_is_not_input(options.output, inputs, diags)) return std::nullopt;
   if (options.warnings_are_errors &&
       std::any_of(diags.items().begin(), diags.items().end(),
-                  [](const Diagnostic& d) { return d.severity == Severity::Warning; })) {
+                  [](const Diagnostic& d) {
+                    // A damaged or unusable import cache (W0520, W0521) says nothing about the
+                    // scene, and the pack is the same without it: it must not fail a build.
+                    return d.severity == Severity::Warning && info(d.code).category != Category::Io;
+                  })) {
     return std::nullopt;  // main says why; nothing is written
   }
   // main() writes the report after the compile, whatever its outcome; refusing a report path

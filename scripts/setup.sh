@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  cmake ninja-build g++ pkg-config
+  cmake ninja-build make g++ pkg-config
   libglm-dev libopenmesh-dev libtinygltf-dev nlohmann-json3-dev
   libyaml-cpp-dev libvalijson-dev libstb-dev libxxhash-dev
   # scene files: libfyaml reads them (yaml-cpp explains the ones it refuses)

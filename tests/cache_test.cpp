@@ -332,6 +332,23 @@ TEST(ImportCache, AFolderThatIsAFileDegradesToNoCachingWithOneWarning) {
   }
 }
 
+// --werror is about the scene: an unusable cache changes nothing in the pack, so its warning
+// must not fail a CI build that insists on a clean scene.
+TEST(ImportCache, AnUnusableCacheDoesNotFailWarningsAsErrors) {
+  TempDir tmp;
+  const fs::path scene = tmp.write("ball.yaml", "models:\n  ball: {primitive: {type: sphere}}\nentities:\n  b: {model: ball}\n");
+  tmp.write("cachefile", "not a folder");
+  CompileOptions o;
+  o.input = scene;
+  o.output = tmp / "out.pack";
+  o.cache_dir = tmp / "cachefile";
+  o.warnings_are_errors = true;
+  Diagnostics diags;
+  EXPECT_TRUE(compile(o, diags)) << messages(diags);
+  EXPECT_TRUE(diags.contains(Code::CacheUnusable));
+  EXPECT_TRUE(fs::exists(tmp / "out.pack"));
+}
+
 TEST(ImportCache, AReadOnlyFolderDegradesToNoCachingWithOneWarning) {
   TempDir tmp;
   const fs::path scene = write_scene(tmp);
