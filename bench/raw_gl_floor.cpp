@@ -397,7 +397,7 @@ Error write_png(const std::string& path, const std::vector<std::uint8_t>& rgba) 
     out->insert(out->end(), static_cast<std::uint8_t*>(data), static_cast<std::uint8_t*>(data) + size);
   };
   if (!stbi_write_png_to_func(append, &png, kWidth, kHeight, 3, rgb.data(), kWidth * 3)) return path + ": cannot encode";
-  if (auto e = diorama::write_file_atomically(path, png)) return path + ": " + *e;
+  if (auto written = diorama::write_file_atomically(path, png); !written) return path + ": " + written.error();
   return {};
 }
 

@@ -51,8 +51,7 @@ int FileSystemCalls::rename_at(int from_dirfd, const char* from, int to_dirfd, c
 }
 int FileSystemCalls::unlink_at(int dirfd, const char* path, int flags) { return ::unlinkat(dirfd, path, flags); }
 
-std::variant<std::unique_ptr<PendingFile>, std::string> PendingFile::create(const fs::path& target,
-                                                                             FileSystemCalls& calls) {
+PendingFile::CreateResult PendingFile::create(const fs::path& target, FileSystemCalls& calls) {
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   std::unique_ptr<PendingFile> p(new PendingFile);
@@ -70,7 +69,7 @@ std::variant<std::unique_ptr<PendingFile>, std::string> PendingFile::create(cons
     if (::access(proc_fd_path(fd).c_str(), F_OK) == 0) {
       p->fd_ = fd;
       p->unnamed_ = true;
-      return p;
+      return CreateResult(std::move(p));
     }
     calls.close(fd);
   } else if (!tmpfile_unsupported(errno)) {
@@ -85,7 +84,7 @@ std::variant<std::unique_ptr<PendingFile>, std::string> PendingFile::create(cons
     p->fd_ = calls.open_at(p->dirfd_, p->temp_name_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (p->fd_ >= 0) {
       p->temp_exists_ = true;
-      return p;
+      return CreateResult(std::move(p));
     }
     err = errno;
     p->guard_.release();  // the name is someone else's or nobody's
@@ -111,8 +110,8 @@ std::string PendingFile::path_for_child(int child_fd) const {
   return (target_.parent_path().empty() ? fs::path(".") : target_.parent_path()) / temp_name_;
 }
 
-std::optional<std::string> PendingFile::write(std::span<const std::uint8_t> bytes) {
-  if (fd_ < 0) return "cannot write: the file is already closed";
+WriteResult PendingFile::write(std::span<const std::uint8_t> bytes) {
+  if (fd_ < 0) return std::string("cannot write: the file is already closed");
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = calls_->write(fd_, bytes.data() + done, bytes.size() - done);
@@ -120,14 +119,14 @@ std::optional<std::string> PendingFile::write(std::span<const std::uint8_t> byte
     if (n <= 0) return "cannot write: " + (n < 0 ? errno_text(errno) : std::string("the write made no progress"));
     done += static_cast<std::size_t>(n);
   }
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<std::string> PendingFile::commit() {
-  if (fd_ < 0) return "cannot commit: the file is already closed";
+WriteResult PendingFile::commit() {
+  if (fd_ < 0) return std::string("cannot commit: the file is already closed");
   auto fail = [this](std::string why) {
     discard();
-    return std::optional<std::string>(std::move(why));
+    return WriteResult(std::move(why));
   };
   if (calls_->fsync(fd_) != 0) return fail("cannot flush to disk: " + errno_text(errno));
   if (unnamed_) {
@@ -156,19 +155,18 @@ std::optional<std::string> PendingFile::commit() {
   }
   temp_exists_ = false;  // it is the target now
   discard();
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<std::string> write_file_atomically(const fs::path& target, std::span<const std::uint8_t> bytes,
-                                                 FileSystemCalls& calls) {
+WriteResult write_file_atomically(const fs::path& target, std::span<const std::uint8_t> bytes, FileSystemCalls& calls) {
   auto created = PendingFile::create(target, calls);
-  if (auto* failure = std::get_if<std::string>(&created)) return *failure;
-  PendingFile& file = *std::get<std::unique_ptr<PendingFile>>(created);
-  if (auto failure = file.write(bytes)) return failure;
+  if (!created) return created.error();
+  PendingFile& file = **created;
+  if (auto written = file.write(bytes); !written) return written;
   return file.commit();
 }
 
-std::optional<std::string> write_file_atomically(const fs::path& target, std::span<const std::uint8_t> bytes) {
+WriteResult write_file_atomically(const fs::path& target, std::span<const std::uint8_t> bytes) {
   FileSystemCalls calls;
   return write_file_atomically(target, bytes, calls);
 }

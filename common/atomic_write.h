@@ -26,11 +26,14 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <variant>
 
 #include "common/interrupt.h"
+#include "common/result.h"
 
 namespace diorama {
+
+// Success, or a sentence saying what failed (no path prefix: the caller names the target).
+using WriteResult = Result<Ok, std::string>;
 
 // The system calls an atomic write makes, as a seam: tests override one to fail it or record
 // the order. Each has the POSIX call's contract (a negative result with errno set on failure).
@@ -52,8 +55,8 @@ class PendingFile {
  public:
   // Opens the temporary file in the target's folder. `calls` must outlive the PendingFile.
   // On failure, a sentence saying what failed (no path prefix: the caller names the target).
-  static std::variant<std::unique_ptr<PendingFile>, std::string> create(const std::filesystem::path& target,
-                                                                         FileSystemCalls& calls);
+  using CreateResult = Result<std::unique_ptr<PendingFile>, std::string>;
+  static CreateResult create(const std::filesystem::path& target, FileSystemCalls& calls);
   ~PendingFile();
   PendingFile(const PendingFile&) = delete;
   PendingFile& operator=(const PendingFile&) = delete;
@@ -67,11 +70,11 @@ class PendingFile {
   // temporary's own path otherwise.
   std::string path_for_child(int child_fd) const;
 
-  // Writes all of `bytes` at the current offset; std::nullopt or what failed.
-  std::optional<std::string> write(std::span<const std::uint8_t> bytes);
+  // Writes all of `bytes` at the current offset.
+  WriteResult write(std::span<const std::uint8_t> bytes);
   // fsync, close, then give the file the target's name, replacing an existing target
   // atomically. On failure the target is untouched and nothing is left. Call at most once.
-  std::optional<std::string> commit();
+  WriteResult commit();
 
  private:
   PendingFile() = default;
@@ -87,11 +90,9 @@ class PendingFile {
   interrupt::TemporaryFile guard_;  // temp_name_, registered before it exists
 };
 
-// Returns std::nullopt on success, else a sentence saying what failed (no path prefix: the
-// caller names the target). On failure the target is untouched and no temporary file is left.
-std::optional<std::string> write_file_atomically(const std::filesystem::path& target,
-                                                 std::span<const std::uint8_t> bytes);
-std::optional<std::string> write_file_atomically(const std::filesystem::path& target,
-                                                 std::span<const std::uint8_t> bytes, FileSystemCalls& calls);
+// On failure the target is untouched and no temporary file is left.
+WriteResult write_file_atomically(const std::filesystem::path& target, std::span<const std::uint8_t> bytes);
+WriteResult write_file_atomically(const std::filesystem::path& target, std::span<const std::uint8_t> bytes,
+                                  FileSystemCalls& calls);
 
 }  // namespace diorama

@@ -33,7 +33,7 @@ ReadFileResult read_fd(int fd, std::uint64_t expected, std::uint64_t max_bytes) 
   } catch (const std::bad_alloc&) {
     return ReadFileFailure{Kind::OutOfMemory};
   }
-  return bytes;
+  return ReadFileResult(std::move(bytes));
 }
 
 }  // namespace

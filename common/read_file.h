@@ -7,8 +7,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
-#include <variant>
 #include <vector>
+
+#include "common/result.h"
 
 namespace diorama {
 
@@ -28,7 +29,7 @@ struct ReadFileFailure {
   std::uint64_t size = 0;  // for TooLarge
 };
 
-using ReadFileResult = std::variant<std::vector<std::uint8_t>, ReadFileFailure>;
+using ReadFileResult = Result<std::vector<std::uint8_t>, ReadFileFailure>;
 
 // The whole of `path`, at most `max_bytes`. With follow_links false a final symbolic link is
 // refused (as Open, with ELOOP).

@@ -1,5 +1,8 @@
-// A value or the error that prevented it: how the player and the diff tool return failures
-// without exceptions. Each tool names its own error type (play::PlayError, diff::DiffError).
+// A value or the error that prevented it: the one shape in which the three programs return a
+// single failure without exceptions (the atomic write, the file reader, the player, the diff
+// tool). Each names its own error type (play::PlayError, diff::DiffError, ReadFileFailure, or
+// a sentence). The compiler's stages add to a Diagnostics list instead, since one compile
+// reports every problem it finds.
 #pragma once
 
 #include <utility>

@@ -158,7 +158,7 @@ std::optional<std::vector<std::uint8_t>> compile(const CompileOptions& options, 
     // The scene loader reads the scene without recording its bytes; the report lists every
     // input with its hash, so the scene is hashed once more here (only when one is asked for).
     const ReadFileResult read = read_whole_file(scene->file, options.scene_limits.max_file_bytes);
-    if (const auto* bytes = std::get_if<std::vector<std::uint8_t>>(&read)) inputs.record(scene->file, *bytes);
+    if (read) inputs.record(scene->file, *read);
   }
 
   // import: every model, reporting every failure before giving up.

@@ -96,8 +96,8 @@ Result<Image> decode_png(std::span<const std::uint8_t> bytes, const std::string&
 Result<DecodedPng> read_png_file(const std::filesystem::path& path, const DecodeLimits& limits) {
   const std::string name = path.string();
   auto read = read_whole_file(path, kMaxFileBytes);
-  if (auto* f = std::get_if<ReadFileFailure>(&read)) return read_error(name, describe(*f, kMaxFileBytes));
-  const auto& bytes = std::get<std::vector<std::uint8_t>>(read);
+  if (!read) return read_error(name, describe(read.error(), kMaxFileBytes));
+  const auto& bytes = *read;
   return decode_png_file(bytes, name, limits);
 }
 
@@ -133,8 +133,8 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
 Status write_png(const std::filesystem::path& path, const Image& image) {
   const std::vector<std::uint8_t> bytes = encode_png(image);
   if (bytes.empty()) return DiffError{DiffCode::Output, path.string(), "cannot encode the image as PNG"};
-  if (auto failure = write_file_atomically(path, bytes))
-    return DiffError{DiffCode::Output, path.string(), *failure};
+  if (auto written = write_file_atomically(path, bytes); !written)
+    return DiffError{DiffCode::Output, path.string(), written.error()};
   return Ok{};
 }
 

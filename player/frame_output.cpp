@@ -168,7 +168,8 @@ Status write_png(const std::string& path, const Frame& frame) {
   }
   const auto png = encode_png(frame);
   if (png.empty()) return PlayError{PlayCode::Output, path, "PNG encoding failed (out of memory)"};
-  if (auto failure = write_file_atomically(path, png)) return PlayError{PlayCode::Output, path, *failure};
+  if (auto written = write_file_atomically(path, png); !written)
+    return PlayError{PlayCode::Output, path, written.error()};
   return Ok{};
 }
 

@@ -7,10 +7,9 @@ namespace diorama::play {
 
 Result<std::unique_ptr<LoadedPack>> LoadedPack::open(const std::string& path) {
   auto read = read_whole_file(path, pack::kMaxPackFileBytes);
-  if (auto* f = std::get_if<ReadFileFailure>(&read))
-    return PlayError{PlayCode::PackRead, path, describe(*f, pack::kMaxPackFileBytes)};
+  if (!read) return PlayError{PlayCode::PackRead, path, describe(read.error(), pack::kMaxPackFileBytes)};
   std::unique_ptr<LoadedPack> p(new LoadedPack);
-  p->bytes_ = std::move(std::get<std::vector<std::uint8_t>>(read));
+  p->bytes_ = std::move(*read);
 
   auto result = pack::read_pack(p->bytes_);
   if (auto* failure = std::get_if<pack::ReadFailure>(&result)) {

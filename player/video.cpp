@@ -267,8 +267,8 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::string& path, 
   s.height = height;
   s.muxer = container.muxer;
   auto created = PendingFile::create(path, s.calls);
-  if (auto* failure = std::get_if<std::string>(&created)) return PlayError{PlayCode::Output, path, *failure};
-  s.output = std::move(std::get<std::unique_ptr<PendingFile>>(created));
+  if (!created) return PlayError{PlayCode::Output, path, created.error()};
+  s.output = std::move(*created);
   // ffmpeg writes the file through its own descriptor kChildOutputFd, opened again by name
   // (the MP4 muxer seeks back to finish its header). The copy is made above the descriptors
   // that the spawn rearranges, so none of them can be its source and target at once.
@@ -421,9 +421,9 @@ Status VideoWriter::finish() {
                                 problem + "; " + stderr_tail(s.err_fd)});
   }
   // The bytes reach the disk before the name does, as for every output (common/atomic_write.h).
-  if (auto failure = s.output->commit()) {
+  if (auto committed = s.output->commit(); !committed) {
     s.output.reset();
-    return s.fail(PlayError{PlayCode::Output, s.path, *failure});
+    return s.fail(PlayError{PlayCode::Output, s.path, committed.error()});
   }
   s.output.reset();
   return Ok{};

@@ -102,8 +102,7 @@ std::vector<std::uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.
 bool unnamed_temporaries_work() {
   FileSystemCalls real;
   auto probe = diorama::PendingFile::create(fs::temp_directory_path() / "diorama-probe", real);
-  auto* file = std::get_if<std::unique_ptr<diorama::PendingFile>>(&probe);
-  return file && (*file)->unnamed();
+  return probe.ok() && (*probe)->unnamed();
 }
 
 class AtomicWrite : public ::testing::TestWithParam<bool> {
@@ -129,7 +128,7 @@ TEST_P(AtomicWrite, WritesThenFsyncsThenClosesThenRenames) {
   TempDir tmp;
   RecordingCalls calls = calls_for_param();
   const auto target = tmp / "out.bin";
-  ASSERT_FALSE(diorama::write_file_atomically(target, bytes_of("hello, world"), calls)) << calls.joined();
+  ASSERT_TRUE(diorama::write_file_atomically(target, bytes_of("hello, world"), calls)) << calls.joined();
   EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("hello, world"));
   EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"out.bin"});
 
@@ -154,7 +153,7 @@ TEST_P(AtomicWrite, ReplacesAnExistingTarget) {
   TempDir tmp;
   RecordingCalls calls = calls_for_param();
   const auto target = tmp.write("out.bin", "old contents");
-  ASSERT_FALSE(diorama::write_file_atomically(target, bytes_of("new"), calls)) << calls.joined();
+  ASSERT_TRUE(diorama::write_file_atomically(target, bytes_of("new"), calls)) << calls.joined();
   EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("new"));
   EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"out.bin"});
 }
@@ -182,8 +181,8 @@ TEST_P(AtomicWrite, AFailedCallLeavesTheTargetUntouchedAndNoTemporary) {
       const auto target = tmp / "out.bin";
       if (existing) tmp.write("out.bin", "old contents");
       const auto failure = diorama::write_file_atomically(target, bytes_of("new contents"), calls);
-      ASSERT_TRUE(failure) << calls.joined();
-      EXPECT_NE(failure->find(c.message), std::string::npos) << *failure;
+      ASSERT_FALSE(failure) << calls.joined();
+      EXPECT_NE(failure.error().find(c.message), std::string::npos) << failure.error();
       if (existing) {
         EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("old contents"));
         EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"out.bin"}) << calls.joined();
@@ -203,10 +202,10 @@ TEST_P(AtomicWrite, AnAbandonedPendingFileLeavesNothing) {
   const auto target = tmp.write("out.bin", "old");
   {
     auto created = diorama::PendingFile::create(target, calls);
-    ASSERT_TRUE(std::holds_alternative<std::unique_ptr<diorama::PendingFile>>(created));
-    auto& file = *std::get<std::unique_ptr<diorama::PendingFile>>(created);
+    ASSERT_TRUE(created.ok());
+    auto& file = **created;
     EXPECT_EQ(file.unnamed(), !GetParam());
-    ASSERT_FALSE(file.write(bytes_of("half")));
+    ASSERT_TRUE(file.write(bytes_of("half")));
   }
   EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("old"));
   EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"out.bin"});
@@ -219,8 +218,8 @@ TEST_P(AtomicWrite, AChildCanWriteThroughPathForChild) {
   RecordingCalls calls = calls_for_param();
   const auto target = tmp / "child.bin";
   auto created = diorama::PendingFile::create(target, calls);
-  ASSERT_TRUE(std::holds_alternative<std::unique_ptr<diorama::PendingFile>>(created));
-  auto& file = *std::get<std::unique_ptr<diorama::PendingFile>>(created);
+  ASSERT_TRUE(created.ok());
+  auto& file = **created;
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -232,7 +231,7 @@ TEST_P(AtomicWrite, AChildCanWriteThroughPathForChild) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << file.path_for_child(3);
   EXPECT_FALSE(fs::exists(target));  // not before commit
-  ASSERT_FALSE(file.commit());
+  ASSERT_TRUE(file.commit());
   EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("from the child"));
   EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"child.bin"});
 }
@@ -240,7 +239,7 @@ TEST_P(AtomicWrite, AChildCanWriteThroughPathForChild) {
 TEST(AtomicWrite, UsesAnUnnamedTemporaryWhereTheFileSystemAllows) {
   TempDir tmp;
   RecordingCalls calls;
-  ASSERT_FALSE(diorama::write_file_atomically(tmp / "a.bin", bytes_of("x"), calls));
+  ASSERT_TRUE(diorama::write_file_atomically(tmp / "a.bin", bytes_of("x"), calls));
   if (calls.first("open_named") < calls.size()) {
     GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE: " << calls.joined();
   }
@@ -298,7 +297,7 @@ TEST(AtomicWrite, ALongTargetNameStillFits) {
     calls.no_tmpfile = named;
     const auto target = tmp / (std::string(246, 'n') + ".png");
     const auto failure = diorama::write_file_atomically(target, bytes_of("long"), calls);
-    ASSERT_FALSE(failure) << *failure;
+    ASSERT_TRUE(failure) << failure.error();
     EXPECT_EQ(diorama::testing::read_bytes(target), bytes_of("long"));
   }
 }
@@ -306,12 +305,12 @@ TEST(AtomicWrite, ALongTargetNameStillFits) {
 TEST(AtomicWrite, MissingFolderAndFolderTargetFail) {
   TempDir tmp;
   auto failure = diorama::write_file_atomically(tmp / "no" / "such" / "x.bin", bytes_of("x"));
-  ASSERT_TRUE(failure);
-  EXPECT_NE(failure->find("cannot create a temporary file in"), std::string::npos) << *failure;
+  ASSERT_FALSE(failure);
+  EXPECT_NE(failure.error().find("cannot create a temporary file in"), std::string::npos) << failure.error();
   fs::create_directories(tmp / "dir" / "inside");
   failure = diorama::write_file_atomically(tmp / "dir", bytes_of("x"));
-  ASSERT_TRUE(failure);
-  EXPECT_NE(failure->find("rename"), std::string::npos) << *failure;
+  ASSERT_FALSE(failure);
+  EXPECT_NE(failure.error().find("rename"), std::string::npos) << failure.error();
   EXPECT_EQ(names_in(tmp.path()), std::vector<std::string>{"dir"});
   EXPECT_EQ(names_in(tmp / "dir"), std::vector<std::string>{"inside"});
 }
@@ -328,15 +327,15 @@ TEST(AtomicWrite, RealFullFileSystemLeavesTheOldFile) {
   const auto target = mnt / "out.bin";
   {
     std::vector<std::uint8_t> old(16 * 1024, 'o');
-    ASSERT_FALSE(diorama::write_file_atomically(target, old));
+    ASSERT_TRUE(diorama::write_file_atomically(target, old));
   }
   const std::vector<std::uint8_t> big(256 * 1024, 'n');
   const auto failure = diorama::write_file_atomically(target, big);
   const auto names = names_in(mnt);
   const auto size = fs::file_size(target);
   ::umount2(mnt.c_str(), MNT_DETACH);
-  ASSERT_TRUE(failure);
-  EXPECT_NE(failure->find("No space left on device"), std::string::npos) << *failure;
+  ASSERT_FALSE(failure);
+  EXPECT_NE(failure.error().find("No space left on device"), std::string::npos) << failure.error();
   EXPECT_EQ(names, std::vector<std::string>{"out.bin"});
   EXPECT_EQ(size, 16u * 1024u);
 }

@@ -948,9 +948,8 @@ TEST(Video, NothingIsNamedWhileEncoding) {
   {
     diorama::FileSystemCalls real;
     auto probe = diorama::PendingFile::create(tmp / "probe", real);
-    auto* file = std::get_if<std::unique_ptr<diorama::PendingFile>>(&probe);
-    ASSERT_TRUE(file);
-    if (!(*file)->unnamed()) GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE: a hidden name is used";
+    ASSERT_TRUE(probe.ok());
+    if (!(*probe)->unnamed()) GTEST_SKIP() << "the temporary folder's file system has no O_TMPFILE: a hidden name is used";
   }
   auto w = VideoWriter::open((tmp / "v.mp4").string(), 16, 16, 30.0);
   ASSERT_TRUE(w.ok()) << format_error(w.error());

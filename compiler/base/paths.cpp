@@ -33,8 +33,8 @@ std::optional<std::vector<std::uint8_t>> open_and_read(const fs::path& path, std
                                                        Code read_error, const SourceLoc& at,
                                                        Diagnostics& diags, bool follow_links) {
   auto result = read_whole_file(path, max_bytes, follow_links);
-  if (auto* bytes = std::get_if<std::vector<std::uint8_t>>(&result)) return std::move(*bytes);
-  const ReadFileFailure& f = std::get<ReadFileFailure>(result);
+  if (result) return std::move(*result);
+  const ReadFileFailure& f = result.error();
   const std::string name = path.string();
   using Kind = ReadFileFailure::Kind;
   switch (f.kind) {
@@ -334,8 +334,8 @@ std::optional<std::vector<std::uint8_t>> read_input_file(const fs::path& path, s
 }
 
 bool write_file_atomically(const fs::path& target, const std::vector<std::uint8_t>& bytes, Diagnostics& diags) {
-  if (auto failure = diorama::write_file_atomically(target, std::span<const std::uint8_t>(bytes))) {
-    diags.error(Code::OutputWrite, SourceLoc{target.string(), 0, 0}, *failure);
+  if (auto written = diorama::write_file_atomically(target, std::span<const std::uint8_t>(bytes)); !written) {
+    diags.error(Code::OutputWrite, SourceLoc{target.string(), 0, 0}, written.error());
     return false;
   }
   return true;

@@ -186,11 +186,11 @@ Key images_key(std::string_view recipe, const ImageLimits& limits, std::span<con
 enum class EntryRead { Ok, Missing, Failed };
 EntryRead read_entry_file(const fs::path& path, std::vector<std::uint8_t>& out, std::string& why) {
   auto result = read_whole_file(path, std::uint64_t{1} << 40);
-  if (auto* bytes = std::get_if<std::vector<std::uint8_t>>(&result)) {
-    out = std::move(*bytes);
+  if (result) {
+    out = std::move(*result);
     return EntryRead::Ok;
   }
-  const ReadFileFailure& f = std::get<ReadFileFailure>(result);
+  const ReadFileFailure& f = result.error();
   if (f.kind == ReadFileFailure::Kind::NotFound) return EntryRead::Missing;
   why = describe(f, std::uint64_t{1} << 40);
   return EntryRead::Failed;
@@ -299,8 +299,8 @@ void ImportCache::store(EntryKind kind, const Key& key, std::span<const std::uin
     return;
   }
   const std::vector<std::uint8_t> sealed = cache::seal_entry(kind, key, payload);
-  if (auto failure = write_file_atomically(path, sealed)) {
-    disable("the import cache cannot be written (" + path.string() + ": " + *failure + "); compiling without it");
+  if (auto written = write_file_atomically(path, sealed); !written) {
+    disable("the import cache cannot be written (" + path.string() + ": " + written.error() + "); compiling without it");
     return;
   }
   ++writes_;

@@ -73,13 +73,13 @@ using Pending = std::unique_ptr<PendingFile>;
 Pending prepare(const fs::path& target, std::span<const std::uint8_t> bytes, FileSystemCalls& calls, Code code,
                 std::string_view consequence, Diagnostics& diags) {
   auto created = PendingFile::create(target, calls);
-  if (auto* failure = std::get_if<std::string>(&created)) {
-    diags.error(code, {target.string(), 0, 0}, *failure + std::string(consequence));
+  if (!created) {
+    diags.error(code, {target.string(), 0, 0}, created.error() + std::string(consequence));
     return nullptr;
   }
-  Pending file = std::move(std::get<Pending>(created));
-  if (auto failure = file->write(bytes)) {
-    diags.error(code, {target.string(), 0, 0}, *failure + std::string(consequence));
+  Pending file = std::move(*created);
+  if (auto written = file->write(bytes); !written) {
+    diags.error(code, {target.string(), 0, 0}, written.error() + std::string(consequence));
     return nullptr;
   }
   return file;
@@ -95,8 +95,8 @@ bool write_pack_and_depfile(const fs::path& pack, std::span<const std::uint8_t> 
                             const InputFiles& inputs, Diagnostics& diags) {
   FileSystemCalls calls;
   if (depfile.empty()) {
-    if (auto failure = write_file_atomically(pack, bytes, calls)) {
-      diags.error(Code::OutputWrite, {pack.string(), 0, 0}, *failure);
+    if (auto written = write_file_atomically(pack, bytes, calls); !written) {
+      diags.error(Code::OutputWrite, {pack.string(), 0, 0}, written.error());
       return false;
     }
     return true;
@@ -139,12 +139,12 @@ bool write_pack_and_depfile(const fs::path& pack, std::span<const std::uint8_t> 
     diags.error(Code::OutputWrite, {pack.string(), 0, 0}, std::string("cannot flush: ") + std::strerror(errno));
     return false;
   }
-  if (auto failure = dep_file->commit()) {
-    diags.error(Code::DepfileWrite, {depfile.string(), 0, 0}, *failure + std::string(kPackNotWritten));
+  if (auto committed = dep_file->commit(); !committed) {
+    diags.error(Code::DepfileWrite, {depfile.string(), 0, 0}, committed.error() + std::string(kPackNotWritten));
     return false;
   }
-  if (auto failure = pack_file->commit()) {
-    diags.error(Code::OutputWrite, {pack.string(), 0, 0}, *failure);
+  if (auto committed = pack_file->commit(); !committed) {
+    diags.error(Code::OutputWrite, {pack.string(), 0, 0}, committed.error());
     return false;
   }
   return true;

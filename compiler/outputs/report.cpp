@@ -110,8 +110,8 @@ bool write_report(const fs::path& path, std::string_view text, const CompileOpti
     return false;
   }
   const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
-  if (auto failure = write_file_atomically(path, bytes)) {
-    diags.error(Code::ReportWrite, {path.string(), 0, 0}, *failure);
+  if (auto written = write_file_atomically(path, bytes); !written) {
+    diags.error(Code::ReportWrite, {path.string(), 0, 0}, written.error());
     return false;
   }
   return true;
