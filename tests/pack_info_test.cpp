@@ -84,7 +84,8 @@ TEST(PackInfo, CountsStreamsAndMotionRecords) {
   EXPECT_EQ(j.at("streams"), 17);
   EXPECT_EQ(j.at("clips"), 2);
   EXPECT_EQ(j.at("vertex_frames"), 2);
-  const pack::PackView rigid = read(pack::write_pack(make_contents()));
+  const Bytes rigid_bytes = pack::write_pack(make_contents());  // the view points into it
+  const pack::PackView rigid = read(rigid_bytes);
   EXPECT_EQ(summary_text(rigid, summarize(rigid)).find("motion:"), std::string::npos);
 }
 
